@@ -1,0 +1,122 @@
+//! # hybrid-core
+//!
+//! Robust hybrid attitude control for multirotors, `#![no_std]`, allocation-free, no clock,
+//! no `unsafe`, generic over `f32` (flight controller) and `f64` (host). It implements the
+//! laws of the thesis *UAV robust attitude hybrid controller* (Politecnico di Milano, ANT-X
+//! quadrotor on PX4); equation numbers like (2.13) are the thesis'.
+//!
+//! | controller | type | thesis |
+//! |---|---|---|
+//! | baseline: PX4 attitude P (sign of `canonical()`) -> PX4 rate PID -> `+-1` | [`Cascade::baseline`] | 1.4.3, (1.34) |
+//! | hybrid kinematic: the same with the hysteretic `h` | [`Cascade::hybrid`] | 2.4.1, (2.33) |
+//! | continuous: the same with `+1` (unwinds) | [`Cascade::continuous`] | 1.4.2 |
+//! | Mayhew's hybrid torque law `tau = -c h eps_e - K_omega omega` | [`HybridTorqueLaw`] | 2.2, (2.23) |
+//!
+//! Building blocks: [`quat`] (error quaternion, `R(q)`, `A(q)`, Euler ZYX, exponential map,
+//! PX4's `canonical()`), [`logic`] (the logic variable and the one [`SignRule`]),
+//! [`attitude`] (the P law with yaw weight), [`rate`] (PX4's `RateControl`).
+//!
+//! ## Conventions
+//!
+//! NED inertial frame, FRD body frame; `q = [w, x, y, z]` (Hamilton, (1.15)) rotates body
+//! vectors into NED; attitude error `q_e = q_d^-1 (x) q` (1.28); SI units (rad, rad/s, N m).
+//! Moments out of the cascades are normalized to `[-1, 1]`.
+//!
+//! ## A firmware-style loop
+//!
+//! Build once at start-up (configs are validated: a bad gain is an error, not a panic), then
+//! step at the loop rate. Here a 1 kHz rate loop with the attitude law at 250 Hz:
+//!
+//! ```
+//! use hybrid_core::{Cascade, CascadeConfig, Controller, Measurement, AttitudeSetpoint,
+//!                   SamplePeriod, SignRule, quat};
+//! use nalgebra::Vector3;
+//!
+//! let period = SamplePeriod::<f32>::from_hz(1000.0)?;
+//! let config = CascadeConfig::thesis(SignRule::thesis_hybrid());
+//! let mut ctrl = Cascade::new(config, period)?;
+//!
+//! // Hold a yaw of 90 deg from level.
+//! let setpoint = AttitudeSetpoint::hold(quat::from_euler_zyx(0.0, 0.0, 90f32.to_radians()));
+//! let mut q = quat::from_euler_zyx(0.0f32, 0.0, 0.0);
+//! let mut omega = Vector3::zeros();
+//! for _tick in 0..1000 {
+//!     let out = ctrl.step(&Measurement::new(q, omega), &setpoint);
+//!     assert!(out.moments.iter().all(|u| u.abs() <= 1.0));
+//!     // (Firmware hands `out.moments` to the mixer and logs `out.h`, `out.jumps`.)
+//!     // Here: a crude plant, rate follows the moment command.
+//!     omega += out.moments * 50.0 * period.dt();
+//!     q = quat::exp_map_step(&q, &omega, period.dt());
+//! }
+//! assert_eq!(ctrl.state().attitude.logic.jumps, 0);
+//! # Ok::<(), hybrid_core::ConfigError>(())
+//! ```
+//!
+//! ## Bad input
+//!
+//! `step` never panics and never emits NaN. A NaN, infinite or zero quaternion (measured or
+//! desired) makes the attitude law hold its previous rate setpoint and skip the logic update;
+//! non-finite rates make the rate loop hold its previous moments with the integrator frozen;
+//! a non-finite yaw-rate feed-forward is ignored (as PX4 does). Every such tick is flagged in
+//! the output's [`InputFault`]. Slightly non-unit quaternions are renormalized.
+//!
+//! ## Decisions where PX4 or the thesis left a choice
+//!
+//! - **Yaw weight and the sign.** PX4 canonicalizes the yaw part of its reduced-attitude
+//!   error, which makes the final error's scalar part non-negative by construction; a hybrid
+//!   rule applied only to that final error would never act. Here every rule selects the
+//!   setpoint representative `s q_d` first and the rest of PX4's path is sign-faithful; the
+//!   baseline keeps PX4's `canonical()` calls and is PX4's law exactly (see [`attitude`]).
+//!   With yaw weight 1 (the thesis' setting) all three cascades are the plain
+//!   `-2 K s eps_e` law.
+//! - **Baseline "jumps".** The baseline has no logic variable; it reports the sign PX4's
+//!   `canonical()` picked as `h`, and each change of it as a jump: the chattering count.
+//! - **Hysteresis at `delta = 0`** keeps `h` at `eta_e = 0` exactly, rather than taking
+//!   `sgn(0) = +1`; the two differ on a set of measure zero (SPEC section 2).
+//! - **Saturation flags** of the `+-1` clamp: positive where the PID output exceeds `+1`,
+//!   negative where it is below `-1`, merged with a mixer's flags
+//!   ([`Cascade::set_mixer_saturation`]); used at the next step, as PX4 does with the
+//!   allocator's status.
+//! - **The rate PID's missing thesis values** (feed-forward, integrator limit) are PX4's
+//!   defaults (0 and 0.3).
+//! - **`canonical()` threshold** is PX4's `FLT_EPSILON` for `f32` and `f64` alike.
+//!
+//! ## Features
+//!
+//! - `libm` (default): pure-Rust math, for `thumbv7em-none-eabihf` and other bare targets.
+//! - `std`: the platform's math library (host builds).
+//! - `serde`: derives on configs, states and outputs.
+
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+#[cfg(not(any(feature = "libm", feature = "std")))]
+compile_error!("hybrid-core needs the `libm` feature (bare targets) or `std` (hosts) for its math");
+
+pub mod attitude;
+pub mod cascade;
+pub mod controller;
+pub mod error;
+pub mod logic;
+pub mod mayhew;
+pub mod quat;
+pub mod rate;
+pub mod real;
+pub mod time;
+pub mod types;
+
+pub use attitude::{AttitudeConfig, AttitudeLaw, AttitudeLawOutput, AttitudeLawState};
+pub use cascade::{Cascade, CascadeConfig, CascadeOutput, CascadeState};
+pub use controller::Controller;
+pub use error::{ConfigError, ConfigProblem};
+pub use logic::{LogicState, LogicVar, SignRule};
+pub use mayhew::{HybridTorqueConfig, HybridTorqueLaw, HybridTorqueState, TorqueOutput};
+pub use rate::{RatePid, RatePidConfig, RatePidOutput, RatePidState};
+pub use real::Real;
+pub use time::SamplePeriod;
+pub use types::{AttitudeSetpoint, InputFault, Measurement, Saturation};
+
+/// nalgebra, re-exported so users name the same types the core uses.
+pub use nalgebra;
