@@ -2,6 +2,8 @@
 //!
 //! `cargo bench -p hybrid-benches --bench controllers`
 
+#![allow(clippy::expect_used)] // a benchmark with a bad config should stop loudly
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use hybrid_core::nalgebra::{Matrix3, Vector3};
 use hybrid_core::{

@@ -4,6 +4,8 @@
 //! tick. f32 has 24-bit mantissas (6e-8 relative); measured on this loop: 1.2e-7 rad and
 //! 1.7e-7, so the bound leaves a factor of about 60 for other platforms' libm.
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::{error_quaternion, from_euler_zyx, rotation_angle};
 use hybrid_core::{

@@ -5,6 +5,8 @@
 //! - torque law (2.20)-(2.25) on a rigid body: `V_d = c V + 1/2 omega^T J omega` (2.22)
 //!   never increases along flows (2.24) and drops by at least `4 c delta` at a jump (2.25).
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::quat::{antipode, error_quaternion, exp_map_step, from_euler_zyx, safe_normalize};
 use hybrid_core::{
@@ -160,7 +162,7 @@ fn sampled_torque_law_decreases_v_d_overall() {
     let j = mayhew_inertia();
     let j_inv = j.try_inverse().unwrap();
     let cfg = HybridTorqueConfig::thesis();
-    let v_hat = Vector3::new(3.0, -4.0, 5.0).normalize();
+    let v_hat = Vector3::new(3.0, -4.0, 5.0) / 50f64.sqrt();
     for h0 in [LogicVar::Pos, LogicVar::Neg] {
         let mut law = HybridTorqueLaw::new(cfg, SamplePeriod::new(DT).unwrap()).unwrap();
         law.reset(HybridTorqueState::new(h0));

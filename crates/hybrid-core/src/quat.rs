@@ -106,7 +106,7 @@ pub fn renormalize<T: Real>(q: &UnitQuaternion<T>) -> Option<UnitQuaternion<T>> 
 }
 
 /// Exact exponential-map step of `q_dot = 1/2 q (x) [0, omega]` (1.18) for a body rate
-/// `omega_b` [rad/s] held constant over `dt` [s]: `q (x) exp([0, omega dt / 2])`, renormalized.
+/// `omega_b` [rad/s] held constant over `dt` \[s\]: `q (x) exp([0, omega dt / 2])`, renormalized.
 ///
 /// A non-finite result (NaN rate) returns `q` unchanged.
 pub fn exp_map_step<T: Real>(
@@ -175,15 +175,17 @@ pub fn shortest_arc<T: Real>(src: &Vector3<T>, dst: &Vector3<T>) -> UnitQuaterni
     safe_normalize(&Quaternion::from_parts(w, cr)).unwrap_or_else(UnitQuaternion::identity)
 }
 
-/// Pitch within this distance of +-90 deg [rad] is treated as gimbal lock by [`euler_zyx`].
+/// Pitch within this distance of +-90 deg \[rad\] is treated as gimbal lock by [`euler_zyx`].
 pub const GIMBAL_LOCK_MARGIN: f64 = 1e-3;
 
-/// ZYX Euler angles `(roll phi, pitch theta, yaw psi)` [rad] of `q`, with
+/// ZYX Euler angles `(roll phi, pitch theta, yaw psi)` \[rad\] of `q`, with
 /// `R = Rz(psi) Ry(theta) Rx(phi)` (body -> NED). Roll and yaw in `(-pi, pi]`, pitch in
 /// `[-pi/2, pi/2]`.
 ///
 /// At gimbal lock (`|theta -+ pi/2| < 1e-3`) roll is set to 0 and yaw carries the combined
-/// angle (PX4's `Eulerf(Dcmf)` rule); [`from_euler_zyx`] of the result is the same rotation.
+/// angle (PX4's `Eulerf(Dcmf)` rule). [`from_euler_zyx`] of the result is the same rotation at
+/// exactly +-90 deg; inside the margin its matrix entries differ by at most twice the distance
+/// to the lock (the angles cannot describe every rotation once roll is forced to 0).
 pub fn euler_zyx<T: Real>(q: &UnitQuaternion<T>) -> Vector3<T> {
     let r = rotation_matrix(q.quaternion());
     let half_pi = T::frac_pi_2();
@@ -202,7 +204,7 @@ pub fn euler_zyx<T: Real>(q: &UnitQuaternion<T>) -> Vector3<T> {
     }
 }
 
-/// The quaternion of ZYX Euler angles [rad]: `qz(yaw) (x) qy(pitch) (x) qx(roll)`.
+/// The quaternion of ZYX Euler angles \[rad\]: `qz(yaw) (x) qy(pitch) (x) qx(roll)`.
 pub fn from_euler_zyx<T: Real>(roll: T, pitch: T, yaw: T) -> UnitQuaternion<T> {
     let half: T = lit(0.5);
     let (sr, cr) = (roll * half).sin_cos();
@@ -217,7 +219,7 @@ pub fn from_euler_zyx<T: Real>(roll: T, pitch: T, yaw: T) -> UnitQuaternion<T> {
     safe_normalize(&q).unwrap_or_else(UnitQuaternion::identity)
 }
 
-/// The angle of the rotation `q` [rad], in `[0, pi]` (sign of `q` ignored).
+/// The angle of the rotation `q` \[rad\], in `[0, pi]` (sign of `q` ignored).
 #[inline]
 pub fn rotation_angle<T: Real>(q: &UnitQuaternion<T>) -> T {
     let two: T = lit(2.0);

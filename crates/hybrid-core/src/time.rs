@@ -3,7 +3,7 @@
 use crate::error::{ConfigError, check};
 use crate::real::Real;
 
-/// A fixed sample period `dt` [s]: finite and > 0, checked once at construction.
+/// A fixed sample period `dt` \[s\]: finite and > 0, checked once at construction.
 ///
 /// The core has no clock. A controller is built with the period it will be stepped at, and
 /// turns its continuous-time gains into per-step quantities once, here and not in `step`.
@@ -20,19 +20,19 @@ impl<T: Real> SamplePeriod<T> {
         Ok(Self { dt })
     }
 
-    /// The period of a `rate_hz` [Hz] loop; an error unless finite and > 0.
+    /// The period of a `rate_hz` \[Hz\] loop; an error unless finite and > 0.
     pub fn from_hz(rate_hz: T) -> Result<Self, ConfigError> {
         check::positive("sample_rate_hz", None, rate_hz)?;
         Self::new(T::one() / rate_hz)
     }
 
-    /// The period [s].
+    /// The period \[s\].
     #[inline]
     pub fn dt(&self) -> T {
         self.dt
     }
 
-    /// The rate [Hz].
+    /// The rate \[Hz\].
     #[inline]
     pub fn rate_hz(&self) -> T {
         T::one() / self.dt

@@ -1,8 +1,10 @@
 //! The attitude P law against values computed by hand from PX4's documented semantics
 //! (`AttitudeControl::update`), and the sign rules of the three cascades.
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use approx::assert_relative_eq;
-use hybrid_core::nalgebra::Vector3;
+use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::quat::from_euler_zyx;
 use hybrid_core::{
     AttitudeConfig, AttitudeLaw, AttitudeLawState, AttitudeSetpoint, ConfigProblem, LogicVar,
@@ -24,7 +26,7 @@ fn px4(yaw_weight: f64) -> AttitudeConfig<f64> {
     }
 }
 
-fn level() -> hybrid_core::nalgebra::UnitQuaternion<f64> {
+fn level() -> UnitQuaternion<f64> {
     from_euler_zyx(0.0, 0.0, 0.0)
 }
 

@@ -1,6 +1,8 @@
 //! The cascades and Mayhew's law as a whole: scheduling, saturation feedback, the
 //! double-cover symmetry, and bad input (never NaN, never a panic, documented holds).
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use approx::assert_relative_eq;
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::quat::{antipode, from_euler_zyx};

@@ -1,6 +1,8 @@
 //! The hysteresis of (2.13): flow while `h eta >= -delta`, exactly one jump below, and a
 //! jump leaves the jump set. delta = 0 and delta >= 1 are just values of one mechanism.
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use hybrid_core::nalgebra::Quaternion;
 use hybrid_core::{LogicState, LogicVar, SignRule};
 use proptest::prelude::*;

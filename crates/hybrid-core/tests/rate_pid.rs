@@ -1,6 +1,8 @@
 //! PX4's `RateControl` against values computed by hand: torque with the previous integrator,
 //! saturation feedback, the 400 deg/s fade, landed, the integrator limit, non-finite guard.
 
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
 use approx::assert_relative_eq;
 use hybrid_core::nalgebra::Vector3;
 use hybrid_core::{RatePid, RatePidConfig, SamplePeriod, Saturation};

@@ -30,7 +30,7 @@ pub mod rigid_body {
         q * Quaternion::from_parts(0.0, *omega_b) * 0.5
     }
 
-    /// One classical RK4 step of `(q, omega)` over `dt` [s] with the torque given as a
+    /// One classical RK4 step of `(q, omega)` over `dt` \[s\] with the torque given as a
     /// function of the state (evaluated at every stage), then `q` renormalized.
     pub fn rk4_step(
         j: &Matrix3<f64>,
