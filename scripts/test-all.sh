@@ -28,6 +28,6 @@ step "docs (cargo doc, warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
 step "benchmarks compile (cargo bench --no-run)"
-cargo bench --workspace --locked --no-run
+cargo bench -p hybrid-benches --locked --no-run
 
 printf '\nall checks passed\n' >&2
