@@ -11,6 +11,8 @@
 //! | hybrid kinematic: the same with the hysteretic `h` | [`Cascade::hybrid`] | 2.4.1, (2.33) |
 //! | continuous: the same with `+1` (unwinds) | [`Cascade::continuous`] | 1.4.2 |
 //! | Mayhew's hybrid torque law `tau = -c h eps_e - K_omega omega` | [`HybridTorqueLaw`] | 2.2, (2.23) |
+//! | Su's hybrid PID-like tracking law `tau = -Xi - h (J C_i + c_p I) eps_e - C_d omega_e - C_d C_i I_e` | [`HybridPidLikeLaw`] | 2.3, (2.30) |
+//! | ANT-X hybrid PID `u = -(C_d omega_e + (J C_i + c_p I) h eps_e + C_i C_d I_e)` -> `+-1` | [`AntxHybridPid`] | 2.4.2, (2.34) |
 //!
 //! Building blocks: [`quat`] (error quaternion, `R(q)`, `A(q)`, Euler ZYX, exponential map,
 //! PX4's `canonical()`), [`logic`] (the logic variable and the one [`SignRule`]),
@@ -104,7 +106,9 @@ pub mod mayhew;
 pub mod quat;
 pub mod rate;
 pub mod real;
+pub mod reference;
 pub mod time;
+pub mod tracking;
 pub mod types;
 
 pub use attitude::{AttitudeConfig, AttitudeLaw, AttitudeLawOutput, AttitudeLawState};
@@ -115,7 +119,15 @@ pub use logic::{LogicState, LogicVar, SignRule};
 pub use mayhew::{HybridTorqueConfig, HybridTorqueLaw, HybridTorqueState, TorqueOutput};
 pub use rate::{RatePid, RatePidConfig, RatePidOutput, RatePidState};
 pub use real::Real;
+pub use reference::{
+    FilterDiscretization, ReferenceFilter, ReferenceFilterConfig, ReferenceFilterState,
+    ReferenceSample,
+};
 pub use time::SamplePeriod;
+pub use tracking::{
+    AntxHybridPid, AntxHybridPidConfig, AntxHybridPidOutput, AntxHybridPidState,
+    HybridPidLikeConfig, HybridPidLikeLaw, HybridPidLikeOutput, HybridPidLikeState,
+};
 pub use types::{AttitudeSetpoint, InputFault, Measurement, Saturation};
 
 /// nalgebra, re-exported so users name the same types the core uses.

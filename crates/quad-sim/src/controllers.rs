@@ -1,0 +1,170 @@
+//! The controllers of hybrid-core behind one interface the engine steps.
+
+use crate::plant::{Command, Plant};
+use crate::scenario::{ControllerConfig, ControllerSetup, Timing};
+use hybrid_core::attitude::AttitudeLawState;
+use hybrid_core::cascade::CascadeState;
+use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
+use hybrid_core::reference::ReferenceSample;
+use hybrid_core::tracking::{AntxHybridPid, HybridPidLikeLaw};
+use hybrid_core::{
+    AttitudeLaw, AttitudeSetpoint, Cascade, ConfigError, Controller, HybridTorqueLaw,
+    HybridTorqueState, LogicVar, Measurement, SamplePeriod,
+};
+
+/// What a controller reports at a tick, whatever its law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// The command to the plant.
+    pub command: Command,
+    /// Body-rate setpoint [rad/s] (cascades; zero for torque laws).
+    pub rate_sp: Vector3<f64>,
+    /// Error quaternion `q_d^-1 (x) q_meas` the controller computed.
+    pub q_e: UnitQuaternion<f64>,
+    /// The sign in force.
+    pub h: LogicVar,
+    /// Whether `h` changed this tick.
+    pub jumped: bool,
+    /// Jumps so far.
+    pub jumps: u32,
+    /// Any input fault flagged.
+    pub fault: bool,
+}
+
+/// A core controller built for a plant.
+#[derive(Debug, Clone)]
+pub enum SimController {
+    /// A cascade driving normalized moments.
+    Cascade(Box<Cascade<f64>>),
+    /// A cascade's attitude law alone, driving a kinematic plant with its rate setpoint.
+    AttitudeOnly(AttitudeLaw<f64>),
+    /// Mayhew's torque law.
+    Mayhew(HybridTorqueLaw<f64>),
+    /// Su's tracking law.
+    HybridPidLike(Box<HybridPidLikeLaw<f64>>),
+    /// The ANT-X hybrid PID.
+    AntxHybridPid(Box<AntxHybridPid<f64>>),
+}
+
+impl SimController {
+    /// Build the controller of `setup` for `plant` at the scenario's rates.
+    pub fn build(
+        setup: &ControllerSetup,
+        plant: &Plant,
+        timing: &Timing,
+    ) -> Result<Self, ConfigError> {
+        let rate_period = SamplePeriod::new(timing.rate_dt())?;
+        let attitude_period =
+            SamplePeriod::new(f64::from(timing.attitude_divider) / f64::from(timing.plant_hz))?;
+        Ok(match setup.config {
+            ControllerConfig::Cascade(c) if matches!(plant, Plant::Kinematic) => {
+                let mut law = AttitudeLaw::new(c.attitude, attitude_period)?;
+                law.reset(AttitudeLawState::new(setup.h0));
+                Self::AttitudeOnly(law)
+            }
+            ControllerConfig::Cascade(c) => {
+                let mut cascade = Cascade::new(c, rate_period)?;
+                cascade.reset(CascadeState::new(setup.h0));
+                Self::Cascade(Box::new(cascade))
+            }
+            ControllerConfig::Mayhew(c) => {
+                let mut law = HybridTorqueLaw::new(c, rate_period)?;
+                law.reset(HybridTorqueState::new(setup.h0));
+                Self::Mayhew(law)
+            }
+            ControllerConfig::HybridPidLike(c) => {
+                let mut law = HybridPidLikeLaw::new(c, rate_period)?;
+                let mut s = law.state();
+                s.logic.h = setup.h0;
+                law.reset(s);
+                Self::HybridPidLike(Box::new(law))
+            }
+            ControllerConfig::AntxHybridPid(c) => {
+                let mut law = AntxHybridPid::new(c, rate_period)?;
+                let mut s = law.state();
+                s.logic.h = setup.h0;
+                law.reset(s);
+                Self::AntxHybridPid(Box::new(law))
+            }
+        })
+    }
+
+    /// One rate-loop tick. `attitude_tick` says the attitude sensor has a new sample (the
+    /// kinematic attitude law only runs then and returns `None` otherwise: hold). The
+    /// cascades get `q_d` as their setpoint, without feed-forward (they are regulators; the
+    /// tracking laws use `omega_d` and `omega_d_dot`).
+    pub fn step(
+        &mut self,
+        meas: &Measurement<f64>,
+        reference: &ReferenceSample<f64>,
+        attitude_tick: bool,
+    ) -> Option<Tick> {
+        match self {
+            Self::Cascade(c) => {
+                let sp = AttitudeSetpoint::hold(reference.q_d);
+                let o = c.step(meas, &sp);
+                Some(Tick {
+                    command: Command::Moments(o.moments),
+                    rate_sp: o.rate_sp_b,
+                    q_e: o.q_e,
+                    h: o.h,
+                    jumped: o.jumped,
+                    jumps: o.jumps,
+                    fault: o.fault.any(),
+                })
+            }
+            Self::AttitudeOnly(law) => {
+                if !attitude_tick {
+                    return None;
+                }
+                let sp = AttitudeSetpoint::hold(reference.q_d);
+                let o = law.step(&meas.q_wb, &sp);
+                Some(Tick {
+                    command: Command::Rate(o.rate_sp_b),
+                    rate_sp: o.rate_sp_b,
+                    q_e: o.q_e,
+                    h: o.h,
+                    jumped: o.jumped,
+                    jumps: o.jumps,
+                    fault: o.fault.any(),
+                })
+            }
+            Self::Mayhew(law) => {
+                let o = law.step(meas, &reference.q_d);
+                Some(Tick {
+                    command: Command::Torque(o.torque_b),
+                    rate_sp: Vector3::zeros(),
+                    q_e: o.q_e,
+                    h: o.h,
+                    jumped: o.jumped,
+                    jumps: o.jumps,
+                    fault: o.fault.any(),
+                })
+            }
+            Self::HybridPidLike(law) => {
+                let o = law.step(meas, reference);
+                Some(Tick {
+                    command: Command::Torque(o.torque_b),
+                    rate_sp: Vector3::zeros(),
+                    q_e: o.q_e,
+                    h: o.h,
+                    jumped: o.jumped,
+                    jumps: o.jumps,
+                    fault: o.fault.any(),
+                })
+            }
+            Self::AntxHybridPid(law) => {
+                let o = law.step(meas, reference);
+                Some(Tick {
+                    command: Command::Moments(o.moments),
+                    rate_sp: Vector3::zeros(),
+                    q_e: o.q_e,
+                    h: o.h,
+                    jumped: o.jumped,
+                    jumps: o.jumps,
+                    fault: o.fault.any(),
+                })
+            }
+        }
+    }
+}

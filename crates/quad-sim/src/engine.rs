@@ -1,0 +1,237 @@
+//! The sampled-data engine: the only simulation loop of the workspace.
+//!
+//! Each plant step `k` (time `k dt`, an integer tick):
+//! 1. the sensors take the truth `x_k` into their delay line;
+//! 2. the reference gives `r(t_k)`; on rate-loop ticks the reference filter (if on) advances;
+//! 3. on attitude ticks the attitude sensor samples (noise, adversarial flip, delay); the
+//!    sample is held in between;
+//! 4. on rate-loop ticks the gyro samples and the controller steps; its command is held
+//!    (zero-order hold) until the next tick;
+//! 5. the row is recorded;
+//! 6. `x_(k+1)` = one plant step (RK4 or the exact exponential map) with the held command.
+//!
+//! Values flow forward; nothing holds a reference to another component. One seeded RNG per
+//! run, re-seeded identically for every controller, so all controllers of a scenario see the
+//! same noise realization (the draws do not depend on the state). Same scenario and seed,
+//! same records, bit for bit.
+
+use crate::controllers::{SimController, Tick};
+use crate::metrics::Metrics;
+use crate::plant::{Command, CommandKind, Plant, PlantState};
+use crate::record::{Record, Row};
+use crate::scenario::{ControllerKind, ControllerSetup, Scenario};
+use crate::sensors::{Sensors, seeded_rng};
+use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
+use hybrid_core::reference::ReferenceFilter;
+use hybrid_core::{ConfigError, Measurement, SamplePeriod};
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ExitStatus {
+    /// The whole duration was simulated.
+    Completed,
+    /// The plant state became non-finite at this time \[s\]; the record stops there.
+    NonFinite {
+        /// Time of the last finite state \[s\].
+        t: f64,
+    },
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A controller rejected its config (validation should have caught it).
+    #[error("controller `{label}`: {source}")]
+    Controller {
+        /// The controller's label.
+        label: String,
+        /// The core's reason.
+        source: ConfigError,
+    },
+    /// No controller of that index or label.
+    #[error("no controller `{0}` in this scenario")]
+    UnknownController(String),
+}
+
+/// One controller's run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// The controller's label.
+    pub label: String,
+    /// Its law.
+    pub kind: ControllerKind,
+    /// The seed the run used.
+    pub seed: u64,
+    /// How it ended.
+    pub status: ExitStatus,
+    /// Every signal.
+    pub record: Record,
+    /// The metrics of SPEC section 6.
+    pub metrics: Metrics,
+}
+
+/// Run every controller of `scenario`, each on the same conditions and noise.
+pub fn run_all(scenario: &Scenario) -> Result<Vec<RunResult>, SimError> {
+    (0..scenario.controllers.len())
+        .map(|i| run(scenario, i))
+        .collect()
+}
+
+/// Run the controllers whose labels are given (all when `labels` is empty).
+pub fn run_selected(scenario: &Scenario, labels: &[&str]) -> Result<Vec<RunResult>, SimError> {
+    if labels.is_empty() {
+        return run_all(scenario);
+    }
+    labels
+        .iter()
+        .map(|l| {
+            let i = scenario
+                .controllers
+                .iter()
+                .position(|c| c.label == *l)
+                .ok_or_else(|| SimError::UnknownController((*l).to_string()))?;
+            run(scenario, i)
+        })
+        .collect()
+}
+
+/// Run controller `index` of `scenario`.
+pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
+    let setup = scenario
+        .controllers
+        .get(index)
+        .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
+    let err = |source| SimError::Controller {
+        label: setup.label.clone(),
+        source,
+    };
+    let timing = scenario.timing;
+    let mut controller = SimController::build(setup, &scenario.plant, &timing).map_err(err)?;
+    let mut filter = match scenario.filter {
+        Some(cfg) => {
+            let mut f =
+                ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt()).map_err(err)?)
+                    .map_err(err)?;
+            f.reset_to(scenario.reference.sample(0.0).q_d);
+            Some(f)
+        }
+        None => None,
+    };
+    let mut rng = seeded_rng(scenario.seed());
+    let mut sensors = Sensors::new(scenario.sensors);
+    let mut state: PlantState = scenario.initial;
+    let dt = timing.dt();
+    let rate_dt = timing.rate_dt();
+    let rate_div = u64::from(timing.rate_divider);
+    let att_div = u64::from(timing.attitude_divider);
+    let mut record = Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0));
+    let plant_input = scenario.plant.input();
+    record.command_kind = Some(plant_input);
+
+    let zero = Vector3::zeros();
+    let mut setpoint = scenario.reference.sample(0.0);
+    let mut q_meas = state.q;
+    let mut gyro = state.omega;
+    let mut last = Tick {
+        command: zero_command(plant_input),
+        rate_sp: zero,
+        q_e: UnitQuaternion::identity(),
+        h: setup.h0,
+        jumped: false,
+        jumps: 0,
+        fault: false,
+    };
+    let mut status = ExitStatus::Completed;
+    for k in 0..timing.steps {
+        let t = timing.time(k);
+        sensors.push_truth(&state.q, &state.omega);
+        let rate_tick = k % rate_div == 0;
+        let attitude_tick = k % att_div == 0;
+        if rate_tick {
+            let raw = scenario.reference.sample(t);
+            setpoint = match filter.as_mut() {
+                Some(f) => f.step(&raw.q_d),
+                None => raw,
+            };
+        }
+        if attitude_tick {
+            q_meas = sensors.attitude(&setpoint.q_d, &mut rng).q;
+        }
+        if rate_tick {
+            gyro = sensors.gyro(rate_dt, &mut rng);
+            let meas = Measurement {
+                q_wb: q_meas,
+                omega_b: gyro,
+                alpha_b: sensors.angular_acceleration(),
+            };
+            last.jumped = false;
+            if let Some(tick) = controller.step(&meas, &setpoint, attitude_tick) {
+                last = tick;
+                last.command = adapt(&tick.command, &scenario.plant);
+                if tick.jumped {
+                    record.jumps.push((t, tick.jumps));
+                }
+                if tick.fault {
+                    record.faults += 1;
+                }
+            }
+        }
+        record.push(&Row {
+            t,
+            q: state.q,
+            q_meas,
+            q_d: setpoint.q_d,
+            q_e_meas: last.q_e,
+            omega: state.omega,
+            omega_meas: gyro,
+            omega_d: setpoint.omega_d,
+            rate_sp: last.rate_sp,
+            command: last.command.vector(),
+            h: last.h.as_i8(),
+        });
+        let next = scenario.plant.step(&state, &last.command, dt);
+        if !(next.omega.iter().all(|x| x.is_finite())
+            && next.q.coords.iter().all(|x| x.is_finite()))
+        {
+            status = ExitStatus::NonFinite { t };
+            break;
+        }
+        state = next;
+    }
+    let metrics = Metrics::of(&record, dt);
+    Ok(RunResult {
+        label: setup.label.clone(),
+        kind: setup.kind,
+        seed: scenario.seed(),
+        status,
+        record,
+        metrics,
+    })
+}
+
+fn zero_command(kind: CommandKind) -> Command {
+    match kind {
+        CommandKind::Rate => Command::Rate(Vector3::zeros()),
+        CommandKind::Torque => Command::Torque(Vector3::zeros()),
+        CommandKind::Moments => Command::Moments(Vector3::zeros()),
+    }
+}
+
+/// A torque law on the ANT-X plant commands `tau / tau_max` (the plant clamps to +-1).
+fn adapt(command: &Command, plant: &Plant) -> Command {
+    match (command, plant) {
+        (Command::Torque(tau), Plant::AntxAttitude { torque_max, .. }) => {
+            Command::Moments(tau.component_div(torque_max))
+        }
+        _ => *command,
+    }
+}
+
+/// The label of every controller of a scenario, in order.
+pub fn labels(scenario: &Scenario) -> Vec<&str> {
+    scenario
+        .controllers
+        .iter()
+        .map(|c: &ControllerSetup| c.label.as_str())
+        .collect()
+}

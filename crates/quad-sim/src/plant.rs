@@ -1,0 +1,225 @@
+//! Plants (SPEC section 4): the attitude of a rigid body under three kinds of input.
+//!
+//! | plant | input | model |
+//! |---|---|---|
+//! | [`Plant::Kinematic`] | body rate [rad/s] | `q_dot = 1/2 q (x) [0, omega]` (1.18), the (2.14) case |
+//! | [`Plant::RigidBody`] | torque [N m] | (1.18)-(1.19) with any SPD `J` |
+//! | [`Plant::AntxAttitude`] | normalized moments in `[-1, 1]` | first-order actuator lag `tau_m`, then `tau = diag(tau_max) u`, then (1.19) |
+//!
+//! The ANT-X attitude plant is our stand-in for the thesis' PBSID "identified dynamics",
+//! which the thesis does not publish.
+//!
+//! Integration: the kinematic plant with its rate held over a step is integrated exactly by
+//! the exponential map; the others by classical RK4 on `(q, omega, actuator)` with the
+//! quaternion components integrated and renormalized after the step (the attitude stays on
+//! the unit sphere to rounding).
+
+use crate::rigid_body::{self, rk4_attitude};
+use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use hybrid_core::quat::exp_map_step;
+
+/// ANT-X inertia, thesis (3.7) [kg m^2].
+pub const ANTX_INERTIA_DIAG: [f64; 3] = [0.00307, 0.00307, 0.00239];
+/// ANT-X torque for a normalized moment of 1 (half of `T_max` differential per motor)
+/// [N m] (SPEC section 4).
+pub const ANTX_TORQUE_MAX: [f64; 3] = [0.166, 0.166, 0.047];
+/// ANT-X attitude-plant actuator time constant \[s\] (SPEC section 4).
+pub const ANTX_ACTUATOR_TIME_CONSTANT: f64 = 0.02;
+
+/// What drives a plant for one step (held constant over it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// Body rate [rad/s] (kinematic plant).
+    Rate(Vector3<f64>),
+    /// Body torque [N m] (rigid body).
+    Torque(Vector3<f64>),
+    /// Normalized moments in `[-1, 1]` (ANT-X attitude plant).
+    Moments(Vector3<f64>),
+}
+
+impl Command {
+    /// The vector, whatever its kind.
+    pub fn vector(&self) -> Vector3<f64> {
+        match self {
+            Self::Rate(v) | Self::Torque(v) | Self::Moments(v) => *v,
+        }
+    }
+
+    /// The kind of input as a word, for messages.
+    pub fn kind(&self) -> CommandKind {
+        match self {
+            Self::Rate(_) => CommandKind::Rate,
+            Self::Torque(_) => CommandKind::Torque,
+            Self::Moments(_) => CommandKind::Moments,
+        }
+    }
+}
+
+/// The kinds of [`Command`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandKind {
+    /// Body rate.
+    Rate,
+    /// Torque.
+    Torque,
+    /// Normalized moments.
+    Moments,
+}
+
+impl core::fmt::Display for CommandKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Rate => "body rates",
+            Self::Torque => "torques",
+            Self::Moments => "normalized moments",
+        })
+    }
+}
+
+/// The state of an attitude plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState {
+    /// Attitude, body -> NED.
+    pub q: UnitQuaternion<f64>,
+    /// Body rate [rad/s].
+    pub omega: Vector3<f64>,
+    /// ANT-X only: the lagged normalized moments the rotors actually produce; zero otherwise.
+    pub actuator: Vector3<f64>,
+}
+
+impl PlantState {
+    /// At `q`, turning at `omega`, actuators at rest.
+    pub fn new(q: UnitQuaternion<f64>, omega: Vector3<f64>) -> Self {
+        Self {
+            q,
+            omega,
+            actuator: Vector3::zeros(),
+        }
+    }
+}
+
+/// Inertia and its inverse, checked once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    j: Matrix3<f64>,
+    j_inv: Matrix3<f64>,
+}
+
+impl Inertia {
+    /// `None` unless `j` is symmetric positive-definite.
+    pub fn new(j: Matrix3<f64>) -> Option<Self> {
+        if !hybrid_core::mayhew::is_symmetric_positive_definite(&j) {
+            return None;
+        }
+        let j_inv = j.try_inverse()?;
+        Some(Self { j, j_inv })
+    }
+
+    /// `J` [kg m^2].
+    pub fn matrix(&self) -> &Matrix3<f64> {
+        &self.j
+    }
+
+    /// `J^-1`.
+    pub fn inverse(&self) -> &Matrix3<f64> {
+        &self.j_inv
+    }
+}
+
+/// An attitude plant; see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Plant {
+    /// Attitude driven by a commanded body rate.
+    Kinematic,
+    /// Rigid body driven by torque.
+    RigidBody {
+        /// Inertia.
+        inertia: Inertia,
+    },
+    /// ANT-X attitude plant driven by normalized moments.
+    AntxAttitude {
+        /// Inertia.
+        inertia: Inertia,
+        /// Torque per unit normalized moment [N m].
+        torque_max: Vector3<f64>,
+        /// Actuator time constant `tau_m` \[s\], > 0.
+        actuator_time_constant: f64,
+    },
+}
+
+impl Plant {
+    /// The ANT-X attitude plant with the parameters of SPEC section 4.
+    pub fn antx() -> Self {
+        Self::AntxAttitude {
+            inertia: Inertia::new(Matrix3::from_diagonal(&Vector3::from(ANTX_INERTIA_DIAG)))
+                .unwrap_or_else(|| unreachable!("the ANT-X inertia is SPD")),
+            torque_max: Vector3::from(ANTX_TORQUE_MAX),
+            actuator_time_constant: ANTX_ACTUATOR_TIME_CONSTANT,
+        }
+    }
+
+    /// The input this plant takes.
+    pub fn input(&self) -> CommandKind {
+        match self {
+            Self::Kinematic => CommandKind::Rate,
+            Self::RigidBody { .. } => CommandKind::Torque,
+            Self::AntxAttitude { .. } => CommandKind::Moments,
+        }
+    }
+
+    /// The inertia, when the plant has one.
+    pub fn inertia(&self) -> Option<&Inertia> {
+        match self {
+            Self::Kinematic => None,
+            Self::RigidBody { inertia } | Self::AntxAttitude { inertia, .. } => Some(inertia),
+        }
+    }
+
+    /// Advance `state` by `dt` \[s\] with `command` held. A command of the wrong kind (a caller
+    /// bug the engine rules out at validation) acts as zero input.
+    pub fn step(&self, state: &PlantState, command: &Command, dt: f64) -> PlantState {
+        let u = if command.kind() == self.input() {
+            command.vector()
+        } else {
+            Vector3::zeros()
+        };
+        match self {
+            Self::Kinematic => PlantState {
+                q: exp_map_step(&state.q, &u, dt),
+                omega: u,
+                actuator: Vector3::zeros(),
+            },
+            Self::RigidBody { inertia } => {
+                let (q, omega, _) =
+                    rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
+                        let accel =
+                            rigid_body::angular_acceleration(&inertia.j, &inertia.j_inv, w, &u);
+                        (accel, Vector3::zeros())
+                    });
+                PlantState::new(q, omega)
+            }
+            Self::AntxAttitude {
+                inertia,
+                torque_max,
+                actuator_time_constant,
+            } => {
+                let u = u.map(|x| x.clamp(-1.0, 1.0));
+                let inv_tau = 1.0 / actuator_time_constant;
+                let (q, omega, actuator) =
+                    rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
+                        let torque = a.component_mul(torque_max);
+                        (
+                            rigid_body::angular_acceleration(
+                                &inertia.j,
+                                &inertia.j_inv,
+                                w,
+                                &torque,
+                            ),
+                            (u - a) * inv_tau,
+                        )
+                    });
+                PlantState { q, omega, actuator }
+            }
+        }
+    }
+}

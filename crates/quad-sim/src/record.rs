@@ -1,0 +1,141 @@
+//! The recorder: every signal a plot or a metric needs, column by column (one `Vec` per
+//! signal, one row per plant step), so handing a column to MCAP or numpy is a slice.
+//!
+//! Quaternions are stored `[w, x, y, z]`; angles in radians; rates [rad/s]. The command
+//! column holds what the plant was driven with ([`CommandKind`] says which).
+
+use crate::plant::CommandKind;
+use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
+
+/// A quaternion as `[w, x, y, z]`.
+#[inline]
+pub fn wxyz(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    [q.w, q.i, q.j, q.k]
+}
+
+/// The columns of one run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Record {
+    /// What the command column holds.
+    pub command_kind: Option<CommandKind>,
+    /// Time \[s\] (plant tick times step, exact).
+    pub t: Vec<f64>,
+    /// True attitude, body -> NED, `[w, x, y, z]`.
+    pub q: Vec<[f64; 4]>,
+    /// Attitude the controller saw (noisy, delayed, held between samples).
+    pub q_meas: Vec<[f64; 4]>,
+    /// Desired attitude given to the controller (after the reference filter).
+    pub q_d: Vec<[f64; 4]>,
+    /// True attitude error `q_d^-1 (x) q`.
+    pub q_e: Vec<[f64; 4]>,
+    /// The controller's (measured) attitude error.
+    pub q_e_meas: Vec<[f64; 4]>,
+    /// True ZYX Euler angles (roll, pitch, yaw) \[rad\].
+    pub euler: Vec<[f64; 3]>,
+    /// Desired ZYX Euler angles \[rad\].
+    pub euler_d: Vec<[f64; 3]>,
+    /// True body rate [rad/s].
+    pub omega: Vec<[f64; 3]>,
+    /// Measured body rate [rad/s].
+    pub omega_meas: Vec<[f64; 3]>,
+    /// Desired body rate `omega_d`, desired frame [rad/s].
+    pub omega_d: Vec<[f64; 3]>,
+    /// Body-rate setpoint of a cascade [rad/s] (zero for torque laws).
+    pub rate_sp: Vec<[f64; 3]>,
+    /// Command to the plant (normalized moments, torque [N m] or rate [rad/s]).
+    pub command: Vec<[f64; 3]>,
+    /// Logic variable in force, +1 or -1.
+    pub h: Vec<i8>,
+    /// True attitude error angle \[rad\], in `[0, pi]`.
+    pub att_err: Vec<f64>,
+    /// Hybrid time of each jump: `(t \[s\], j)`, `j` the jump count after it.
+    pub jumps: Vec<(f64, u32)>,
+    /// Ticks at which the controller flagged an input fault.
+    pub faults: u32,
+}
+
+impl Record {
+    /// An empty record with room for `rows` rows in every column.
+    pub fn with_capacity(rows: usize) -> Self {
+        Self {
+            command_kind: None,
+            t: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows),
+            q_meas: Vec::with_capacity(rows),
+            q_d: Vec::with_capacity(rows),
+            q_e: Vec::with_capacity(rows),
+            q_e_meas: Vec::with_capacity(rows),
+            euler: Vec::with_capacity(rows),
+            euler_d: Vec::with_capacity(rows),
+            omega: Vec::with_capacity(rows),
+            omega_meas: Vec::with_capacity(rows),
+            omega_d: Vec::with_capacity(rows),
+            rate_sp: Vec::with_capacity(rows),
+            command: Vec::with_capacity(rows),
+            h: Vec::with_capacity(rows),
+            att_err: Vec::with_capacity(rows),
+            jumps: Vec::new(),
+            faults: 0,
+        }
+    }
+
+    /// Rows recorded.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// One row, as the engine produces it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Time \[s\].
+    pub t: f64,
+    /// True attitude.
+    pub q: UnitQuaternion<f64>,
+    /// Measured attitude.
+    pub q_meas: UnitQuaternion<f64>,
+    /// Desired attitude.
+    pub q_d: UnitQuaternion<f64>,
+    /// Controller's error quaternion.
+    pub q_e_meas: UnitQuaternion<f64>,
+    /// True rate.
+    pub omega: Vector3<f64>,
+    /// Measured rate.
+    pub omega_meas: Vector3<f64>,
+    /// Desired rate.
+    pub omega_d: Vector3<f64>,
+    /// Rate setpoint.
+    pub rate_sp: Vector3<f64>,
+    /// Command.
+    pub command: Vector3<f64>,
+    /// Logic variable.
+    pub h: i8,
+}
+
+impl Record {
+    /// Append a row (derived columns: true error, Euler angles, error angle).
+    pub fn push(&mut self, row: &Row) {
+        let q_e = hybrid_core::quat::error_quaternion(&row.q_d, &row.q);
+        self.t.push(row.t);
+        self.q.push(wxyz(&row.q));
+        self.q_meas.push(wxyz(&row.q_meas));
+        self.q_d.push(wxyz(&row.q_d));
+        self.q_e.push(wxyz(&q_e));
+        self.q_e_meas.push(wxyz(&row.q_e_meas));
+        self.euler.push(hybrid_core::quat::euler_zyx(&row.q).into());
+        self.euler_d
+            .push(hybrid_core::quat::euler_zyx(&row.q_d).into());
+        self.omega.push(row.omega.into());
+        self.omega_meas.push(row.omega_meas.into());
+        self.omega_d.push(row.omega_d.into());
+        self.rate_sp.push(row.rate_sp.into());
+        self.command.push(row.command.into());
+        self.h.push(row.h);
+        self.att_err.push(hybrid_core::quat::rotation_angle(&q_e));
+    }
+}

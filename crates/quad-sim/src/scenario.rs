@@ -1,0 +1,1206 @@
+//! Scenarios: the TOML file model (serde, unknown keys rejected) and its validation into a
+//! [`Scenario`] the engine runs. Degrees appear only here, at the edge (`*_deg` keys); every
+//! key carries its unit in its name.
+//!
+//! ```toml
+//! name = "yaw180_noise"
+//! duration_s = 3.0
+//! seed = 1
+//! [rates]                 # Hz; plant_hz must be a multiple of the loop rates
+//! plant_hz = 1000         # default 1000
+//! rate_loop_hz = 1000     # default 1000
+//! attitude_loop_hz = 250  # default 250 (also the attitude sensor's rate)
+//! [plant]
+//! kind = "antx_attitude"  # kinematic | rigid_body | antx_attitude
+//! [initial]
+//! attitude_euler_deg = [0, 0, 0]   # roll, pitch, yaw (ZYX); or attitude_quat_wxyz
+//! [reference]
+//! kind = "hold"                    # hold | sinusoidal_rate
+//! attitude_euler_deg = [0, 0, -180]
+//! [noise.attitude]
+//! kind = "uniform"                 # none | uniform | gaussian | adversarial
+//! sigma = 0.0349
+//! [[controllers]]
+//! kind = "baseline"                # baseline | hybrid | continuous | mayhew | hybrid_pid_like | antx_hybrid_pid
+//! [[controllers]]
+//! kind = "hybrid"
+//! delta = 0.11
+//! ```
+//!
+//! Defaults are the values of SPEC section 4 (ANT-X parameters, rates) and, for controller
+//! gains, the thesis' (see [`ControllerSpec`]).
+
+use crate::plant::{
+    ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_TORQUE_MAX, CommandKind, Inertia, Plant,
+    PlantState,
+};
+use crate::reference::Reference;
+use crate::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
+use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use hybrid_core::quat::{from_euler_zyx, safe_normalize};
+use hybrid_core::reference::{FilterDiscretization, ReferenceFilterConfig};
+use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
+use hybrid_core::{
+    AttitudeConfig, CascadeConfig, ConfigError, HybridTorqueConfig, LogicVar, RatePidConfig,
+    SignRule,
+};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+
+// ------------------------------------------------------------------ errors
+
+/// A scenario that cannot be used: where (file, field) and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Not valid TOML, or a key unknown, missing or of the wrong type.
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file (or `<string>`).
+        file: String,
+        /// What the parser says, with the key path.
+        message: String,
+    },
+    /// A value out of range, inconsistent or unusable.
+    #[error("{file}: {field}: {reason}")]
+    Invalid {
+        /// The file (or `<string>`).
+        file: String,
+        /// The key path, e.g. `controllers[1].delta`.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A field-level problem before the file name is known.
+#[derive(Debug, Clone, PartialEq)]
+struct Problem {
+    field: String,
+    reason: String,
+}
+
+fn problem(field: impl Into<String>, reason: impl fmt::Display) -> Problem {
+    Problem {
+        field: field.into(),
+        reason: reason.to_string(),
+    }
+}
+
+fn from_config(prefix: &str, e: ConfigError) -> Problem {
+    // The core names its fields by config path ("rate.gain_i"); keep the scenario prefix.
+    let axis = e.axis.map(|a| format!("[{a}]")).unwrap_or_default();
+    problem(
+        format!("{prefix}{axis}"),
+        format!("{} ({} in the core config)", e.problem, e.field),
+    )
+}
+
+// ------------------------------------------------------------------ file model
+
+/// Loop rates \[Hz\] (SPEC section 4 defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RatesSpec {
+    /// Plant integration rate (RK4 steps per second).
+    pub plant_hz: f64,
+    /// Rate loop, gyro and torque laws.
+    pub rate_loop_hz: f64,
+    /// Attitude loop and attitude sensor.
+    pub attitude_loop_hz: f64,
+}
+
+impl Default for RatesSpec {
+    fn default() -> Self {
+        Self {
+            plant_hz: 1000.0,
+            rate_loop_hz: 1000.0,
+            attitude_loop_hz: 250.0,
+        }
+    }
+}
+
+/// A 3x3 matrix as a scalar (times I), a diagonal, or rows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MatrixSpec {
+    /// `s I`.
+    Scalar(f64),
+    /// `diag(d)`.
+    Diagonal([f64; 3]),
+    /// Row by row.
+    Rows([[f64; 3]; 3]),
+}
+
+impl MatrixSpec {
+    /// As a matrix.
+    pub fn matrix(&self) -> Matrix3<f64> {
+        match self {
+            Self::Scalar(s) => Matrix3::identity() * *s,
+            Self::Diagonal(d) => Matrix3::from_diagonal(&Vector3::from(*d)),
+            Self::Rows(r) => Matrix3::from_fn(|i, j| r[i][j]),
+        }
+    }
+}
+
+/// Which plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// Attitude kinematics driven by body rate.
+    Kinematic,
+    /// Rigid body driven by torque.
+    RigidBody,
+    /// ANT-X attitude plant driven by normalized moments.
+    AntxAttitude,
+}
+
+/// `[plant]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Which plant.
+    pub kind: PlantKind,
+    /// Inertia [kg m^2]: required for `rigid_body`; ANT-X's (3.7) by default for
+    /// `antx_attitude`.
+    pub inertia_kg_m2: Option<MatrixSpec>,
+    /// `antx_attitude`: torque for a unit normalized moment [N m], default (0.166, 0.166, 0.047).
+    pub torque_max_n_m: Option<[f64; 3]>,
+    /// `antx_attitude`: actuator time constant \[s\], default 0.02.
+    pub actuator_time_constant_s: Option<f64>,
+}
+
+/// An attitude given as ZYX Euler angles \[deg\] or as a quaternion `[w, x, y, z]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Roll, pitch, yaw \[deg\].
+    pub attitude_euler_deg: Option<[f64; 3]>,
+    /// `[w, x, y, z]`, normalized on load.
+    pub attitude_quat_wxyz: Option<[f64; 4]>,
+    /// Body rate [rad/s], default zero.
+    pub rate_rad_s: Option<[f64; 3]>,
+}
+
+/// Which reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// Hold one attitude.
+    Hold,
+    /// `omega_d = a sin(f t)`.
+    SinusoidalRate,
+}
+
+/// `[reference.filter]`: the S^3 reference filter (2.35)-(2.38).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FilterSpec {
+    /// `w_n` [rad/s], default 20.
+    pub natural_frequency_rad_s: f64,
+    /// `xi`, default 1.
+    pub damping: f64,
+    /// `forward_euler` (the thesis', default) or `exponential_map`.
+    pub discretization: FilterDiscretization,
+}
+
+impl Default for FilterSpec {
+    fn default() -> Self {
+        Self {
+            natural_frequency_rad_s: 20.0,
+            damping: 1.0,
+            discretization: FilterDiscretization::ForwardEuler,
+        }
+    }
+}
+
+/// `[reference]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// Which reference.
+    pub kind: ReferenceKind,
+    /// The held attitude, or `q_d(0)` \[deg\].
+    pub attitude_euler_deg: Option<[f64; 3]>,
+    /// The same as a quaternion `[w, x, y, z]`.
+    pub attitude_quat_wxyz: Option<[f64; 4]>,
+    /// `sinusoidal_rate`: amplitude vector `a` [rad/s], desired frame.
+    pub rate_amplitude_rad_s: Option<[f64; 3]>,
+    /// `sinusoidal_rate`: angular frequency `f` [rad/s].
+    pub rate_frequency_rad_s: Option<f64>,
+    /// Pass the reference through the S^3 filter before the controllers.
+    pub filter: Option<FilterSpec>,
+}
+
+/// Which attitude noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeNoiseKind {
+    /// None.
+    None,
+    /// Uniform, per quaternion component (the thesis').
+    Uniform,
+    /// Gaussian, per quaternion component.
+    Gaussian,
+    /// The adversarial flip near `eta_e = 0`.
+    Adversarial,
+}
+
+/// `[noise.attitude]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeNoiseSpec {
+    /// Which noise.
+    pub kind: AttitudeNoiseKind,
+    /// `uniform`, `gaussian`: standard deviation per quaternion component.
+    pub sigma: Option<f64>,
+    /// `adversarial`: band of `|eta_e|`, default 0.1.
+    pub alpha: Option<f64>,
+    /// `adversarial`: look-ahead \[s\], default 0.1.
+    pub lambda_s: Option<f64>,
+    /// Measurement delay \[s\], default 0; a whole number of plant steps.
+    pub delay_s: Option<f64>,
+}
+
+/// `[noise.gyro]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GyroNoiseSpec {
+    /// White noise per sample [rad/s].
+    pub sigma_rad_s: f64,
+    /// Constant bias [rad/s].
+    pub bias_rad_s: [f64; 3],
+    /// Bias random walk [rad/s/sqrt(s)].
+    pub bias_walk_rad_s_sqrt_s: f64,
+}
+
+/// `[noise]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Attitude noise, none by default.
+    pub attitude: Option<AttitudeNoiseSpec>,
+    /// Gyro noise, none by default.
+    pub gyro: Option<GyroNoiseSpec>,
+    /// Angular-acceleration low-pass cut-off \[Hz\], default 30 (PX4 `IMU_DGYRO_CUTOFF`).
+    pub angular_accel_cutoff_hz: Option<f64>,
+}
+
+/// Which controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// PX4's cascade, sign of `canonical()` (1.34).
+    Baseline,
+    /// The hybrid kinematic cascade (2.33), hysteresis `delta`.
+    Hybrid,
+    /// The continuous cascade (sign fixed at `h0`).
+    Continuous,
+    /// Mayhew's hybrid torque law (2.23).
+    Mayhew,
+    /// Su's hybrid PID-like tracking law (2.30).
+    HybridPidLike,
+    /// The ANT-X hybrid PID (2.34).
+    AntxHybridPid,
+}
+
+impl ControllerKind {
+    /// The snake_case name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Baseline => "baseline",
+            Self::Hybrid => "hybrid",
+            Self::Continuous => "continuous",
+            Self::Mayhew => "mayhew",
+            Self::HybridPidLike => "hybrid_pid_like",
+            Self::AntxHybridPid => "antx_hybrid_pid",
+        }
+    }
+
+    fn is_cascade(&self) -> bool {
+        matches!(self, Self::Baseline | Self::Hybrid | Self::Continuous)
+    }
+}
+
+/// `[[controllers]]`: one controller to run on the scenario; every parameter is optional
+/// and defaults to the thesis' value for that law:
+/// - cascades: `kp = [10, 10, 2.8]`, `yaw_weight = 1`, `rate_limit_rad_s = [10, 10, 10]`,
+///   rate PID of Table 3.2 (`rate_p`, `rate_i`, `rate_d`, `rate_ff`,
+///   `rate_integrator_limit`); `hybrid` has `delta = 0.11`;
+/// - `mayhew`: `c = 1`, `k_omega = 2` (times I), `delta = 0.11`;
+/// - `hybrid_pid_like`: `c_i = 0.1`, `c_d = 15`, `c_p = 25`, `delta = 0.11`, `inertia_kg_m2`
+///   the plant's;
+/// - `antx_hybrid_pid`: `c_i = [18, 18, 0.003]`, `c_d = [0.1, 0.1, 0.2]`, `c_p = 0.008`,
+///   `delta = 0.11`, `inertia_kg_m2` ANT-X's.
+///
+/// `h0` (+1 or -1, default +1) is the initial logic variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Which law.
+    pub kind: ControllerKind,
+    /// Name in tables and logs; defaults to the kind (made unique with `-2`, `-3`, ...).
+    pub label: Option<String>,
+    /// Initial logic variable, +1 or -1.
+    pub h0: Option<i8>,
+    /// Hysteresis half-width (`hybrid`, `mayhew`, `hybrid_pid_like`, `antx_hybrid_pid`).
+    pub delta: Option<f64>,
+    /// Cascades: attitude gains [1/s].
+    pub kp: Option<[f64; 3]>,
+    /// Cascades: yaw weight in [0, 1].
+    pub yaw_weight: Option<f64>,
+    /// Cascades: rate setpoint limits [rad/s].
+    pub rate_limit_rad_s: Option<[f64; 3]>,
+    /// Cascades: rate PID P.
+    pub rate_p: Option<[f64; 3]>,
+    /// Cascades: rate PID I.
+    pub rate_i: Option<[f64; 3]>,
+    /// Cascades: rate PID D.
+    pub rate_d: Option<[f64; 3]>,
+    /// Cascades: rate PID feed-forward.
+    pub rate_ff: Option<[f64; 3]>,
+    /// Cascades: rate PID integrator limit.
+    pub rate_integrator_limit: Option<[f64; 3]>,
+    /// `mayhew`: attitude gain `c` [N m].
+    pub c: Option<f64>,
+    /// `mayhew`: damping `K_omega` [N m s/rad].
+    pub k_omega: Option<MatrixSpec>,
+    /// Tracking laws: `C_i`.
+    pub c_i: Option<MatrixSpec>,
+    /// Tracking laws: `C_d`.
+    pub c_d: Option<MatrixSpec>,
+    /// Tracking laws: `c_p`.
+    pub c_p: Option<f64>,
+    /// Tracking laws: the controller's model of the inertia [kg m^2] (diagonal for
+    /// `antx_hybrid_pid`).
+    pub inertia_kg_m2: Option<MatrixSpec>,
+    /// `antx_hybrid_pid`: conditional integration while saturated (default true).
+    pub anti_windup: Option<bool>,
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Short name.
+    pub name: String,
+    /// One line for listings.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time \[s\].
+    pub duration_s: f64,
+    /// Seed of the run's RNG (every controller sees the same noise realization).
+    #[serde(default)]
+    pub seed: u64,
+    /// Loop rates.
+    #[serde(default)]
+    pub rates: RatesSpec,
+    /// The plant.
+    pub plant: PlantSpec,
+    /// Initial state.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// What to follow.
+    pub reference: ReferenceSpec,
+    /// Sensor noise.
+    #[serde(default)]
+    pub noise: NoiseSpec,
+    /// The controllers, each run on the same conditions.
+    pub controllers: Vec<ControllerSpec>,
+}
+
+// ------------------------------------------------------------------ validated model
+
+/// Integer schedule of a run: every loop is a whole divider of the plant rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Timing {
+    /// Plant steps per second.
+    pub plant_hz: u32,
+    /// Plant steps per rate-loop tick.
+    pub rate_divider: u32,
+    /// Plant steps per attitude-loop tick.
+    pub attitude_divider: u32,
+    /// Plant steps in the run.
+    pub steps: u64,
+}
+
+impl Timing {
+    /// Plant step \[s\].
+    pub fn dt(&self) -> f64 {
+        1.0 / f64::from(self.plant_hz)
+    }
+
+    /// Rate-loop period \[s\].
+    pub fn rate_dt(&self) -> f64 {
+        f64::from(self.rate_divider) / f64::from(self.plant_hz)
+    }
+
+    /// Time of plant step `k` \[s\] (exact: an integer tick times the step).
+    pub fn time(&self, k: u64) -> f64 {
+        k as f64 / f64::from(self.plant_hz)
+    }
+}
+
+/// A controller ready to build.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControllerConfig {
+    /// Baseline, hybrid or continuous cascade.
+    Cascade(CascadeConfig<f64>),
+    /// Mayhew's law.
+    Mayhew(HybridTorqueConfig<f64>),
+    /// Su's law.
+    HybridPidLike(HybridPidLikeConfig<f64>),
+    /// The ANT-X hybrid PID.
+    AntxHybridPid(AntxHybridPidConfig<f64>),
+}
+
+impl ControllerConfig {
+    /// What the controller outputs on this plant.
+    pub fn output(&self, plant: &Plant) -> CommandKind {
+        match self {
+            Self::Cascade(_) if matches!(plant, Plant::Kinematic) => CommandKind::Rate,
+            Self::Cascade(_) | Self::AntxHybridPid(_) => CommandKind::Moments,
+            Self::Mayhew(_) | Self::HybridPidLike(_) => CommandKind::Torque,
+        }
+    }
+}
+
+/// One validated controller entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSetup {
+    /// Unique label.
+    pub label: String,
+    /// The law.
+    pub kind: ControllerKind,
+    /// Initial `h`.
+    pub h0: LogicVar,
+    /// Its config.
+    pub config: ControllerConfig,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file it came from, as parsed (stored in logs so a log reproduces its run).
+    pub file: ScenarioFile,
+    /// Schedule.
+    pub timing: Timing,
+    /// The plant.
+    pub plant: Plant,
+    /// Initial plant state.
+    pub initial: PlantState,
+    /// The reference.
+    pub reference: Reference,
+    /// The reference filter, if on.
+    pub filter: Option<ReferenceFilterConfig<f64>>,
+    /// Sensors.
+    pub sensors: SensorConfig,
+    /// The controllers.
+    pub controllers: Vec<ControllerSetup>,
+}
+
+impl Scenario {
+    /// Load and validate a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_toml_named(&text, &file)
+    }
+
+    /// Parse and validate TOML text (errors name the file as `<string>`).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        Self::from_toml_named(text, "<string>")
+    }
+
+    /// Parse and validate TOML text, naming it `file` in errors.
+    pub fn from_toml_named(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let parsed = parse_file(text).map_err(|message| ScenarioError::Parse {
+            file: file.to_string(),
+            message,
+        })?;
+        Self::from_file(parsed).map_err(|p| ScenarioError::Invalid {
+            file: file.to_string(),
+            field: p.field,
+            reason: p.reason,
+        })
+    }
+
+    /// Validate an already-parsed file model.
+    pub fn from_file_model(file: ScenarioFile) -> Result<Self, ScenarioError> {
+        Self::from_file(file).map_err(|p| ScenarioError::Invalid {
+            file: "<model>".to_string(),
+            field: p.field,
+            reason: p.reason,
+        })
+    }
+
+    /// The same scenario with another seed.
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut s = self.clone();
+        s.file.seed = seed;
+        s
+    }
+
+    /// The seed.
+    pub fn seed(&self) -> u64 {
+        self.file.seed
+    }
+
+    /// The scenario as TOML (what was loaded, normalized).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).unwrap_or_default()
+    }
+
+    fn from_file(file: ScenarioFile) -> Result<Self, Problem> {
+        let timing = timing(&file)?;
+        let plant = plant(&file.plant)?;
+        let initial = PlantState::new(
+            attitude(
+                "initial",
+                file.initial.attitude_euler_deg,
+                file.initial.attitude_quat_wxyz,
+                true,
+            )?,
+            vector3(
+                "initial.rate_rad_s",
+                file.initial.rate_rad_s.unwrap_or([0.0; 3]),
+            )?,
+        );
+        let reference = reference(&file.reference)?;
+        let filter = file
+            .reference
+            .filter
+            .map(|f| filter_config(&f, &timing))
+            .transpose()?;
+        let sensors = sensors(&file.noise, &timing)?;
+        if file.controllers.is_empty() {
+            return Err(problem("controllers", "at least one controller is needed"));
+        }
+        let mut controllers = Vec::with_capacity(file.controllers.len());
+        for (i, spec) in file.controllers.iter().enumerate() {
+            let setup = controller(i, spec, &plant, &timing)?;
+            controllers.push(setup);
+        }
+        unique_labels(&mut controllers);
+        Ok(Self {
+            file,
+            timing,
+            plant,
+            initial,
+            reference,
+            filter,
+            sensors,
+            controllers,
+        })
+    }
+}
+
+fn parse_file(text: &str) -> Result<ScenarioFile, String> {
+    let de = toml::Deserializer::parse(text).map_err(|e| e.to_string())?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().trim().to_string();
+        let at = inner
+            .span()
+            .map(|s| {
+                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                format!(" (line {line})")
+            })
+            .unwrap_or_default();
+        if path.is_empty() || path == "." {
+            format!("{msg}{at}")
+        } else {
+            format!("{path}: {msg}{at}")
+        }
+    })
+}
+
+fn finite(field: &str, x: f64) -> Result<f64, Problem> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be finite (got {x})")))
+    }
+}
+
+fn positive(field: &str, x: f64) -> Result<f64, Problem> {
+    finite(field, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be > 0 (got {x})")))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<f64, Problem> {
+    finite(field, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be >= 0 (got {x})")))
+    }
+}
+
+fn vector3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Problem> {
+    for (i, x) in v.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(Vector3::from(v))
+}
+
+fn spd(field: &str, m: &MatrixSpec) -> Result<Matrix3<f64>, Problem> {
+    let mat = m.matrix();
+    if mat.iter().any(|x| !x.is_finite()) {
+        return Err(problem(field, "must be finite"));
+    }
+    if !hybrid_core::mayhew::is_symmetric_positive_definite(&mat) {
+        return Err(problem(
+            field,
+            format!("must be symmetric positive-definite (got {mat:?})"),
+        ));
+    }
+    Ok(mat)
+}
+
+/// A diagonal matrix's diagonal, each entry > 0.
+fn diagonal(field: &str, m: &MatrixSpec) -> Result<Vector3<f64>, Problem> {
+    let mat = m.matrix();
+    let d = mat.diagonal();
+    if (mat - Matrix3::from_diagonal(&d)).amax() != 0.0 {
+        return Err(problem(
+            field,
+            "must be diagonal (a scalar or three numbers)",
+        ));
+    }
+    for i in 0..3 {
+        positive(&format!("{field}[{i}]"), d[i])?;
+    }
+    Ok(d)
+}
+
+fn attitude(
+    prefix: &str,
+    euler_deg: Option<[f64; 3]>,
+    quat: Option<[f64; 4]>,
+    optional: bool,
+) -> Result<UnitQuaternion<f64>, Problem> {
+    match (euler_deg, quat) {
+        (Some(_), Some(_)) => Err(problem(
+            format!("{prefix}.attitude_euler_deg"),
+            "give either attitude_euler_deg or attitude_quat_wxyz, not both",
+        )),
+        (Some(e), None) => {
+            let e = vector3(&format!("{prefix}.attitude_euler_deg"), e)?;
+            if e.y.abs() > 90.0 {
+                return Err(problem(
+                    format!("{prefix}.attitude_euler_deg[1]"),
+                    format!("pitch must be in [-90, 90] deg (got {})", e.y),
+                ));
+            }
+            Ok(from_euler_zyx(
+                e.x.to_radians(),
+                e.y.to_radians(),
+                e.z.to_radians(),
+            ))
+        }
+        (None, Some(q)) => {
+            let field = format!("{prefix}.attitude_quat_wxyz");
+            for (i, x) in q.iter().enumerate() {
+                finite(&format!("{field}[{i}]"), *x)?;
+            }
+            safe_normalize(&Quaternion::new(q[0], q[1], q[2], q[3]))
+                .ok_or_else(|| problem(field, "must not be zero"))
+        }
+        (None, None) if optional => Ok(UnitQuaternion::identity()),
+        (None, None) => Err(problem(
+            format!("{prefix}.attitude_euler_deg"),
+            "missing: give attitude_euler_deg or attitude_quat_wxyz",
+        )),
+    }
+}
+
+fn divider(field: &str, plant_hz: f64, loop_hz: f64) -> Result<u32, Problem> {
+    positive(field, loop_hz)?;
+    let ratio = plant_hz / loop_hz;
+    let n = ratio.round();
+    if n < 1.0 || (ratio - n).abs() > 1e-9 * ratio {
+        return Err(problem(
+            field,
+            format!(
+                "must divide rates.plant_hz = {plant_hz} into a whole number of steps (got {loop_hz})"
+            ),
+        ));
+    }
+    Ok(n as u32)
+}
+
+fn timing(file: &ScenarioFile) -> Result<Timing, Problem> {
+    let r = &file.rates;
+    positive("rates.plant_hz", r.plant_hz)?;
+    if r.plant_hz.fract() != 0.0 || r.plant_hz > 1e6 {
+        return Err(problem(
+            "rates.plant_hz",
+            format!(
+                "must be a whole number of Hz up to 1e6 (got {})",
+                r.plant_hz
+            ),
+        ));
+    }
+    let rate_divider = divider("rates.rate_loop_hz", r.plant_hz, r.rate_loop_hz)?;
+    let attitude_divider = divider("rates.attitude_loop_hz", r.plant_hz, r.attitude_loop_hz)?;
+    if attitude_divider % rate_divider != 0 {
+        return Err(problem(
+            "rates.attitude_loop_hz",
+            format!(
+                "must divide rates.rate_loop_hz = {} evenly (got {})",
+                r.rate_loop_hz, r.attitude_loop_hz
+            ),
+        ));
+    }
+    let duration = positive("duration_s", file.duration_s)?;
+    let steps = (duration * r.plant_hz).round();
+    if steps > 1e10 {
+        return Err(problem(
+            "duration_s",
+            format!("too long: {steps} plant steps"),
+        ));
+    }
+    Ok(Timing {
+        plant_hz: r.plant_hz as u32,
+        rate_divider,
+        attitude_divider,
+        steps: steps as u64,
+    })
+}
+
+fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
+    let only_antx = |present: bool, key: &str| {
+        if present && spec.kind != PlantKind::AntxAttitude {
+            Err(problem(
+                format!("plant.{key}"),
+                "only for kind = \"antx_attitude\"",
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    only_antx(spec.torque_max_n_m.is_some(), "torque_max_n_m")?;
+    only_antx(
+        spec.actuator_time_constant_s.is_some(),
+        "actuator_time_constant_s",
+    )?;
+    let inertia = |default: Option<[f64; 3]>| -> Result<Inertia, Problem> {
+        let m = match (spec.inertia_kg_m2, default) {
+            (Some(m), _) => spd("plant.inertia_kg_m2", &m)?,
+            (None, Some(d)) => Matrix3::from_diagonal(&Vector3::from(d)),
+            (None, None) => {
+                return Err(problem(
+                    "plant.inertia_kg_m2",
+                    "missing (required for this plant)",
+                ));
+            }
+        };
+        Inertia::new(m)
+            .ok_or_else(|| problem("plant.inertia_kg_m2", "must be symmetric positive-definite"))
+    };
+    Ok(match spec.kind {
+        PlantKind::Kinematic => {
+            if spec.inertia_kg_m2.is_some() {
+                return Err(problem(
+                    "plant.inertia_kg_m2",
+                    "a kinematic plant has no inertia",
+                ));
+            }
+            Plant::Kinematic
+        }
+        PlantKind::RigidBody => Plant::RigidBody {
+            inertia: inertia(None)?,
+        },
+        PlantKind::AntxAttitude => {
+            let torque_max = vector3(
+                "plant.torque_max_n_m",
+                spec.torque_max_n_m.unwrap_or(ANTX_TORQUE_MAX),
+            )?;
+            for i in 0..3 {
+                positive(&format!("plant.torque_max_n_m[{i}]"), torque_max[i])?;
+            }
+            Plant::AntxAttitude {
+                inertia: inertia(Some(ANTX_INERTIA_DIAG))?,
+                torque_max,
+                actuator_time_constant: positive(
+                    "plant.actuator_time_constant_s",
+                    spec.actuator_time_constant_s
+                        .unwrap_or(ANTX_ACTUATOR_TIME_CONSTANT),
+                )?,
+            }
+        }
+    })
+}
+
+fn reference(spec: &ReferenceSpec) -> Result<Reference, Problem> {
+    let q = attitude(
+        "reference",
+        spec.attitude_euler_deg,
+        spec.attitude_quat_wxyz,
+        false,
+    )?;
+    match spec.kind {
+        ReferenceKind::Hold => {
+            if spec.rate_amplitude_rad_s.is_some() || spec.rate_frequency_rad_s.is_some() {
+                return Err(problem(
+                    "reference.rate_amplitude_rad_s",
+                    "only for kind = \"sinusoidal_rate\"",
+                ));
+            }
+            Ok(Reference::Hold { q_d: q })
+        }
+        ReferenceKind::SinusoidalRate => {
+            let a = spec
+                .rate_amplitude_rad_s
+                .ok_or_else(|| problem("reference.rate_amplitude_rad_s", "missing"))?;
+            let f = spec
+                .rate_frequency_rad_s
+                .ok_or_else(|| problem("reference.rate_frequency_rad_s", "missing"))?;
+            Ok(Reference::SinusoidalRate {
+                q0: q,
+                amplitude: vector3("reference.rate_amplitude_rad_s", a)?,
+                frequency: positive("reference.rate_frequency_rad_s", f)?,
+            })
+        }
+    }
+}
+
+fn filter_config(f: &FilterSpec, _timing: &Timing) -> Result<ReferenceFilterConfig<f64>, Problem> {
+    let mut c = ReferenceFilterConfig::thesis();
+    c.natural_frequency = positive(
+        "reference.filter.natural_frequency_rad_s",
+        f.natural_frequency_rad_s,
+    )?;
+    c.damping = non_negative("reference.filter.damping", f.damping)?;
+    c.discretization = f.discretization;
+    Ok(c)
+}
+
+fn sensors(spec: &NoiseSpec, timing: &Timing) -> Result<SensorConfig, Problem> {
+    let mut cfg = SensorConfig::default();
+    if let Some(a) = spec.attitude {
+        let sigma = || -> Result<f64, Problem> {
+            non_negative(
+                "noise.attitude.sigma",
+                a.sigma
+                    .ok_or_else(|| problem("noise.attitude.sigma", "missing"))?,
+            )
+        };
+        let not_for = |present: bool, key: &str| {
+            if present {
+                Err(problem(
+                    format!("noise.attitude.{key}"),
+                    "not a parameter of this noise kind",
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        cfg.attitude = match a.kind {
+            AttitudeNoiseKind::None => {
+                not_for(a.sigma.is_some(), "sigma")?;
+                AttitudeNoise::None
+            }
+            AttitudeNoiseKind::Uniform => AttitudeNoise::Uniform { sigma: sigma()? },
+            AttitudeNoiseKind::Gaussian => AttitudeNoise::Gaussian { sigma: sigma()? },
+            AttitudeNoiseKind::Adversarial => {
+                not_for(a.sigma.is_some(), "sigma")?;
+                let alpha = non_negative("noise.attitude.alpha", a.alpha.unwrap_or(0.1))?;
+                if alpha > 1.0 {
+                    return Err(problem(
+                        "noise.attitude.alpha",
+                        format!("must be <= 1 (got {alpha})"),
+                    ));
+                }
+                AttitudeNoise::Adversarial {
+                    alpha,
+                    lambda: non_negative("noise.attitude.lambda_s", a.lambda_s.unwrap_or(0.1))?,
+                }
+            }
+        };
+        if a.kind != AttitudeNoiseKind::Adversarial {
+            not_for(a.alpha.is_some(), "alpha")?;
+            not_for(a.lambda_s.is_some(), "lambda_s")?;
+        }
+        let delay = non_negative("noise.attitude.delay_s", a.delay_s.unwrap_or(0.0))?;
+        let steps = delay * f64::from(timing.plant_hz);
+        if (steps - steps.round()).abs() > 1e-6 || steps > 1e6 {
+            return Err(problem(
+                "noise.attitude.delay_s",
+                format!(
+                    "must be a whole number of plant steps of {} s (got {delay})",
+                    timing.dt()
+                ),
+            ));
+        }
+        cfg.attitude_delay_steps = steps.round() as usize;
+    }
+    if let Some(g) = spec.gyro {
+        cfg.gyro = GyroNoise {
+            sigma: non_negative("noise.gyro.sigma_rad_s", g.sigma_rad_s)?,
+            bias: vector3("noise.gyro.bias_rad_s", g.bias_rad_s)?,
+            bias_walk: non_negative(
+                "noise.gyro.bias_walk_rad_s_sqrt_s",
+                g.bias_walk_rad_s_sqrt_s,
+            )?,
+        };
+    }
+    if let Some(fc) = spec.angular_accel_cutoff_hz {
+        cfg.alpha_cutoff_hz = non_negative("noise.angular_accel_cutoff_hz", fc)?;
+    }
+    Ok(cfg)
+}
+
+fn controller(
+    i: usize,
+    spec: &ControllerSpec,
+    plant: &Plant,
+    timing: &Timing,
+) -> Result<ControllerSetup, Problem> {
+    let at = |key: &str| format!("controllers[{i}].{key}");
+    let kind = spec.kind;
+    // Parameters each kind accepts.
+    let cascade_keys = [
+        ("kp", spec.kp.is_some()),
+        ("yaw_weight", spec.yaw_weight.is_some()),
+        ("rate_limit_rad_s", spec.rate_limit_rad_s.is_some()),
+        ("rate_p", spec.rate_p.is_some()),
+        ("rate_i", spec.rate_i.is_some()),
+        ("rate_d", spec.rate_d.is_some()),
+        ("rate_ff", spec.rate_ff.is_some()),
+        (
+            "rate_integrator_limit",
+            spec.rate_integrator_limit.is_some(),
+        ),
+    ];
+    let mayhew_keys = [("c", spec.c.is_some()), ("k_omega", spec.k_omega.is_some())];
+    let tracking_keys = [
+        ("c_i", spec.c_i.is_some()),
+        ("c_d", spec.c_d.is_some()),
+        ("c_p", spec.c_p.is_some()),
+        ("inertia_kg_m2", spec.inertia_kg_m2.is_some()),
+        ("anti_windup", spec.anti_windup.is_some()),
+    ];
+    let allowed: &[&str] = match kind {
+        ControllerKind::Baseline | ControllerKind::Continuous | ControllerKind::Hybrid => &[
+            "kp",
+            "yaw_weight",
+            "rate_limit_rad_s",
+            "rate_p",
+            "rate_i",
+            "rate_d",
+            "rate_ff",
+            "rate_integrator_limit",
+        ],
+        ControllerKind::Mayhew => &["c", "k_omega"],
+        ControllerKind::HybridPidLike => &["c_i", "c_d", "c_p", "inertia_kg_m2"],
+        ControllerKind::AntxHybridPid => &["c_i", "c_d", "c_p", "inertia_kg_m2", "anti_windup"],
+    };
+    for (key, present) in cascade_keys
+        .iter()
+        .chain(&mayhew_keys)
+        .chain(&tracking_keys)
+    {
+        if *present && !allowed.contains(key) {
+            return Err(problem(
+                at(key),
+                format!("not a parameter of `{}`", kind.name()),
+            ));
+        }
+    }
+    if spec.delta.is_some() && matches!(kind, ControllerKind::Baseline | ControllerKind::Continuous)
+    {
+        return Err(problem(
+            at("delta"),
+            format!("`{}` has no hysteresis", kind.name()),
+        ));
+    }
+    let h0 = match spec.h0.unwrap_or(1) {
+        1 => LogicVar::Pos,
+        -1 => LogicVar::Neg,
+        other => return Err(problem(at("h0"), format!("must be 1 or -1 (got {other})"))),
+    };
+    let delta =
+        || -> Result<f64, Problem> { non_negative(&at("delta"), spec.delta.unwrap_or(0.11)) };
+    let v3 =
+        |key: &str, v: Option<[f64; 3]>, default: Vector3<f64>| -> Result<Vector3<f64>, Problem> {
+            v.map(|v| vector3(&at(key), v))
+                .transpose()
+                .map(|o| o.unwrap_or(default))
+        };
+    let config = if kind.is_cascade() {
+        let rule = match kind {
+            ControllerKind::Baseline => SignRule::Px4Canonical,
+            ControllerKind::Hybrid => SignRule::Hysteresis { delta: delta()? },
+            _ => SignRule::continuous(),
+        };
+        let d = CascadeConfig::thesis(rule);
+        let config = CascadeConfig {
+            attitude: AttitudeConfig {
+                kp: v3("kp", spec.kp, d.attitude.kp)?,
+                yaw_weight: finite(
+                    &at("yaw_weight"),
+                    spec.yaw_weight.unwrap_or(d.attitude.yaw_weight),
+                )?,
+                rate_limit: v3(
+                    "rate_limit_rad_s",
+                    spec.rate_limit_rad_s,
+                    d.attitude.rate_limit,
+                )?,
+                sign_rule: rule,
+            },
+            rate: RatePidConfig {
+                gain_p: v3("rate_p", spec.rate_p, d.rate.gain_p)?,
+                gain_i: v3("rate_i", spec.rate_i, d.rate.gain_i)?,
+                gain_d: v3("rate_d", spec.rate_d, d.rate.gain_d)?,
+                gain_ff: v3("rate_ff", spec.rate_ff, d.rate.gain_ff)?,
+                integrator_limit: v3(
+                    "rate_integrator_limit",
+                    spec.rate_integrator_limit,
+                    d.rate.integrator_limit,
+                )?,
+            },
+            attitude_divider: timing.attitude_divider / timing.rate_divider,
+        };
+        config
+            .validate()
+            .map_err(|e| from_config(&at(cascade_field(e.field)), e))?;
+        ControllerConfig::Cascade(config)
+    } else {
+        match kind {
+            ControllerKind::Mayhew => {
+                let d = HybridTorqueConfig::thesis();
+                let config = HybridTorqueConfig {
+                    c: positive(&at("c"), spec.c.unwrap_or(d.c))?,
+                    k_omega: spec
+                        .k_omega
+                        .map(|m| spd(&at("k_omega"), &m))
+                        .transpose()?
+                        .unwrap_or(d.k_omega),
+                    sign_rule: SignRule::Hysteresis { delta: delta()? },
+                };
+                config
+                    .validate()
+                    .map_err(|e| from_config(&at("k_omega"), e))?;
+                ControllerConfig::Mayhew(config)
+            }
+            ControllerKind::HybridPidLike => {
+                let d = HybridPidLikeConfig::thesis();
+                let inertia = match spec.inertia_kg_m2 {
+                    Some(m) => spd(&at("inertia_kg_m2"), &m)?,
+                    None => plant.inertia().map(|j| *j.matrix()).ok_or_else(|| {
+                        problem(
+                            at("inertia_kg_m2"),
+                            "missing: the plant has no inertia to default to",
+                        )
+                    })?,
+                };
+                let config = HybridPidLikeConfig {
+                    inertia,
+                    c_i: spec
+                        .c_i
+                        .map(|m| spd(&at("c_i"), &m))
+                        .transpose()?
+                        .unwrap_or(d.c_i),
+                    c_d: spec
+                        .c_d
+                        .map(|m| spd(&at("c_d"), &m))
+                        .transpose()?
+                        .unwrap_or(d.c_d),
+                    c_p: positive(&at("c_p"), spec.c_p.unwrap_or(d.c_p))?,
+                    sign_rule: SignRule::Hysteresis { delta: delta()? },
+                };
+                config.validate().map_err(|e| from_config(&at("c_p"), e))?;
+                ControllerConfig::HybridPidLike(config)
+            }
+            _ => {
+                let d = AntxHybridPidConfig::antx();
+                let diag = |key: &str, m: Option<MatrixSpec>, default: Vector3<f64>| {
+                    m.map(|m| diagonal(&at(key), &m))
+                        .transpose()
+                        .map(|o| o.unwrap_or(default))
+                };
+                let config = AntxHybridPidConfig {
+                    inertia: diag("inertia_kg_m2", spec.inertia_kg_m2, d.inertia)?,
+                    c_i: diag("c_i", spec.c_i, d.c_i)?,
+                    c_d: diag("c_d", spec.c_d, d.c_d)?,
+                    c_p: positive(&at("c_p"), spec.c_p.unwrap_or(d.c_p))?,
+                    sign_rule: SignRule::Hysteresis { delta: delta()? },
+                    anti_windup: spec.anti_windup.unwrap_or(d.anti_windup),
+                };
+                config.validate().map_err(|e| from_config(&at("c_p"), e))?;
+                ControllerConfig::AntxHybridPid(config)
+            }
+        }
+    };
+    let out = config.output(plant);
+    let fits = out == plant.input()
+        || (out == CommandKind::Torque && plant.input() == CommandKind::Moments);
+    if !fits {
+        return Err(problem(
+            format!("controllers[{i}].kind"),
+            format!(
+                "`{}` gives {out}, but the plant takes {}",
+                kind.name(),
+                plant.input()
+            ),
+        ));
+    }
+    Ok(ControllerSetup {
+        label: spec
+            .label
+            .clone()
+            .unwrap_or_else(|| kind.name().to_string()),
+        kind,
+        h0,
+        config,
+    })
+}
+
+/// The scenario key of a core cascade field.
+fn cascade_field(core: &str) -> &'static str {
+    match core {
+        "attitude.kp" => "kp",
+        "attitude.yaw_weight" => "yaw_weight",
+        "attitude.rate_limit" => "rate_limit_rad_s",
+        "attitude.sign_rule.delta" => "delta",
+        "rate.gain_p" => "rate_p",
+        "rate.gain_i" => "rate_i",
+        "rate.gain_d" => "rate_d",
+        "rate.gain_ff" => "rate_ff",
+        "rate.integrator_limit" => "rate_integrator_limit",
+        _ => "kind",
+    }
+}
+
+fn unique_labels(controllers: &mut [ControllerSetup]) {
+    for i in 1..controllers.len() {
+        let base = controllers[i].label.clone();
+        let mut n = 2;
+        while controllers[..i]
+            .iter()
+            .any(|c| c.label == controllers[i].label)
+        {
+            controllers[i].label = format!("{base}-{n}");
+            n += 1;
+        }
+    }
+}

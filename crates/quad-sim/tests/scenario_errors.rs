@@ -1,0 +1,229 @@
+//! Bad scenario files get a clear error naming the file, the field and the problem; every
+//! bundled scenario loads.
+
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+use quad_sim::{Scenario, ScenarioError};
+
+const GOOD: &str = r#"
+name = "ok"
+duration_s = 1.0
+[plant]
+kind = "antx_attitude"
+[reference]
+kind = "hold"
+attitude_euler_deg = [0, 0, 90]
+[[controllers]]
+kind = "hybrid"
+delta = 0.11
+"#;
+
+fn err(text: &str) -> String {
+    Scenario::from_toml(text).unwrap_err().to_string()
+}
+
+#[test]
+fn the_good_one_loads_with_spec_defaults() {
+    let s = Scenario::from_toml(GOOD).unwrap();
+    assert_eq!(s.timing.plant_hz, 1000);
+    assert_eq!((s.timing.rate_divider, s.timing.attitude_divider), (1, 4));
+    assert_eq!(s.timing.steps, 1000);
+    assert_eq!(s.controllers[0].label, "hybrid");
+    // and it round-trips through TOML
+    let again = Scenario::from_toml(&s.to_toml()).unwrap();
+    assert_eq!(again, s);
+}
+
+#[test]
+fn unknown_keys_are_rejected_with_their_path() {
+    let e = err(&GOOD.replace("delta = 0.11", "delta = 0.11\ndeltaa = 3"));
+    assert!(
+        e.starts_with("<string>: controllers[0].deltaa: unknown field `deltaa`"),
+        "{e}"
+    );
+    assert!(e.ends_with("(line 12)"), "{e}");
+    let e = err(&GOOD.replace("[plant]", "[plant]\ninertia = 3"));
+    assert!(
+        e.contains(
+            "plant.inertia: unknown field `inertia`, expected one of `kind`, `inertia_kg_m2`"
+        ),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("duration_s = 1.0", "duration_s = 1.0\nduraton = 2"));
+    assert!(e.contains("unknown field `duraton`"), "{e}");
+}
+
+#[test]
+fn wrong_types_and_missing_keys_name_the_field() {
+    let e = err(&GOOD.replace("duration_s = 1.0", "duration_s = \"long\""));
+    assert!(e.contains("duration_s") && e.contains("line 3"), "{e}");
+    let e = err(&GOOD.replace("kind = \"hybrid\"", "kind = \"hybird\""));
+    assert!(
+        e.contains("controllers[0].kind") && e.contains("hybird"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("duration_s = 1.0\n", ""));
+    assert!(e.contains("missing field `duration_s`"), "{e}");
+}
+
+#[test]
+fn nan_negative_and_out_of_range_values_are_rejected() {
+    let cases = [
+        (
+            "duration_s = 1.0",
+            "duration_s = nan",
+            "duration_s: must be finite (got NaN)",
+        ),
+        (
+            "duration_s = 1.0",
+            "duration_s = -1.0",
+            "duration_s: must be > 0 (got -1)",
+        ),
+        (
+            "delta = 0.11",
+            "delta = -0.2",
+            "controllers[0].delta: must be >= 0 (got -0.2)",
+        ),
+        (
+            "delta = 0.11",
+            "delta = 0.11\nkp = [10, -1, 2]",
+            "controllers[0].kp[1]: must be >= 0",
+        ),
+        (
+            "delta = 0.11",
+            "delta = 0.11\nyaw_weight = 1.5",
+            "controllers[0].yaw_weight: must be in [0, 1]",
+        ),
+        (
+            "delta = 0.11",
+            "delta = 0.11\nh0 = 2",
+            "controllers[0].h0: must be 1 or -1 (got 2)",
+        ),
+        (
+            "delta = 0.11",
+            "delta = 0.11\nrate_i = [0.1, inf, 0.1]",
+            "controllers[0].rate_i[1]: must be finite",
+        ),
+        (
+            "attitude_euler_deg = [0, 0, 90]",
+            "attitude_euler_deg = [0, 95, 90]",
+            "reference.attitude_euler_deg[1]: pitch must be in [-90, 90] deg",
+        ),
+        (
+            "attitude_euler_deg = [0, 0, 90]",
+            "attitude_quat_wxyz = [0, 0, 0, 0]",
+            "reference.attitude_quat_wxyz: must not be zero",
+        ),
+    ];
+    for (from, to, expected) in cases {
+        let e = err(&GOOD.replace(from, to));
+        assert!(e.contains(expected), "{to}: {e}");
+    }
+}
+
+#[test]
+fn inertia_must_be_spd() {
+    let text = GOOD
+        .replace(
+            "kind = \"antx_attitude\"",
+            "kind = \"rigid_body\"\ninertia_kg_m2 = [[1, 2, 0], [2, 1, 0], [0, 0, 1]]",
+        )
+        .replace("kind = \"hybrid\"\ndelta = 0.11", "kind = \"mayhew\"");
+    let e = err(&text);
+    assert!(
+        e.contains("plant.inertia_kg_m2: must be symmetric positive-definite"),
+        "{e}"
+    );
+    let e = err(&text.replace(
+        "[[1, 2, 0], [2, 1, 0], [0, 0, 1]]",
+        "[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]",
+    ));
+    assert!(e.contains("symmetric positive-definite"), "asymmetric: {e}");
+    let e = err(&text.replace("inertia_kg_m2 = [[1, 2, 0], [2, 1, 0], [0, 0, 1]]\n", ""));
+    assert!(e.contains("plant.inertia_kg_m2: missing"), "{e}");
+    let ok = text.replace("[[1, 2, 0], [2, 1, 0], [0, 0, 1]]", "[4.35, 4.33, 3.664]");
+    Scenario::from_toml(&ok).unwrap();
+}
+
+#[test]
+fn controllers_must_fit_the_plant_and_take_their_own_parameters() {
+    let e = err(&GOOD.replace(
+        "kind = \"antx_attitude\"",
+        "kind = \"rigid_body\"\ninertia_kg_m2 = 1.0",
+    ));
+    assert!(
+        e.contains(
+            "controllers[0].kind: `hybrid` gives normalized moments, but the plant takes torques"
+        ),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("delta = 0.11", "delta = 0.11\nc_p = 3.0"));
+    assert!(
+        e.contains("controllers[0].c_p: not a parameter of `hybrid`"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "kind = \"hybrid\"\ndelta = 0.11",
+        "kind = \"baseline\"\ndelta = 0.11",
+    ));
+    assert!(
+        e.contains("controllers[0].delta: `baseline` has no hysteresis"),
+        "{e}"
+    );
+    let none = format!(
+        "controllers = []\n{}",
+        GOOD.replace("[[controllers]]\nkind = \"hybrid\"\ndelta = 0.11\n", "")
+    );
+    let e = err(&none);
+    assert!(
+        e.contains("controllers: at least one controller is needed"),
+        "{e}"
+    );
+}
+
+#[test]
+fn rates_must_divide_the_plant_rate() {
+    let e = err(&GOOD.replace("[plant]", "[rates]\nattitude_loop_hz = 300\n[plant]"));
+    assert!(
+        e.contains("rates.attitude_loop_hz: must divide rates.plant_hz = 1000"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "[plant]",
+        "[rates]\nrate_loop_hz = 200\nattitude_loop_hz = 250\n[plant]",
+    ));
+    assert!(
+        e.contains("rates.attitude_loop_hz: must divide rates.rate_loop_hz"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_missing_file_names_the_file() {
+    let e = Scenario::load("no/such/scenario.toml").unwrap_err();
+    assert!(matches!(e, ScenarioError::Io { .. }));
+    assert!(
+        e.to_string()
+            .starts_with("no/such/scenario.toml: cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_bundled_scenario_loads() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(
+                s.file.name,
+                path.file_stem().unwrap().to_str().unwrap(),
+                "name matches file"
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 6, "{n} scenarios");
+}
