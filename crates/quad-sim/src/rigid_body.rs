@@ -1,7 +1,7 @@
 //! Rigid-body attitude dynamics (1.18)-(1.19) and the one RK4 integrator every attitude plant
 //! uses (the full quadrotor included).
 
-use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use hybrid_core::nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
 use hybrid_core::quat::safe_normalize;
 
 /// `omega_dot = J^-1 ((J omega) x omega + tau)` (1.19) [rad/s^2], body frame; `j_inv` is
@@ -22,10 +22,55 @@ pub fn quaternion_rate(q: &Quaternion<f64>, omega_b: &Vector3<f64>) -> Quaternio
     q * Quaternion::from_parts(0.0, *omega_b) * 0.5
 }
 
-/// Classical RK4 over `dt` \[s\] of `(q, omega, x)`: `q_dot = 1/2 q (x) [0, omega]` and
-/// `(omega_dot, x_dot) = f(q, omega, x)`, `x` any extra 3-vector state (actuators). `f`
-/// sees each stage's quaternion normalized; the result's `q` is renormalized (kept on the
-/// unit sphere), or the start `q` if the step produced a NaN.
+/// Classical RK4 over `dt` \[s\] of `x_dot = f(x)` for any fixed-size state vector: the one
+/// integrator of every plant.
+#[inline]
+pub fn rk4<const N: usize>(
+    x: &SVector<f64, N>,
+    dt: f64,
+    f: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+) -> SVector<f64, N> {
+    let h = dt / 2.0;
+    let k1 = f(x);
+    let k2 = f(&(x + k1 * h));
+    let k3 = f(&(x + k2 * h));
+    let k4 = f(&(x + k3 * dt));
+    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+}
+
+/// The quaternion stored at `x[at..at + 4]` as `[w, x, y, z]`.
+#[inline]
+pub fn quaternion_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Quaternion<f64> {
+    Quaternion::new(x[at], x[at + 1], x[at + 2], x[at + 3])
+}
+
+/// Store `q` at `x[at..at + 4]` as `[w, x, y, z]`.
+#[inline]
+pub fn set_quaternion<const N: usize>(x: &mut SVector<f64, N>, at: usize, q: &Quaternion<f64>) {
+    x[at] = q.w;
+    x[at + 1] = q.i;
+    x[at + 2] = q.j;
+    x[at + 3] = q.k;
+}
+
+/// The 3-vector stored at `x[at..at + 3]`.
+#[inline]
+pub fn vector_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Vector3<f64> {
+    Vector3::new(x[at], x[at + 1], x[at + 2])
+}
+
+/// Store `v` at `x[at..at + 3]`.
+#[inline]
+pub fn set_vector<const N: usize>(x: &mut SVector<f64, N>, at: usize, v: &Vector3<f64>) {
+    x[at] = v.x;
+    x[at + 1] = v.y;
+    x[at + 2] = v.z;
+}
+
+/// RK4 over `dt` \[s\] of `(q, omega, x)`: `q_dot = 1/2 q (x) [0, omega]` and
+/// `(omega_dot, x_dot) = f(q, omega, x)`, `x` any extra 3-vector state (actuators), via
+/// [`rk4`]. `f` sees each stage's quaternion normalized; the result's `q` is renormalized
+/// (kept on the unit sphere), or the start `q` if the step produced a NaN.
 #[inline]
 pub fn rk4_attitude(
     q: &UnitQuaternion<f64>,
@@ -34,22 +79,26 @@ pub fn rk4_attitude(
     dt: f64,
     f: impl Fn(&UnitQuaternion<f64>, &Vector3<f64>, &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>),
 ) -> (UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
-    let stage = |q: &Quaternion<f64>, w: &Vector3<f64>, x: &Vector3<f64>| {
-        let qu = safe_normalize(q).unwrap_or(UnitQuaternion::identity());
-        let (dw, dx) = f(&qu, w, x);
-        (quaternion_rate(q, w), dw, dx)
-    };
-    let h = dt / 2.0;
-    let q0 = *q.quaternion();
-    let (k1q, k1w, k1x) = stage(&q0, omega, x);
-    let (k2q, k2w, k2x) = stage(&(q0 + k1q * h), &(omega + k1w * h), &(x + k1x * h));
-    let (k3q, k3w, k3x) = stage(&(q0 + k2q * h), &(omega + k2w * h), &(x + k2x * h));
-    let (k4q, k4w, k4x) = stage(&(q0 + k3q * dt), &(omega + k3w * dt), &(x + k3x * dt));
-    let s = dt / 6.0;
-    let q1 = q0 + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * s;
-    let w1 = omega + (k1w + k2w * 2.0 + k3w * 2.0 + k4w) * s;
-    let x1 = x + (k1x + k2x * 2.0 + k3x * 2.0 + k4x) * s;
-    (safe_normalize(&q1).unwrap_or(*q), w1, x1)
+    let mut s = SVector::<f64, 10>::zeros();
+    set_quaternion(&mut s, 0, q.quaternion());
+    set_vector(&mut s, 4, omega);
+    set_vector(&mut s, 7, x);
+    let next = rk4(&s, dt, |s| {
+        let qs = quaternion_at(s, 0);
+        let w = vector_at(s, 4);
+        let qu = safe_normalize(&qs).unwrap_or(UnitQuaternion::identity());
+        let (dw, dx) = f(&qu, &w, &vector_at(s, 7));
+        let mut d = SVector::<f64, 10>::zeros();
+        set_quaternion(&mut d, 0, &quaternion_rate(&qs, &w));
+        set_vector(&mut d, 4, &dw);
+        set_vector(&mut d, 7, &dx);
+        d
+    });
+    (
+        safe_normalize(&quaternion_at(&next, 0)).unwrap_or(*q),
+        vector_at(&next, 4),
+        vector_at(&next, 7),
+    )
 }
 
 /// One RK4 step of a rigid body with the torque a function of the state, evaluated at every
