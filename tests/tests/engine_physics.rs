@@ -7,7 +7,16 @@
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::{error_quaternion, from_euler_zyx};
 use quad_sim::plant::{Command, Inertia, Plant, PlantState};
-use quad_sim::sensors::{AttitudeNoise, SensorConfig, Sensors, adversarial, seeded_rng};
+use quad_sim::sensors::{AttitudeNoise, SensorConfig, Sensors, Truth, adversarial, seeded_rng};
+
+fn truth(q: UnitQuaternion<f64>) -> Truth {
+    Truth {
+        q,
+        omega: Vector3::zeros(),
+        position: Vector3::zeros(),
+        velocity: Vector3::zeros(),
+    }
+}
 use quad_sim::{Scenario, run_all};
 
 #[test]
@@ -109,7 +118,7 @@ fn uniform_noise_has_the_thesis_variance() {
             attitude: noise,
             ..SensorConfig::default()
         });
-        sensors.push_truth(&UnitQuaternion::identity(), &Vector3::zeros());
+        sensors.push_truth(truth(UnitQuaternion::identity()));
         let mut rng = seeded_rng(3);
         let n = 200_000;
         let (mut sum, mut sum2, mut max) = (0.0, 0.0, 0f64);
@@ -164,7 +173,7 @@ fn attitude_delay_shows_the_truth_of_n_steps_ago() {
         .map(|k| from_euler_zyx(0.0, 0.0, 0.1 * f64::from(k)))
         .collect();
     for (k, q) in qs.iter().enumerate() {
-        sensors.push_truth(q, &Vector3::zeros());
+        sensors.push_truth(truth(*q));
         let m = sensors.attitude(&UnitQuaternion::identity(), &mut rng).q;
         assert_eq!(m, qs[k.saturating_sub(3)], "step {k}");
     }

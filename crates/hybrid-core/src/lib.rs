@@ -17,6 +17,9 @@
 //! Building blocks: [`quat`] (error quaternion, `R(q)`, `A(q)`, Euler ZYX, exponential map,
 //! PX4's `canonical()`), [`logic`] (the logic variable and the one [`SignRule`]),
 //! [`attitude`] (the P law with yaw weight), [`rate`] (PX4's `RateControl`).
+//! For the full quadrotor: [`position`] (PX4's `PositionControl`: position and velocity
+//! loops to a thrust vector and attitude setpoint) and [`mixer`] (the quad X mixer of
+//! (1.20)-(1.24) with PX4's airmode-off priorities and saturation feedback).
 //!
 //! ## Conventions
 //!
@@ -103,6 +106,8 @@ pub mod controller;
 pub mod error;
 pub mod logic;
 pub mod mayhew;
+pub mod mixer;
+pub mod position;
 pub mod quat;
 pub mod rate;
 pub mod real;
@@ -117,6 +122,11 @@ pub use controller::Controller;
 pub use error::{ConfigError, ConfigProblem};
 pub use logic::{LogicState, LogicVar, SignRule};
 pub use mayhew::{HybridTorqueConfig, HybridTorqueLaw, HybridTorqueState, TorqueOutput};
+pub use mixer::{MixerOutput, QuadXMixer, QuadXMixerConfig};
+pub use position::{
+    PositionConfig, PositionController, PositionMeasurement, PositionOutput, PositionSetpoint,
+    PositionState,
+};
 pub use rate::{RatePid, RatePidConfig, RatePidOutput, RatePidState};
 pub use real::Real;
 pub use reference::{

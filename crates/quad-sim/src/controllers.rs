@@ -9,7 +9,7 @@ use hybrid_core::reference::ReferenceSample;
 use hybrid_core::tracking::{AntxHybridPid, HybridPidLikeLaw};
 use hybrid_core::{
     AttitudeLaw, AttitudeSetpoint, Cascade, ConfigError, Controller, HybridTorqueLaw,
-    HybridTorqueState, LogicVar, Measurement, SamplePeriod,
+    HybridTorqueState, LogicVar, Measurement, SamplePeriod, Saturation,
 };
 
 /// What a controller reports at a tick, whatever its law.
@@ -87,6 +87,14 @@ impl SimController {
                 Self::AntxHybridPid(Box::new(law))
             }
         })
+    }
+
+    /// Report a mixer's saturation after a tick (the cascades feed it to their rate PID's
+    /// anti-windup, as PX4 does with the allocator's status; the other laws ignore it).
+    pub fn report_mixer_saturation(&mut self, saturation: Saturation) {
+        if let Self::Cascade(c) = self {
+            c.set_mixer_saturation(saturation);
+        }
     }
 
     /// One rate-loop tick. `attitude_tick` says the attitude sensor has a new sample (the

@@ -2,11 +2,15 @@
 //!
 //! Each plant step `k` (time `k dt`, an integer tick):
 //! 1. the sensors take the truth `x_k` into their delay line;
-//! 2. the reference gives `r(t_k)`; on rate-loop ticks the reference filter (if on) advances;
+//! 2. quadrotor, on position-loop ticks: the position sensor samples and PX4's position loop
+//!    turns the trajectory's setpoint into an attitude setpoint and a collective thrust;
+//!    on rate-loop ticks the attitude setpoint (the reference's, or the position loop's)
+//!    goes through the S^3 filter (if on);
 //! 3. on attitude ticks the attitude sensor samples (noise, adversarial flip, delay); the
 //!    sample is held in between;
 //! 4. on rate-loop ticks the gyro samples and the controller steps; its command is held
-//!    (zero-order hold) until the next tick;
+//!    (zero-order hold) until the next tick; on the quadrotor the mixer turns collective
+//!    thrust and moments into motor thrusts and reports its saturation back to the cascade;
 //! 5. the row is recorded;
 //! 6. `x_(k+1)` = one plant step (RK4 or the exact exponential map) with the held command.
 //!
@@ -18,12 +22,17 @@
 use crate::controllers::{SimController, Tick};
 use crate::metrics::Metrics;
 use crate::plant::{Command, CommandKind, Plant, PlantState};
-use crate::record::{Record, Row};
-use crate::scenario::{ControllerKind, ControllerSetup, Scenario};
-use crate::sensors::{Sensors, seeded_rng};
+use crate::record::{Record, Row, VehicleRow};
+use crate::scenario::{ControllerKind, ControllerSetup, Scenario, SetpointSource};
+use crate::sensors::{Sensors, Truth, seeded_rng};
+use crate::trajectory::{Trajectory, TrajectorySample};
+use hybrid_core::mixer::QuadXMixer;
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
-use hybrid_core::reference::ReferenceFilter;
-use hybrid_core::{ConfigError, Measurement, SamplePeriod};
+use hybrid_core::position::{
+    PositionController, PositionMeasurement, PositionOutput, PositionSetpoint,
+};
+use hybrid_core::reference::{ReferenceFilter, ReferenceSample};
+use hybrid_core::{ConfigError, Controller, Measurement, SamplePeriod};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,10 +121,33 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
             let mut f =
                 ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt()).map_err(err)?)
                     .map_err(err)?;
-            f.reset_to(scenario.reference.sample(0.0).q_d);
+            f.reset_to(initial_attitude_setpoint(scenario));
             Some(f)
         }
         None => None,
+    };
+    let position_dt = f64::from(timing.position_divider) / f64::from(timing.plant_hz);
+    let mut position_loop = match (&scenario.source, &scenario.plant) {
+        (
+            SetpointSource::Position {
+                trajectory,
+                control,
+            },
+            Plant::Quadrotor(quad),
+        ) => Some(PositionLoop {
+            controller: PositionController::new(
+                *control,
+                SamplePeriod::new(position_dt).map_err(err)?,
+            )
+            .map_err(err)?,
+            trajectory: *trajectory,
+            mixer: quad.mixer().clone(),
+            velocity_prev: None,
+            acceleration: Vector3::zeros(),
+            output: None,
+            setpoint: trajectory.start(),
+        }),
+        _ => None,
     };
     let mut rng = seeded_rng(scenario.seed());
     let mut sensors = Sensors::new(scenario.sensors);
@@ -124,12 +156,13 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
     let rate_dt = timing.rate_dt();
     let rate_div = u64::from(timing.rate_divider);
     let att_div = u64::from(timing.attitude_divider);
+    let pos_div = u64::from(timing.position_divider);
     let mut record = Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0));
     let plant_input = scenario.plant.input();
     record.command_kind = Some(plant_input);
 
     let zero = Vector3::zeros();
-    let mut setpoint = scenario.reference.sample(0.0);
+    let mut setpoint = ReferenceSample::hold(initial_attitude_setpoint(scenario));
     let mut q_meas = state.q;
     let mut gyro = state.omega;
     let mut last = Tick {
@@ -141,14 +174,34 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
         jumps: 0,
         fault: false,
     };
+    // The quadrotor starts with its rotors at the hover speed: command hover thrust.
+    let mut motor_cmd = position_loop
+        .as_mut()
+        .map(|p| p.mixer.mix(scenario_hover(scenario), &zero).motor_thrust_n)
+        .unwrap_or([0.0; 4]);
     let mut status = ExitStatus::Completed;
     for k in 0..timing.steps {
         let t = timing.time(k);
-        sensors.push_truth(&state.q, &state.omega);
+        sensors.push_truth(Truth {
+            q: state.q,
+            omega: state.omega,
+            position: state.position,
+            velocity: state.velocity,
+        });
         let rate_tick = k % rate_div == 0;
         let attitude_tick = k % att_div == 0;
+        if let Some(pl) = position_loop.as_mut().filter(|_| k % pos_div == 0) {
+            let (p, v) = sensors.position(&mut rng);
+            pl.step(p, v, t, position_dt);
+        }
         if rate_tick {
-            let raw = scenario.reference.sample(t);
+            let raw = match (&scenario.source, &position_loop) {
+                (SetpointSource::Attitude(reference), _) => reference.sample(t),
+                (SetpointSource::Position { .. }, Some(pl)) => {
+                    ReferenceSample::hold(pl.attitude_setpoint(&state.q))
+                }
+                (SetpointSource::Position { .. }, None) => setpoint,
+            };
             setpoint = match filter.as_mut() {
                 Some(f) => f.step(&raw.q_d),
                 None => raw,
@@ -175,7 +228,20 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
                     record.faults += 1;
                 }
             }
+            if let Some(pl) = position_loop.as_mut() {
+                let collective = pl.collective();
+                let mixed = pl.mixer.mix(collective, &last.command.vector());
+                motor_cmd = mixed.motor_thrust_n;
+                controller.report_mixer_saturation(mixed.saturation);
+            }
         }
+        let vehicle = position_loop.as_ref().map(|pl| VehicleRow {
+            position: state.position,
+            position_sp: pl.setpoint.position,
+            velocity: state.velocity,
+            thrust_sp: pl.collective(),
+            motor_thrust: motor_cmd,
+        });
         record.push(&Row {
             t,
             q: state.q,
@@ -188,17 +254,21 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
             rate_sp: last.rate_sp,
             command: last.command.vector(),
             h: last.h.as_i8(),
+            vehicle,
         });
-        let next = scenario.plant.step(&state, &last.command, dt);
-        if !(next.omega.iter().all(|x| x.is_finite())
-            && next.q.coords.iter().all(|x| x.is_finite()))
-        {
+        let command = if position_loop.is_some() {
+            Command::MotorThrusts(motor_cmd)
+        } else {
+            last.command
+        };
+        let next = scenario.plant.step(&state, &command, dt);
+        if !next.is_finite() {
             status = ExitStatus::NonFinite { t };
             break;
         }
         state = next;
     }
-    let metrics = Metrics::of(&record, dt);
+    let metrics = Metrics::of(&record, dt, scenario.transient_s);
     Ok(RunResult {
         label: setup.label.clone(),
         kind: setup.kind,
@@ -209,11 +279,75 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
     })
 }
 
+/// PX4's position loop with its measurement filter, as the engine holds it between ticks.
+struct PositionLoop {
+    controller: PositionController<f64>,
+    trajectory: Trajectory,
+    mixer: QuadXMixer<f64>,
+    velocity_prev: Option<Vector3<f64>>,
+    acceleration: Vector3<f64>,
+    output: Option<PositionOutput<f64>>,
+    setpoint: TrajectorySample,
+}
+
+/// Cut-off of the velocity-derivative low-pass of the position loop's D term [Hz] (PX4
+/// `MPC_VELD_LP`).
+const VELOCITY_DERIVATIVE_CUTOFF_HZ: f64 = 5.0;
+
+impl PositionLoop {
+    fn step(&mut self, p: Vector3<f64>, v: Vector3<f64>, t: f64, dt: f64) {
+        if let Some(prev) = self.velocity_prev {
+            let k = 1.0 - (-2.0 * std::f64::consts::PI * VELOCITY_DERIVATIVE_CUTOFF_HZ * dt).exp();
+            self.acceleration += ((v - prev) / dt - self.acceleration) * k;
+        }
+        self.velocity_prev = Some(v);
+        self.setpoint = self.trajectory.sample(t);
+        let sp = PositionSetpoint {
+            position_ned: self.setpoint.position,
+            velocity_ff_ned: self.setpoint.velocity,
+            acceleration_ff_ned: self.setpoint.acceleration,
+            yaw: self.setpoint.yaw,
+        };
+        let meas = PositionMeasurement {
+            position_ned: p,
+            velocity_ned: v,
+            acceleration_ned: self.acceleration,
+        };
+        self.output = Some(self.controller.step(&meas, &sp));
+    }
+
+    fn collective(&self) -> f64 {
+        self.output.map_or(0.0, |o| o.collective_thrust)
+    }
+
+    fn attitude_setpoint(&self, fallback: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+        self.output.map_or(*fallback, |o| o.q_d)
+    }
+}
+
+/// The attitude setpoint at t = 0 (the filter starts at rest there).
+fn initial_attitude_setpoint(scenario: &Scenario) -> UnitQuaternion<f64> {
+    match &scenario.source {
+        SetpointSource::Attitude(r) => r.sample(0.0).q_d,
+        SetpointSource::Position { trajectory, .. } => {
+            hybrid_core::quat::from_euler_zyx(0.0, 0.0, trajectory.start().yaw)
+        }
+    }
+}
+
+fn scenario_hover(scenario: &Scenario) -> f64 {
+    match &scenario.plant {
+        Plant::Quadrotor(q) => q.params.hover_thrust(),
+        _ => 0.0,
+    }
+}
+
 fn zero_command(kind: CommandKind) -> Command {
     match kind {
         CommandKind::Rate => Command::Rate(Vector3::zeros()),
         CommandKind::Torque => Command::Torque(Vector3::zeros()),
         CommandKind::Moments => Command::Moments(Vector3::zeros()),
+        CommandKind::MotorThrusts => Command::MotorThrusts([0.0; 4]),
     }
 }
 

@@ -36,11 +36,13 @@ pub mod controllers;
 pub mod engine;
 pub mod metrics;
 pub mod plant;
+pub mod quadrotor;
 pub mod record;
 pub mod reference;
 pub mod rigid_body;
 pub mod scenario;
 pub mod sensors;
+pub mod trajectory;
 
 pub use engine::{ExitStatus, RunResult, SimError, run, run_all, run_selected};
 pub use metrics::Metrics;

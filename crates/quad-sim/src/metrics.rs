@@ -52,6 +52,12 @@ pub struct Metrics {
     pub min_h_eta: f64,
     /// Ticks at which the controller flagged an input fault.
     pub input_faults: u32,
+    /// Quadrotor: RMS of the position error after the transient \[m\].
+    pub pos_err_rms_m: Option<f64>,
+    /// Quadrotor: largest position error after the transient \[m\].
+    pub pos_err_max_m: Option<f64>,
+    /// Quadrotor: position error at the end \[m\].
+    pub final_pos_err_m: Option<f64>,
 }
 
 fn settle_time(t: &[f64], err: &[f64], band: f64) -> Option<f64> {
@@ -78,8 +84,9 @@ fn rms(xs: impl Iterator<Item = f64>, n: usize) -> f64 {
 }
 
 impl Metrics {
-    /// The metrics of `record`, whose rows are `dt` \[s\] apart.
-    pub fn of(record: &Record, dt: f64) -> Self {
+    /// The metrics of `record`, whose rows are `dt` \[s\] apart; position errors count
+    /// from `transient` \[s\] on.
+    pub fn of(record: &Record, dt: f64, transient: f64) -> Self {
         let n = record.len();
         let deg = f64::to_degrees;
         let err_deg: Vec<f64> = record.att_err.iter().map(|e| deg(*e)).collect();
@@ -148,6 +155,28 @@ impl Metrics {
             unwinding_deg: deg(path - geodesic),
             min_h_eta,
             input_faults: record.faults,
+            pos_err_rms_m: None,
+            pos_err_max_m: None,
+            final_pos_err_m: None,
         }
+        .with_position(record, transient)
+    }
+
+    fn with_position(mut self, record: &Record, transient: f64) -> Self {
+        if record.position.is_empty() {
+            return self;
+        }
+        let err: Vec<f64> = record
+            .position
+            .iter()
+            .zip(&record.position_sp)
+            .zip(&record.t)
+            .filter(|(_, t)| **t >= transient)
+            .map(|((p, s), _)| (Vector3::from(*p) - Vector3::from(*s)).norm())
+            .collect();
+        self.pos_err_rms_m = Some(rms(err.iter().copied(), err.len()));
+        self.pos_err_max_m = Some(err.iter().copied().fold(0.0, f64::max));
+        self.final_pos_err_m = err.last().copied();
+        self
     }
 }

@@ -14,7 +14,8 @@
 //! quaternion components integrated and renormalized after the step (the attitude stays on
 //! the unit sphere to rounding).
 
-use crate::rigid_body::{self, rk4_attitude};
+use crate::quadrotor::{Quadrotor, QuadrotorVector};
+use crate::rigid_body::{self, quaternion_at, rk4_attitude, set_quaternion, set_vector, vector_at};
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::exp_map_step;
 
@@ -35,6 +36,8 @@ pub enum Command {
     Torque(Vector3<f64>),
     /// Normalized moments in `[-1, 1]` (ANT-X attitude plant).
     Moments(Vector3<f64>),
+    /// Thrust command per motor \[N\] (full quadrotor, after the mixer).
+    MotorThrusts([f64; 4]),
 }
 
 impl Command {
@@ -42,6 +45,7 @@ impl Command {
     pub fn vector(&self) -> Vector3<f64> {
         match self {
             Self::Rate(v) | Self::Torque(v) | Self::Moments(v) => *v,
+            Self::MotorThrusts(_) => Vector3::zeros(),
         }
     }
 
@@ -51,6 +55,7 @@ impl Command {
             Self::Rate(_) => CommandKind::Rate,
             Self::Torque(_) => CommandKind::Torque,
             Self::Moments(_) => CommandKind::Moments,
+            Self::MotorThrusts(_) => CommandKind::MotorThrusts,
         }
     }
 }
@@ -64,6 +69,8 @@ pub enum CommandKind {
     Torque,
     /// Normalized moments.
     Moments,
+    /// Motor thrusts.
+    MotorThrusts,
 }
 
 impl core::fmt::Display for CommandKind {
@@ -72,29 +79,51 @@ impl core::fmt::Display for CommandKind {
             Self::Rate => "body rates",
             Self::Torque => "torques",
             Self::Moments => "normalized moments",
+            Self::MotorThrusts => "motor thrusts",
         })
     }
 }
 
-/// The state of an attitude plant.
+/// The state of a plant (attitude plants leave the translational and rotor parts at zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantState {
     /// Attitude, body -> NED.
     pub q: UnitQuaternion<f64>,
     /// Body rate [rad/s].
     pub omega: Vector3<f64>,
-    /// ANT-X only: the lagged normalized moments the rotors actually produce; zero otherwise.
+    /// ANT-X attitude plant only: the lagged normalized moments the rotors actually produce.
     pub actuator: Vector3<f64>,
+    /// Quadrotor only: position, NED \[m\].
+    pub position: Vector3<f64>,
+    /// Quadrotor only: velocity, NED \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Quadrotor only: rotor speeds `Omega_i` \[rad/s\], PX4 numbering.
+    pub rotor_speed: [f64; 4],
 }
 
 impl PlantState {
-    /// At `q`, turning at `omega`, actuators at rest.
+    /// At `q`, turning at `omega`, everything else at rest at the origin.
     pub fn new(q: UnitQuaternion<f64>, omega: Vector3<f64>) -> Self {
         Self {
             q,
             omega,
             actuator: Vector3::zeros(),
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            rotor_speed: [0.0; 4],
         }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.q
+            .coords
+            .iter()
+            .chain(self.omega.iter())
+            .chain(self.position.iter())
+            .chain(self.velocity.iter())
+            .all(|x| x.is_finite())
+            && self.rotor_speed.iter().all(|x| x.is_finite())
     }
 }
 
@@ -126,8 +155,8 @@ impl Inertia {
     }
 }
 
-/// An attitude plant; see the module docs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A plant; see the module docs.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Plant {
     /// Attitude driven by a commanded body rate.
     Kinematic,
@@ -145,6 +174,9 @@ pub enum Plant {
         /// Actuator time constant `tau_m` \[s\], > 0.
         actuator_time_constant: f64,
     },
+    /// The full quadrotor: the controller's normalized moments and the position loop's
+    /// collective thrust go through the mixer; the plant takes motor thrusts.
+    Quadrotor(Quadrotor),
 }
 
 impl Plant {
@@ -158,12 +190,13 @@ impl Plant {
         }
     }
 
-    /// The input this plant takes.
+    /// What the attitude controller must give this plant (for the quadrotor: normalized
+    /// moments, which the engine mixes into motor thrusts).
     pub fn input(&self) -> CommandKind {
         match self {
             Self::Kinematic => CommandKind::Rate,
             Self::RigidBody { .. } => CommandKind::Torque,
-            Self::AntxAttitude { .. } => CommandKind::Moments,
+            Self::AntxAttitude { .. } | Self::Quadrotor(_) => CommandKind::Moments,
         }
     }
 
@@ -172,23 +205,28 @@ impl Plant {
         match self {
             Self::Kinematic => None,
             Self::RigidBody { inertia } | Self::AntxAttitude { inertia, .. } => Some(inertia),
+            Self::Quadrotor(quad) => Some(&quad.params.inertia),
         }
     }
 
     /// Advance `state` by `dt` \[s\] with `command` held. A command of the wrong kind (a caller
     /// bug the engine rules out at validation) acts as zero input.
     pub fn step(&self, state: &PlantState, command: &Command, dt: f64) -> PlantState {
+        if let Self::Quadrotor(quad) = self {
+            let thrust = match command {
+                Command::MotorThrusts(t) => *t,
+                _ => [0.0; 4],
+            };
+            return quad_step(quad, state, &thrust, dt);
+        }
         let u = if command.kind() == self.input() {
             command.vector()
         } else {
             Vector3::zeros()
         };
         match self {
-            Self::Kinematic => PlantState {
-                q: exp_map_step(&state.q, &u, dt),
-                omega: u,
-                actuator: Vector3::zeros(),
-            },
+            Self::Quadrotor(_) => *state,
+            Self::Kinematic => PlantState::new(exp_map_step(&state.q, &u, dt), u),
             Self::RigidBody { inertia } => {
                 let (q, omega, _) =
                     rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
@@ -218,8 +256,31 @@ impl Plant {
                             (u - a) * inv_tau,
                         )
                     });
-                PlantState { q, omega, actuator }
+                PlantState {
+                    actuator,
+                    ..PlantState::new(q, omega)
+                }
             }
         }
+    }
+}
+
+fn quad_step(quad: &Quadrotor, s: &PlantState, thrust: &[f64; 4], dt: f64) -> PlantState {
+    let mut x = QuadrotorVector::zeros();
+    set_vector(&mut x, 0, &s.position);
+    set_vector(&mut x, 3, &s.velocity);
+    set_quaternion(&mut x, 6, s.q.quaternion());
+    set_vector(&mut x, 10, &s.omega);
+    for i in 0..4 {
+        x[13 + i] = s.rotor_speed[i];
+    }
+    let n = quad.step(&x, thrust, dt);
+    PlantState {
+        q: UnitQuaternion::new_unchecked(quaternion_at(&n, 6)),
+        omega: vector_at(&n, 10),
+        actuator: Vector3::zeros(),
+        position: vector_at(&n, 0),
+        velocity: vector_at(&n, 3),
+        rotor_speed: [n[13], n[14], n[15], n[16]],
     }
 }

@@ -48,6 +48,16 @@ pub struct Record {
     pub h: Vec<i8>,
     /// True attitude error angle \[rad\], in `[0, pi]`.
     pub att_err: Vec<f64>,
+    /// Quadrotor: position, NED \[m\] (empty for attitude plants).
+    pub position: Vec<[f64; 3]>,
+    /// Quadrotor: position setpoint, NED \[m\].
+    pub position_sp: Vec<[f64; 3]>,
+    /// Quadrotor: velocity, NED \[m/s\].
+    pub velocity: Vec<[f64; 3]>,
+    /// Quadrotor: collective thrust setpoint of the position loop (normalized).
+    pub thrust_sp: Vec<f64>,
+    /// Quadrotor: motor thrust commands after the mixer \[N\], PX4 numbering.
+    pub motor_thrust: Vec<[f64; 4]>,
     /// Hybrid time of each jump: `(t \[s\], j)`, `j` the jump count after it.
     pub jumps: Vec<(f64, u32)>,
     /// Ticks at which the controller flagged an input fault.
@@ -74,6 +84,11 @@ impl Record {
             command: Vec::with_capacity(rows),
             h: Vec::with_capacity(rows),
             att_err: Vec::with_capacity(rows),
+            position: Vec::new(),
+            position_sp: Vec::new(),
+            velocity: Vec::new(),
+            thrust_sp: Vec::new(),
+            motor_thrust: Vec::new(),
             jumps: Vec::new(),
             faults: 0,
         }
@@ -115,6 +130,23 @@ pub struct Row {
     pub command: Vector3<f64>,
     /// Logic variable.
     pub h: i8,
+    /// Quadrotor signals.
+    pub vehicle: Option<VehicleRow>,
+}
+
+/// The quadrotor's part of a row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleRow {
+    /// Position, NED \[m\].
+    pub position: Vector3<f64>,
+    /// Position setpoint, NED \[m\].
+    pub position_sp: Vector3<f64>,
+    /// Velocity, NED \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Collective thrust setpoint (normalized).
+    pub thrust_sp: f64,
+    /// Motor thrust commands \[N\].
+    pub motor_thrust: [f64; 4],
 }
 
 impl Record {
@@ -137,5 +169,20 @@ impl Record {
         self.command.push(row.command.into());
         self.h.push(row.h);
         self.att_err.push(hybrid_core::quat::rotation_angle(&q_e));
+        if let Some(v) = &row.vehicle {
+            if self.position.capacity() == 0 {
+                let rows = self.t.capacity();
+                self.position.reserve(rows);
+                self.position_sp.reserve(rows);
+                self.velocity.reserve(rows);
+                self.thrust_sp.reserve(rows);
+                self.motor_thrust.reserve(rows);
+            }
+            self.position.push(v.position.into());
+            self.position_sp.push(v.position_sp.into());
+            self.velocity.push(v.velocity.into());
+            self.thrust_sp.push(v.thrust_sp);
+            self.motor_thrust.push(v.motor_thrust);
+        }
     }
 }

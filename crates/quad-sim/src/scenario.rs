@@ -34,9 +34,12 @@ use crate::plant::{
     ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_TORQUE_MAX, CommandKind, Inertia, Plant,
     PlantState,
 };
+use crate::quadrotor::{Quadrotor, QuadrotorParams};
 use crate::reference::Reference;
 use crate::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
+use crate::trajectory::Trajectory;
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use hybrid_core::position::{GRAVITY, PositionConfig};
 use hybrid_core::quat::{from_euler_zyx, safe_normalize};
 use hybrid_core::reference::{FilterDiscretization, ReferenceFilterConfig};
 use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
@@ -116,6 +119,8 @@ pub struct RatesSpec {
     pub rate_loop_hz: f64,
     /// Attitude loop and attitude sensor.
     pub attitude_loop_hz: f64,
+    /// Position loop and position sensor (quadrotor only).
+    pub position_loop_hz: f64,
 }
 
 impl Default for RatesSpec {
@@ -124,6 +129,7 @@ impl Default for RatesSpec {
             plant_hz: 1000.0,
             rate_loop_hz: 1000.0,
             attitude_loop_hz: 250.0,
+            position_loop_hz: 100.0,
         }
     }
 }
@@ -161,6 +167,8 @@ pub enum PlantKind {
     RigidBody,
     /// ANT-X attitude plant driven by normalized moments.
     AntxAttitude,
+    /// The full 6-DOF quadrotor with motors, mixer and PX4's position loop.
+    Quadrotor,
 }
 
 /// `[plant]`.
@@ -176,6 +184,20 @@ pub struct PlantSpec {
     pub torque_max_n_m: Option<[f64; 3]>,
     /// `antx_attitude`: actuator time constant \[s\], default 0.02.
     pub actuator_time_constant_s: Option<f64>,
+    /// `quadrotor`: mass \[kg\], default ANT-X's 0.24.
+    pub mass_kg: Option<f64>,
+    /// `quadrotor`: centre-to-rotor arm \[m\], default 0.08.
+    pub arm_length_m: Option<f64>,
+    /// `quadrotor`: thrust per motor at full speed \[N\], default 1.47.
+    pub thrust_max_n: Option<f64>,
+    /// `quadrotor`: `K_Q / K_T` \[m\], default 0.016.
+    pub yaw_moment_ratio_m: Option<f64>,
+    /// `quadrotor`: motor speed time constant \[s\], default 0.03.
+    pub motor_time_constant_s: Option<f64>,
+    /// `quadrotor`: largest rotor speed \[rad/s\], default 2000.
+    pub rotor_speed_max_rad_s: Option<f64>,
+    /// `quadrotor`: linear drag per NED axis \[kg/s\], default zero.
+    pub linear_drag_kg_s: Option<[f64; 3]>,
 }
 
 /// An attitude given as ZYX Euler angles \[deg\] or as a quaternion `[w, x, y, z]`.
@@ -186,8 +208,12 @@ pub struct InitialSpec {
     pub attitude_euler_deg: Option<[f64; 3]>,
     /// `[w, x, y, z]`, normalized on load.
     pub attitude_quat_wxyz: Option<[f64; 4]>,
-    /// Body rate [rad/s], default zero.
+    /// Body rate \[rad/s\], default zero.
     pub rate_rad_s: Option<[f64; 3]>,
+    /// Quadrotor: position, NED \[m\]; default the trajectory's start.
+    pub position_ned_m: Option<[f64; 3]>,
+    /// Quadrotor: velocity, NED \[m/s\], default zero.
+    pub velocity_ned_m_s: Option<[f64; 3]>,
 }
 
 /// Which reference.
@@ -234,10 +260,81 @@ pub struct ReferenceSpec {
     pub attitude_quat_wxyz: Option<[f64; 4]>,
     /// `sinusoidal_rate`: amplitude vector `a` [rad/s], desired frame.
     pub rate_amplitude_rad_s: Option<[f64; 3]>,
-    /// `sinusoidal_rate`: angular frequency `f` [rad/s].
+    /// `sinusoidal_rate`: angular frequency `f` \[rad/s\].
     pub rate_frequency_rad_s: Option<f64>,
-    /// Pass the reference through the S^3 filter before the controllers.
-    pub filter: Option<FilterSpec>,
+}
+
+/// Which trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryKind {
+    /// Hover at `position_ned_m`.
+    Hold,
+    /// Hover, then step to `target_ned_m` at `step_time_s`.
+    PositionStep,
+    /// Hover, then step the yaw to `target_yaw_deg` at `step_time_s`.
+    YawStep,
+    /// The thesis' circle.
+    Circle,
+}
+
+/// `[trajectory]` (quadrotor only).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// Which trajectory.
+    pub kind: TrajectoryKind,
+    /// Hover point, step start or circle centre, NED \[m\].
+    pub position_ned_m: [f64; 3],
+    /// Yaw \[deg\], default 0.
+    pub yaw_deg: Option<f64>,
+    /// `position_step`: target, NED \[m\].
+    pub target_ned_m: Option<[f64; 3]>,
+    /// `yaw_step`: target yaw \[deg\].
+    pub target_yaw_deg: Option<f64>,
+    /// Steps: time of the step \[s\], default 1.
+    pub step_time_s: Option<f64>,
+    /// `circle`: radius \[m\].
+    pub radius_m: Option<f64>,
+    /// `circle`: angular rate \[rad/s\].
+    pub angular_rate_rad_s: Option<f64>,
+    /// `circle`: number of turns.
+    pub turns: Option<f64>,
+    /// `circle`: hover at the centre before the entry \[s\], default 1.
+    pub hold_s: Option<f64>,
+    /// Velocity and acceleration feed-forward to the position loop (default false, as on
+    /// ANT-X).
+    pub feed_forward: Option<bool>,
+}
+
+/// `[position_control]`: PX4 position-loop overrides (quadrotor only); unset keys keep PX4's
+/// defaults, and the hover thrust defaults to the vehicle's `m g / (4 T_max)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionControlSpec {
+    /// Position P (x, y, z) \[1/s\] (`MPC_XY_P`, `MPC_Z_P`).
+    pub pos_p: Option<[f64; 3]>,
+    /// Velocity P (x, y, z) \[1/s\] (`MPC_XY_VEL_P_ACC`, `MPC_Z_VEL_P_ACC`).
+    pub vel_p: Option<[f64; 3]>,
+    /// Velocity I (x, y, z) \[1/s^2\].
+    pub vel_i: Option<[f64; 3]>,
+    /// Velocity D (x, y, z) \[-\].
+    pub vel_d: Option<[f64; 3]>,
+    /// Tilt limit \[deg\] (`MPC_TILTMAX_AIR`).
+    pub tilt_max_deg: Option<f64>,
+    /// Normalized hover thrust (`MPC_THR_HOVER`).
+    pub hover_thrust: Option<f64>,
+}
+
+/// `[noise.position]`: a mocap-like position measurement at the position-loop rate, with the
+/// velocity an estimator would give (truth plus white noise).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PositionNoiseSpec {
+    /// Position noise per axis \[m\] (Gaussian).
+    pub sigma_m: f64,
+    /// Velocity noise per axis \[m/s\] (Gaussian).
+    pub velocity_sigma_m_s: f64,
 }
 
 /// Which attitude noise.
@@ -290,6 +387,8 @@ pub struct NoiseSpec {
     pub attitude: Option<AttitudeNoiseSpec>,
     /// Gyro noise, none by default.
     pub gyro: Option<GyroNoiseSpec>,
+    /// Position measurement noise (quadrotor), none by default.
+    pub position: Option<PositionNoiseSpec>,
     /// Angular-acceleration low-pass cut-off \[Hz\], default 30 (PX4 `IMU_DGYRO_CUTOFF`).
     pub angular_accel_cutoff_hz: Option<f64>,
 }
@@ -408,8 +507,17 @@ pub struct ScenarioFile {
     /// Initial state.
     #[serde(default)]
     pub initial: InitialSpec,
-    /// What to follow.
-    pub reference: ReferenceSpec,
+    /// What the attitude plants follow.
+    pub reference: Option<ReferenceSpec>,
+    /// What the quadrotor follows.
+    pub trajectory: Option<TrajectorySpec>,
+    /// The quadrotor's position loop.
+    pub position_control: Option<PositionControlSpec>,
+    /// The S^3 reference filter between the attitude setpoint (reference or position loop)
+    /// and the attitude controllers, off by default.
+    pub attitude_filter: Option<FilterSpec>,
+    /// Position metrics ignore the first `transient_s` seconds, default 0.
+    pub transient_s: Option<f64>,
     /// Sensor noise.
     #[serde(default)]
     pub noise: NoiseSpec,
@@ -428,6 +536,8 @@ pub struct Timing {
     pub rate_divider: u32,
     /// Plant steps per attitude-loop tick.
     pub attitude_divider: u32,
+    /// Plant steps per position-loop tick (quadrotor).
+    pub position_divider: u32,
     /// Plant steps in the run.
     pub steps: u64,
 }
@@ -486,6 +596,20 @@ pub struct ControllerSetup {
     pub config: ControllerConfig,
 }
 
+/// Where the attitude controllers' setpoint comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SetpointSource {
+    /// An attitude reference (attitude plants).
+    Attitude(Reference),
+    /// A trajectory through PX4's position loop (the quadrotor).
+    Position {
+        /// The position and yaw setpoints.
+        trajectory: Trajectory,
+        /// The position loop.
+        control: PositionConfig<f64>,
+    },
+}
+
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -497,10 +621,12 @@ pub struct Scenario {
     pub plant: Plant,
     /// Initial plant state.
     pub initial: PlantState,
-    /// The reference.
-    pub reference: Reference,
-    /// The reference filter, if on.
+    /// Where the attitude setpoint comes from.
+    pub source: SetpointSource,
+    /// The S^3 reference filter on the attitude setpoint, if on.
     pub filter: Option<ReferenceFilterConfig<f64>>,
+    /// Position metrics ignore the first this many seconds.
+    pub transient_s: f64,
     /// Sensors.
     pub sensors: SensorConfig,
     /// The controllers.
@@ -566,7 +692,7 @@ impl Scenario {
     fn from_file(file: ScenarioFile) -> Result<Self, Problem> {
         let timing = timing(&file)?;
         let plant = plant(&file.plant)?;
-        let initial = PlantState::new(
+        let mut initial = PlantState::new(
             attitude(
                 "initial",
                 file.initial.attitude_euler_deg,
@@ -578,12 +704,76 @@ impl Scenario {
                 file.initial.rate_rad_s.unwrap_or([0.0; 3]),
             )?,
         );
-        let reference = reference(&file.reference)?;
+        let source = match (&plant, file.reference, file.trajectory) {
+            (Plant::Quadrotor(quad), None, Some(t)) => {
+                let trajectory = trajectory(&t)?;
+                if file.initial.attitude_euler_deg.is_none()
+                    && file.initial.attitude_quat_wxyz.is_none()
+                {
+                    // Level, heading as the trajectory starts.
+                    initial.q = from_euler_zyx(0.0, 0.0, trajectory.start().yaw);
+                }
+                initial.position = match file.initial.position_ned_m {
+                    Some(p) => vector3("initial.position_ned_m", p)?,
+                    None => trajectory.start().position,
+                };
+                initial.velocity = vector3(
+                    "initial.velocity_ned_m_s",
+                    file.initial.velocity_ned_m_s.unwrap_or([0.0; 3]),
+                )?;
+                // Rotors start at the hover speed, so hovering is an equilibrium from t = 0.
+                let hover = quad
+                    .params
+                    .rotor_speed_for(quad.params.mass * GRAVITY / 4.0);
+                initial.rotor_speed = [hover; 4];
+                SetpointSource::Position {
+                    trajectory,
+                    control: position_control(file.position_control.unwrap_or_default(), quad)?,
+                }
+            }
+            (Plant::Quadrotor(_), _, None) => {
+                return Err(problem(
+                    "trajectory",
+                    "missing: a quadrotor follows a [trajectory]",
+                ));
+            }
+            (Plant::Quadrotor(_), Some(_), _) => {
+                return Err(problem(
+                    "reference",
+                    "a quadrotor follows a [trajectory], not a [reference]",
+                ));
+            }
+            (_, Some(r), None) => {
+                for (key, present) in [
+                    (
+                        "initial.position_ned_m",
+                        file.initial.position_ned_m.is_some(),
+                    ),
+                    (
+                        "initial.velocity_ned_m_s",
+                        file.initial.velocity_ned_m_s.is_some(),
+                    ),
+                    ("position_control", file.position_control.is_some()),
+                ] {
+                    if present {
+                        return Err(problem(key, "only for plant kind = \"quadrotor\""));
+                    }
+                }
+                SetpointSource::Attitude(reference(&r)?)
+            }
+            (_, _, Some(_)) => {
+                return Err(problem(
+                    "trajectory",
+                    "only for plant kind = \"quadrotor\"; attitude plants follow a [reference]",
+                ));
+            }
+            (_, None, None) => return Err(problem("reference", "missing: give a [reference]")),
+        };
         let filter = file
-            .reference
-            .filter
-            .map(|f| filter_config(&f, &timing))
+            .attitude_filter
+            .map(|f| filter_config(&f))
             .transpose()?;
+        let transient_s = non_negative("transient_s", file.transient_s.unwrap_or(0.0))?;
         let sensors = sensors(&file.noise, &timing)?;
         if file.controllers.is_empty() {
             return Err(problem("controllers", "at least one controller is needed"));
@@ -599,8 +789,9 @@ impl Scenario {
             timing,
             plant,
             initial,
-            reference,
+            source,
             filter,
+            transient_s,
             sensors,
             controllers,
         })
@@ -770,6 +961,7 @@ fn timing(file: &ScenarioFile) -> Result<Timing, Problem> {
             ),
         ));
     }
+    let position_divider = divider("rates.position_loop_hz", r.plant_hz, r.position_loop_hz)?;
     let duration = positive("duration_s", file.duration_s)?;
     let steps = (duration * r.plant_hz).round();
     if steps > 1e10 {
@@ -782,6 +974,7 @@ fn timing(file: &ScenarioFile) -> Result<Timing, Problem> {
         plant_hz: r.plant_hz as u32,
         rate_divider,
         attitude_divider,
+        position_divider,
         steps: steps as u64,
     })
 }
@@ -798,6 +991,28 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
         }
     };
     only_antx(spec.torque_max_n_m.is_some(), "torque_max_n_m")?;
+    for (key, present) in [
+        ("mass_kg", spec.mass_kg.is_some()),
+        ("arm_length_m", spec.arm_length_m.is_some()),
+        ("thrust_max_n", spec.thrust_max_n.is_some()),
+        ("yaw_moment_ratio_m", spec.yaw_moment_ratio_m.is_some()),
+        (
+            "motor_time_constant_s",
+            spec.motor_time_constant_s.is_some(),
+        ),
+        (
+            "rotor_speed_max_rad_s",
+            spec.rotor_speed_max_rad_s.is_some(),
+        ),
+        ("linear_drag_kg_s", spec.linear_drag_kg_s.is_some()),
+    ] {
+        if present && spec.kind != PlantKind::Quadrotor {
+            return Err(problem(
+                format!("plant.{key}"),
+                "only for kind = \"quadrotor\"",
+            ));
+        }
+    }
     only_antx(
         spec.actuator_time_constant_s.is_some(),
         "actuator_time_constant_s",
@@ -829,6 +1044,59 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
         PlantKind::RigidBody => Plant::RigidBody {
             inertia: inertia(None)?,
         },
+        PlantKind::Quadrotor => {
+            let d = QuadrotorParams::antx();
+            let mut params = QuadrotorParams {
+                mass: positive("plant.mass_kg", spec.mass_kg.unwrap_or(d.mass))?,
+                inertia: inertia(Some(ANTX_INERTIA_DIAG))?,
+                mixer: d.mixer,
+                motor_time_constant: positive(
+                    "plant.motor_time_constant_s",
+                    spec.motor_time_constant_s.unwrap_or(d.motor_time_constant),
+                )?,
+                rotor_speed_max: positive(
+                    "plant.rotor_speed_max_rad_s",
+                    spec.rotor_speed_max_rad_s.unwrap_or(d.rotor_speed_max),
+                )?,
+                linear_drag: vector3(
+                    "plant.linear_drag_kg_s",
+                    spec.linear_drag_kg_s.unwrap_or([0.0; 3]),
+                )?,
+            };
+            for i in 0..3 {
+                non_negative(
+                    &format!("plant.linear_drag_kg_s[{i}]"),
+                    params.linear_drag[i],
+                )?;
+            }
+            params.mixer.arm_length_m = positive(
+                "plant.arm_length_m",
+                spec.arm_length_m.unwrap_or(d.mixer.arm_length_m),
+            )?;
+            params.mixer.thrust_max_n = positive(
+                "plant.thrust_max_n",
+                spec.thrust_max_n.unwrap_or(d.mixer.thrust_max_n),
+            )?;
+            params.mixer.yaw_moment_ratio_m = positive(
+                "plant.yaw_moment_ratio_m",
+                spec.yaw_moment_ratio_m
+                    .unwrap_or(d.mixer.yaw_moment_ratio_m),
+            )?;
+            if params.hover_thrust() >= 1.0 {
+                return Err(problem(
+                    "plant.thrust_max_n",
+                    format!(
+                        "4 motors of {} N cannot lift {} kg",
+                        params.mixer.thrust_max_n, params.mass
+                    ),
+                ));
+            }
+            Plant::Quadrotor(
+                Quadrotor::new(params).ok_or_else(|| {
+                    problem("plant.arm_length_m", "the mixer rejects this geometry")
+                })?,
+            )
+        }
         PlantKind::AntxAttitude => {
             let torque_max = vector3(
                 "plant.torque_max_n_m",
@@ -883,7 +1151,108 @@ fn reference(spec: &ReferenceSpec) -> Result<Reference, Problem> {
     }
 }
 
-fn filter_config(f: &FilterSpec, _timing: &Timing) -> Result<ReferenceFilterConfig<f64>, Problem> {
+fn trajectory(t: &TrajectorySpec) -> Result<Trajectory, Problem> {
+    let position = vector3("trajectory.position_ned_m", t.position_ned_m)?;
+    let yaw = finite("trajectory.yaw_deg", t.yaw_deg.unwrap_or(0.0))?.to_radians();
+    let at = non_negative("trajectory.step_time_s", t.step_time_s.unwrap_or(1.0))?;
+    let only = |present: bool, key: &str, kinds: &[TrajectoryKind]| {
+        if present && !kinds.contains(&t.kind) {
+            Err(problem(
+                format!("trajectory.{key}"),
+                "not a parameter of this trajectory kind",
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    use TrajectoryKind as K;
+    only(t.target_ned_m.is_some(), "target_ned_m", &[K::PositionStep])?;
+    only(t.target_yaw_deg.is_some(), "target_yaw_deg", &[K::YawStep])?;
+    only(
+        t.step_time_s.is_some(),
+        "step_time_s",
+        &[K::PositionStep, K::YawStep],
+    )?;
+    for (key, present) in [
+        ("radius_m", t.radius_m.is_some()),
+        ("angular_rate_rad_s", t.angular_rate_rad_s.is_some()),
+        ("turns", t.turns.is_some()),
+        ("hold_s", t.hold_s.is_some()),
+        ("feed_forward", t.feed_forward.is_some()),
+    ] {
+        only(present, key, &[K::Circle])?;
+    }
+    Ok(match t.kind {
+        K::Hold => Trajectory::Hold { position, yaw },
+        K::PositionStep => Trajectory::PositionStep {
+            from: position,
+            to: vector3(
+                "trajectory.target_ned_m",
+                t.target_ned_m
+                    .ok_or_else(|| problem("trajectory.target_ned_m", "missing"))?,
+            )?,
+            yaw,
+            at,
+        },
+        K::YawStep => Trajectory::YawStep {
+            position,
+            from: yaw,
+            to: finite(
+                "trajectory.target_yaw_deg",
+                t.target_yaw_deg
+                    .ok_or_else(|| problem("trajectory.target_yaw_deg", "missing"))?,
+            )?
+            .to_radians(),
+            at,
+        },
+        K::Circle => Trajectory::Circle {
+            centre: position,
+            radius: positive(
+                "trajectory.radius_m",
+                t.radius_m
+                    .ok_or_else(|| problem("trajectory.radius_m", "missing"))?,
+            )?,
+            rate: positive(
+                "trajectory.angular_rate_rad_s",
+                t.angular_rate_rad_s
+                    .ok_or_else(|| problem("trajectory.angular_rate_rad_s", "missing"))?,
+            )?,
+            turns: positive("trajectory.turns", t.turns.unwrap_or(1.0))?,
+            hold: non_negative("trajectory.hold_s", t.hold_s.unwrap_or(1.0))?,
+            yaw,
+            feed_forward: t.feed_forward.unwrap_or(false),
+        },
+    })
+}
+
+fn position_control(
+    spec: PositionControlSpec,
+    quad: &Quadrotor,
+) -> Result<PositionConfig<f64>, Problem> {
+    let mut c = PositionConfig::px4_default();
+    c.hover_thrust = quad.params.hover_thrust();
+    let set = |field: &mut Vector3<f64>, key: &str, v: Option<[f64; 3]>| -> Result<(), Problem> {
+        if let Some(v) = v {
+            *field = vector3(&format!("position_control.{key}"), v)?;
+        }
+        Ok(())
+    };
+    set(&mut c.gain_pos_p, "pos_p", spec.pos_p)?;
+    set(&mut c.gain_vel_p, "vel_p", spec.vel_p)?;
+    set(&mut c.gain_vel_i, "vel_i", spec.vel_i)?;
+    set(&mut c.gain_vel_d, "vel_d", spec.vel_d)?;
+    if let Some(t) = spec.tilt_max_deg {
+        c.tilt_max = finite("position_control.tilt_max_deg", t)?.to_radians();
+    }
+    if let Some(h) = spec.hover_thrust {
+        c.hover_thrust = h;
+    }
+    c.validate()
+        .map_err(|e| from_config("position_control", e))?;
+    Ok(c)
+}
+
+fn filter_config(f: &FilterSpec) -> Result<ReferenceFilterConfig<f64>, Problem> {
     let mut c = ReferenceFilterConfig::thesis();
     c.natural_frequency = positive(
         "reference.filter.natural_frequency_rad_s",
@@ -962,6 +1331,12 @@ fn sensors(spec: &NoiseSpec, timing: &Timing) -> Result<SensorConfig, Problem> {
                 g.bias_walk_rad_s_sqrt_s,
             )?,
         };
+    }
+    if let Some(p) = spec.position {
+        cfg.position_sigma = (
+            non_negative("noise.position.sigma_m", p.sigma_m)?,
+            non_negative("noise.position.velocity_sigma_m_s", p.velocity_sigma_m_s)?,
+        );
     }
     if let Some(fc) = spec.angular_accel_cutoff_hz {
         cfg.alpha_cutoff_hz = non_negative("noise.angular_accel_cutoff_hz", fc)?;

@@ -76,6 +76,9 @@ pub struct SensorConfig {
     pub attitude_delay_steps: usize,
     /// Cut-off of the angular-acceleration low-pass \[Hz\]; 0 disables the filter.
     pub alpha_cutoff_hz: f64,
+    /// Position measurement noise (quadrotor): position \[m\] and velocity \[m/s\]
+    /// standard deviations per axis, Gaussian.
+    pub position_sigma: (f64, f64),
 }
 
 impl Default for SensorConfig {
@@ -85,6 +88,7 @@ impl Default for SensorConfig {
             gyro: GyroNoise::default(),
             attitude_delay_steps: 0,
             alpha_cutoff_hz: 30.0,
+            position_sigma: (0.0, 0.0),
         }
     }
 }
@@ -98,11 +102,35 @@ pub struct AttitudeSample {
     pub flipped: bool,
 }
 
+/// What the sensors read of the plant at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Attitude.
+    pub q: UnitQuaternion<f64>,
+    /// Body rate \[rad/s\].
+    pub omega: Vector3<f64>,
+    /// Position, NED \[m\].
+    pub position: Vector3<f64>,
+    /// Velocity, NED \[m/s\].
+    pub velocity: Vector3<f64>,
+}
+
+impl Truth {
+    fn rest() -> Self {
+        Self {
+            q: UnitQuaternion::identity(),
+            omega: Vector3::zeros(),
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+        }
+    }
+}
+
 /// Sensor state of one run: delay line, gyro bias, angular-acceleration filter.
 #[derive(Debug, Clone)]
 pub struct Sensors {
     config: SensorConfig,
-    history: VecDeque<(UnitQuaternion<f64>, Vector3<f64>)>,
+    history: VecDeque<Truth>,
     bias: Vector3<f64>,
     last_gyro: Option<Vector3<f64>>,
     alpha: Vector3<f64>,
@@ -122,24 +150,38 @@ impl Sensors {
 
     /// Feed the truth of this plant step into the delay line (call once per plant step,
     /// before sampling).
-    pub fn push_truth(&mut self, q: &UnitQuaternion<f64>, omega: &Vector3<f64>) {
+    pub fn push_truth(&mut self, truth: Truth) {
         if self.history.len() > self.config.attitude_delay_steps {
             self.history.pop_front();
         }
-        self.history.push_back((*q, *omega));
+        self.history.push_back(truth);
     }
 
-    /// The (possibly delayed) truth the attitude sensor sees.
-    fn delayed(&self) -> (UnitQuaternion<f64>, Vector3<f64>) {
-        self.history
-            .front()
-            .copied()
-            .unwrap_or((UnitQuaternion::identity(), Vector3::zeros()))
+    /// The (possibly delayed) truth the attitude and position sensors see.
+    fn delayed(&self) -> Truth {
+        self.history.front().copied().unwrap_or_else(Truth::rest)
+    }
+
+    /// One position sample (mocap-like, delayed like the attitude): position and the
+    /// velocity an estimator would give, each with its Gaussian noise.
+    pub fn position(&mut self, rng: &mut SimRng) -> (Vector3<f64>, Vector3<f64>) {
+        let truth = self.delayed();
+        let (sp, sv) = self.config.position_sigma;
+        let mut noise = |s: f64| {
+            if s > 0.0 {
+                Vector3::from_fn(|_, _| s * rng.sample::<f64, _>(StandardNormal))
+            } else {
+                Vector3::zeros()
+            }
+        };
+        let p = truth.position + noise(sp);
+        let v = truth.velocity + noise(sv);
+        (p, v)
     }
 
     /// One attitude sample; `q_d` is the current setpoint (used by the adversarial noise).
     pub fn attitude(&mut self, q_d: &UnitQuaternion<f64>, rng: &mut SimRng) -> AttitudeSample {
-        let (q, omega) = self.delayed();
+        let Truth { q, omega, .. } = self.delayed();
         let additive = |e: Quaternion<f64>| AttitudeSample {
             q: safe_normalize(&(q.quaternion() + e)).unwrap_or(q),
             flipped: false,
@@ -170,11 +212,7 @@ impl Sensors {
     /// One gyro sample at a rate-loop tick of period `dt` \[s\]; also updates the
     /// angular-acceleration estimate returned by [`Self::angular_acceleration`].
     pub fn gyro(&mut self, dt: f64, rng: &mut SimRng) -> Vector3<f64> {
-        let (_, omega) = self
-            .history
-            .back()
-            .copied()
-            .unwrap_or((UnitQuaternion::identity(), Vector3::zeros()));
+        let omega = self.history.back().map_or_else(Vector3::zeros, |t| t.omega);
         let g = self.config.gyro;
         if g.bias_walk > 0.0 {
             let s = g.bias_walk * dt.sqrt();

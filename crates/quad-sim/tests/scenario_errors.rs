@@ -227,3 +227,45 @@ fn every_bundled_scenario_loads() {
     }
     assert!(n >= 6, "{n} scenarios");
 }
+
+#[test]
+fn quadrotor_needs_a_trajectory_and_attitude_plants_a_reference() {
+    let quad = GOOD.replace("kind = \"antx_attitude\"", "kind = \"quadrotor\"");
+    let e = err(&quad);
+    assert!(
+        e.contains("trajectory: missing: a quadrotor follows a [trajectory]"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "[reference]",
+        "[trajectory]\nkind = \"hold\"\nposition_ned_m = [0, 0, -1]\n[reference]",
+    ));
+    assert!(
+        e.contains("trajectory: only for plant kind = \"quadrotor\""),
+        "{e}"
+    );
+    let ok = quad.replace("[reference]\nkind = \"hold\"\nattitude_euler_deg = [0, 0, 90]", "[trajectory]\nkind = \"circle\"\nposition_ned_m = [0, 0, -1.5]\nradius_m = 1.0\nangular_rate_rad_s = 1.0");
+    let s = Scenario::from_toml(&ok).unwrap();
+    assert_eq!(s.timing.position_divider, 10);
+    let e = err(&ok.replace("radius_m = 1.0", "radius_m = -1.0"));
+    assert!(
+        e.contains("trajectory.radius_m: must be > 0 (got -1)"),
+        "{e}"
+    );
+    let e = err(&ok.replace(
+        "[plant]\nkind = \"quadrotor\"",
+        "[plant]\nkind = \"quadrotor\"\nmass_kg = 1.0",
+    ));
+    assert!(
+        e.contains("plant.thrust_max_n: 4 motors of 1.47 N cannot lift 1 kg"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "[plant]\nkind = \"antx_attitude\"",
+        "[plant]\nkind = \"antx_attitude\"\nmass_kg = 1.0",
+    ));
+    assert!(
+        e.contains("plant.mass_kg: only for kind = \"quadrotor\""),
+        "{e}"
+    );
+}
