@@ -9,7 +9,7 @@ use hybrid_core::reference::ReferenceSample;
 use hybrid_core::tracking::{AntxHybridPid, HybridPidLikeLaw};
 use hybrid_core::{
     AttitudeLaw, AttitudeSetpoint, Cascade, ConfigError, Controller, HybridTorqueLaw,
-    HybridTorqueState, LogicVar, Measurement, SamplePeriod, Saturation,
+    HybridTorqueState, InputFault, LogicVar, Measurement, SamplePeriod, Saturation,
 };
 
 /// What a controller reports at a tick, whatever its law.
@@ -29,6 +29,27 @@ pub struct Tick {
     pub jumps: u32,
     /// Any input fault flagged.
     pub fault: bool,
+}
+
+impl Tick {
+    fn new(
+        command: Command,
+        rate_sp: Vector3<f64>,
+        q_e: UnitQuaternion<f64>,
+        h: LogicVar,
+        (jumped, jumps): (bool, u32),
+        fault: InputFault,
+    ) -> Self {
+        Self {
+            command,
+            rate_sp,
+            q_e,
+            h,
+            jumped,
+            jumps,
+            fault: fault.any(),
+        }
+    }
 }
 
 /// A core controller built for a plant.
@@ -111,15 +132,14 @@ impl SimController {
             Self::Cascade(c) => {
                 let sp = AttitudeSetpoint::hold(reference.q_d);
                 let o = c.step(meas, &sp);
-                Some(Tick {
-                    command: Command::Moments(o.moments),
-                    rate_sp: o.rate_sp_b,
-                    q_e: o.q_e,
-                    h: o.h,
-                    jumped: o.jumped,
-                    jumps: o.jumps,
-                    fault: o.fault.any(),
-                })
+                Some(Tick::new(
+                    Command::Moments(o.moments),
+                    o.rate_sp_b,
+                    o.q_e,
+                    o.h,
+                    (o.jumped, o.jumps),
+                    o.fault,
+                ))
             }
             Self::AttitudeOnly(law) => {
                 if !attitude_tick {
@@ -127,51 +147,47 @@ impl SimController {
                 }
                 let sp = AttitudeSetpoint::hold(reference.q_d);
                 let o = law.step(&meas.q_wb, &sp);
-                Some(Tick {
-                    command: Command::Rate(o.rate_sp_b),
-                    rate_sp: o.rate_sp_b,
-                    q_e: o.q_e,
-                    h: o.h,
-                    jumped: o.jumped,
-                    jumps: o.jumps,
-                    fault: o.fault.any(),
-                })
+                Some(Tick::new(
+                    Command::Rate(o.rate_sp_b),
+                    o.rate_sp_b,
+                    o.q_e,
+                    o.h,
+                    (o.jumped, o.jumps),
+                    o.fault,
+                ))
             }
             Self::Mayhew(law) => {
                 let o = law.step(meas, &reference.q_d);
-                Some(Tick {
-                    command: Command::Torque(o.torque_b),
-                    rate_sp: Vector3::zeros(),
-                    q_e: o.q_e,
-                    h: o.h,
-                    jumped: o.jumped,
-                    jumps: o.jumps,
-                    fault: o.fault.any(),
-                })
+                Some(Tick::new(
+                    Command::Torque(o.torque_b),
+                    Vector3::zeros(),
+                    o.q_e,
+                    o.h,
+                    (o.jumped, o.jumps),
+                    o.fault,
+                ))
             }
             Self::HybridPidLike(law) => {
                 let o = law.step(meas, reference);
-                Some(Tick {
-                    command: Command::Torque(o.torque_b),
-                    rate_sp: Vector3::zeros(),
-                    q_e: o.q_e,
-                    h: o.h,
-                    jumped: o.jumped,
-                    jumps: o.jumps,
-                    fault: o.fault.any(),
-                })
+                Some(Tick::new(
+                    Command::Torque(o.torque_b),
+                    Vector3::zeros(),
+                    o.q_e,
+                    o.h,
+                    (o.jumped, o.jumps),
+                    o.fault,
+                ))
             }
             Self::AntxHybridPid(law) => {
                 let o = law.step(meas, reference);
-                Some(Tick {
-                    command: Command::Moments(o.moments),
-                    rate_sp: Vector3::zeros(),
-                    q_e: o.q_e,
-                    h: o.h,
-                    jumped: o.jumped,
-                    jumps: o.jumps,
-                    fault: o.fault.any(),
-                })
+                Some(Tick::new(
+                    Command::Moments(o.moments),
+                    Vector3::zeros(),
+                    o.q_e,
+                    o.h,
+                    (o.jumped, o.jumps),
+                    o.fault,
+                ))
             }
         }
     }

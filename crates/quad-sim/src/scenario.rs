@@ -754,6 +754,7 @@ impl Scenario {
                         file.initial.velocity_ned_m_s.is_some(),
                     ),
                     ("position_control", file.position_control.is_some()),
+                    ("noise.position", file.noise.position.is_some()),
                 ] {
                     if present {
                         return Err(problem(key, "only for plant kind = \"quadrotor\""));
