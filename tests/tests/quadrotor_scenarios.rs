@@ -3,19 +3,9 @@
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+use hybrid_tests::{by_label, distance, scenario};
 use quad_sim::{RunResult, Scenario, run_all};
 use std::path::PathBuf;
-
-fn scenario(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(format!("{name}.toml"));
-    Scenario::load(&path).unwrap()
-}
-
-fn by_label<'a>(runs: &'a [RunResult], label: &str) -> &'a RunResult {
-    runs.iter().find(|r| r.label == label).unwrap()
-}
 
 fn summary(name: &str, runs: &[RunResult]) {
     for r in runs {
@@ -71,9 +61,7 @@ fn hover_is_an_equilibrium() {
         let drift = rec
             .position
             .iter()
-            .map(|p| {
-                ((p[0] - p0[0]).powi(2) + (p[1] - p0[1]).powi(2) + (p[2] - p0[2]).powi(2)).sqrt()
-            })
+            .map(|p| distance(p, &p0))
             .fold(0.0, f64::max);
         assert!(drift < 1e-9, "{}: drift {drift} m", r.label);
         assert!(r.metrics.att_err_max_deg < 1e-6, "{}", r.label);
@@ -100,8 +88,7 @@ fn position_step_settles_with_zero_steady_error() {
         // 5 mm at 11 s, 2 mm at 15 s after a 1 m step at 1 s)
         let n = r.record.len();
         for k in n - 1000..n {
-            let (p, s) = (r.record.position[k], r.record.position_sp[k]);
-            let e = ((p[0] - s[0]).powi(2) + (p[1] - s[1]).powi(2) + (p[2] - s[2]).powi(2)).sqrt();
+            let e = distance(&r.record.position[k], &r.record.position_sp[k]);
             assert!(e < 0.005, "{}: {e} m at row {k}", r.label);
         }
     }
@@ -161,9 +148,7 @@ fn hybrid_kinematic_coincides_with_the_baseline_without_noise() {
             .position
             .iter()
             .zip(&h.record.position)
-            .map(|(p, q)| {
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-            })
+            .map(|(p, q)| distance(p, q))
             .fold(0.0, f64::max);
         assert!(
             worst < 1e-9,

@@ -4,29 +4,8 @@
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use quad_sim::{RunResult, Scenario, run_all};
-use std::path::PathBuf;
-
-fn scenario(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(format!("{name}.toml"));
-    Scenario::load(&path).unwrap()
-}
-
-fn by_label<'a>(runs: &'a [RunResult], label: &str) -> &'a RunResult {
-    runs.iter().find(|r| r.label == label).unwrap()
-}
-
-fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    let n = xs.len();
-    if n % 2 == 1 {
-        xs[n / 2]
-    } else {
-        0.5 * (xs[n / 2 - 1] + xs[n / 2])
-    }
-}
+use hybrid_tests::{by_label, median, scenario};
+use quad_sim::{RunResult, run_all};
 
 /// Sign changes of the yaw command while `t < until` [s].
 fn early_yaw_sign_changes(run: &RunResult, until: f64) -> u32 {
