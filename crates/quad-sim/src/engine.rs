@@ -33,6 +33,7 @@ use hybrid_core::position::{
 };
 use hybrid_core::reference::{ReferenceFilter, ReferenceSample};
 use hybrid_core::{ConfigError, Controller, Measurement, SamplePeriod};
+use std::ops::ControlFlow;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,7 +45,35 @@ pub enum ExitStatus {
         /// Time of the last finite state \[s\].
         t: f64,
     },
+    /// The observer asked to stop at this time \[s\] (e.g. Ctrl-C); the record stops there.
+    Cancelled {
+        /// Time of the last recorded row \[s\].
+        t: f64,
+    },
 }
+
+impl ExitStatus {
+    /// `"completed"`, `"non_finite"` or `"cancelled"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::NonFinite { .. } => "non_finite",
+            Self::Cancelled { .. } => "cancelled",
+        }
+    }
+}
+
+/// How far a run has got, as an observer sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Plant steps simulated so far.
+    pub steps_done: u64,
+    /// Plant steps of the whole run.
+    pub steps_total: u64,
+}
+
+/// How often the engine calls an observer \[plant steps\].
+pub const PROGRESS_EVERY_STEPS: u64 = 1024;
 
 /// Why a run could not start.
 #[derive(Debug, thiserror::Error)]
@@ -106,6 +135,18 @@ pub fn run_selected(scenario: &Scenario, labels: &[&str]) -> Result<Vec<RunResul
 
 /// Run controller `index` of `scenario`.
 pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
+    run_observed(scenario, index, &mut |_| ControlFlow::Continue(()))
+}
+
+/// Run controller `index` of `scenario`, calling `observer` every
+/// [`PROGRESS_EVERY_STEPS`] plant steps and once at the end; `ControlFlow::Break` stops the
+/// run there ([`ExitStatus::Cancelled`]). The observer sees time only: it cannot change the
+/// run, so an observed run equals an unobserved one.
+pub fn run_observed(
+    scenario: &Scenario,
+    index: usize,
+    observer: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+) -> Result<RunResult, SimError> {
     let setup = scenario
         .controllers
         .get(index)
@@ -182,6 +223,19 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
     let mut status = ExitStatus::Completed;
     for k in 0..timing.steps {
         let t = timing.time(k);
+        if k % PROGRESS_EVERY_STEPS == 0
+            && k > 0
+            && observer(Progress {
+                steps_done: k,
+                steps_total: timing.steps,
+            })
+            .is_break()
+        {
+            status = ExitStatus::Cancelled {
+                t: timing.time(k - 1),
+            };
+            break;
+        }
         sensors.push_truth(Truth {
             q: state.q,
             omega: state.omega,
@@ -267,6 +321,13 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
             break;
         }
         state = next;
+    }
+    if status == ExitStatus::Completed {
+        // The end is reported; a break here changes nothing.
+        let _ = observer(Progress {
+            steps_done: timing.steps,
+            steps_total: timing.steps,
+        });
     }
     let metrics = Metrics::of(&record, dt, scenario.transient_s);
     Ok(RunResult {

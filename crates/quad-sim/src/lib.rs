@@ -39,13 +39,17 @@ pub mod plant;
 pub mod quadrotor;
 pub mod record;
 pub mod reference;
+pub mod report;
 pub mod rigid_body;
 pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
 
-pub use engine::{ExitStatus, RunResult, SimError, run, run_all, run_selected};
+pub use engine::{
+    ExitStatus, Progress, RunResult, SimError, run, run_all, run_observed, run_selected,
+};
 pub use metrics::Metrics;
 pub use plant::{Command, Plant, PlantState};
 pub use record::Record;
+pub use report::Report;
 pub use scenario::{Scenario, ScenarioError, ScenarioFile};

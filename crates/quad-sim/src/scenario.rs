@@ -800,17 +800,21 @@ impl Scenario {
 }
 
 fn parse_file(text: &str) -> Result<ScenarioFile, String> {
-    let de = toml::Deserializer::parse(text).map_err(|e| e.to_string())?;
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        // One line: "line L, column C: reason" (the parser's own text spans several).
+        let at = e
+            .span()
+            .map(|s| format!(" at {}", line_column(text, s.start)))
+            .unwrap_or_default();
+        format!("TOML syntax error{at}: {}", e.message().trim())
+    })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().trim().to_string();
         let at = inner
             .span()
-            .map(|s| {
-                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                format!(" (line {line})")
-            })
+            .map(|s| format!(" ({})", line_column(text, s.start)))
             .unwrap_or_default();
         if path.is_empty() || path == "." {
             format!("{msg}{at}")
@@ -818,6 +822,18 @@ fn parse_file(text: &str) -> Result<ScenarioFile, String> {
             format!("{path}: {msg}{at}")
         }
     })
+}
+
+/// `"line L, column C"` of byte offset `at` (both 1-based, columns in characters).
+fn line_column(text: &str, at: usize) -> String {
+    let mut at = at.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    format!("line {line}, column {column}")
 }
 
 fn finite(field: &str, x: f64) -> Result<f64, Problem> {

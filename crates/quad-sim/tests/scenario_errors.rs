@@ -41,7 +41,7 @@ fn unknown_keys_are_rejected_with_their_path() {
         e.starts_with("<string>: controllers[0].deltaa: unknown field `deltaa`"),
         "{e}"
     );
-    assert!(e.ends_with("(line 12)"), "{e}");
+    assert!(e.ends_with("(line 12, column 1)"), "{e}");
     let e = err(&GOOD.replace("[plant]", "[plant]\ninertia = 3"));
     assert!(
         e.contains(
@@ -268,4 +268,14 @@ fn quadrotor_needs_a_trajectory_and_attitude_plants_a_reference() {
         e.contains("plant.mass_kg: only for kind = \"quadrotor\""),
         "{e}"
     );
+}
+
+#[test]
+fn toml_syntax_errors_give_line_and_column_on_one_line() {
+    let e = err(&GOOD.replace("delta = 0.11", "delta = = 0.11"));
+    assert!(
+        e.starts_with("<string>: TOML syntax error at line 11, column 9: "),
+        "{e}"
+    );
+    assert!(!e.contains('\n'), "{e}");
 }
