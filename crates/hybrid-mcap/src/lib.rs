@@ -1,0 +1,797 @@
+//! # hybrid-mcap
+//!
+//! MCAP logs of simulation runs that open in [Foxglove](https://foxglove.dev) with no setup.
+//! The `hybrid` command writes them (`hybrid run`), and so does the Python package; both
+//! call [`write_file`].
+//!
+//! ## Why JSON channels with the `mcap` crate
+//!
+//! Every channel is `json`-encoded with a `jsonschema` schema. Foxglove's Plot panel plots any
+//! numeric field of such messages, its 3D panel recognizes the well-known schemas by name
+//! (`foxglove.FrameTransform`, `foxglove.PoseInFrame`, vendored in `schemas/foxglove/`), and
+//! any reader (Python `json`, `jq`) decodes them without generated code. The official
+//! `foxglove` SDK writes the well-known types as protobuf, which would leave our own
+//! messages needing a second encoding and independent readers needing protobuf descriptors;
+//! one encoding for every channel keeps the log and its checks simple. Our own schemas are
+//! derived from the message structs ([`messages`]), so the documentation of every field,
+//! with its unit, travels in the file.
+//!
+//! ## What a log holds
+//!
+//! For every controller with label `L`:
+//!
+//! | topic | schema | rate |
+//! |---|---|---|
+//! | `/L/attitude` | `hybrid_attitude.Attitude`: `q`, `q_meas`, `q_d`, `q_e`, `q_e_meas` (`w, x, y, z`), Euler angles and their setpoints \[deg\], error angle \[deg\] | every logged row |
+//! | `/L/rates` | `hybrid_attitude.Rates`: `omega`, `omega_meas`, `omega_d`, `rate_sp` \[rad/s\] | every logged row |
+//! | `/L/command` | `hybrid_attitude.Command`: `u.roll/pitch/yaw` and its `kind`; quadrotor: `thrust_sp`, `motor_thrust_n` | every logged row |
+//! | `/L/logic` | `hybrid_attitude.Logic`: `h`, `j`, `eta_meas`, `eta`, `h_eta_meas` | every logged row |
+//! | `/L/jump` | `hybrid_attitude.Jump`: hybrid time `(t, j)`, `(h, j)` before and after, `eta` and the flow state at the jump | one message per jump |
+//! | `/L/vehicle` | `hybrid_attitude.Vehicle` (quadrotor only): position, setpoint, velocity NED \[m\], \[m/s\] | every logged row |
+//! | `/L/tf` | `foxglove.FrameTransform`: `ned` -> `L/body` | scene rate |
+//! | `/L/pose` | `foxglove.PoseInFrame`: the vehicle in `ned` | scene rate |
+//! | `/L/setpoint` | `foxglove.PoseInFrame`: the setpoint (`q_d` at the position setpoint) in `ned` | scene rate |
+//!
+//! and `/world` (`foxglove.FrameTransform` `world` -> `ned`, once at t = 0): `world` is
+//! z-up (x = East, y = North, z = Up), so Foxglove's 3D panel, which assumes z up, shows NED
+//! the right way round. Attitude-only plants have no position: controller `i` sits
+//! `1.5 i` m east of the origin so the vehicles stand side by side.
+//!
+//! "Every logged row" is every plant step unless [`LogOptions::state_every`] decimates; the
+//! scene rate is at most [`LogOptions::scene_hz`]. Log time and publish time are the
+//! simulated time in integer nanoseconds (`k * 10^9 / plant_hz` for plant step `k`): exact
+//! and monotonic; messages are written in time order across all channels.
+//!
+//! Metadata records: `run` (scenario name, source, seed, version, controllers, rates,
+//! decimation) and `metrics/L` per controller (every metric of [`quad_sim::Metrics`], JSON
+//! values as strings). Attachments: `scenario.toml` (the scenario as run, seed included:
+//! `hybrid run scenario.toml` reproduces the log) and `metrics.json` (the
+//! [`quad_sim::Report`], the same document `hybrid run --json` prints).
+//!
+//! Files are chunked, zstd-compressed with CRCs, and written atomically: to a temporary
+//! file beside the output, renamed over it only once complete.
+
+pub mod messages;
+
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
+use messages::{
+    Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
+    PoseInFrame, Rates, Time, Vec3, Vehicle,
+};
+use quad_sim::plant::CommandKind;
+use quad_sim::{Report, RunResult, Scenario};
+use schemars::JsonSchema;
+use serde::Serialize;
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+
+/// The `foxglove.FrameTransform` JSON schema (vendored from `@foxglove/schemas` 2.1.0).
+pub const FRAME_TRANSFORM_SCHEMA: &str = include_str!("../schemas/foxglove/FrameTransform.json");
+/// The `foxglove.PoseInFrame` JSON schema (vendored from `@foxglove/schemas` 2.1.0).
+pub const POSE_IN_FRAME_SCHEMA: &str = include_str!("../schemas/foxglove/PoseInFrame.json");
+
+/// Spacing of attitude-only vehicles in the 3D scene, along East \[m\].
+pub const ATTITUDE_PLANT_SPACING_M: f64 = 1.5;
+
+/// How much to log.
+#[derive(Debug, Clone)]
+pub struct LogOptions {
+    /// Log the signal topics every this many plant steps (1: every step).
+    pub state_every: u64,
+    /// Highest rate of the 3D topics (`tf`, `pose`, `setpoint`) \[Hz\].
+    pub scene_hz: f64,
+    /// Chunk compression (`None`: uncompressed).
+    pub compression: Option<Compression>,
+}
+
+impl Default for LogOptions {
+    fn default() -> Self {
+        Self {
+            state_every: 1,
+            scene_hz: 50.0,
+            compression: Some(Compression::Zstd),
+        }
+    }
+}
+
+/// What was written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogStats {
+    /// Messages written.
+    pub messages: u64,
+    /// Channels.
+    pub channels: usize,
+    /// File size \[bytes\].
+    pub bytes: u64,
+}
+
+/// Why a log was not written (the output path is then untouched).
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// File system trouble.
+    #[error("{path}: {source}")]
+    Io {
+        /// The output path.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The MCAP writer failed.
+    #[error("writing MCAP: {0}")]
+    Mcap(#[from] McapError),
+    /// A message could not be encoded.
+    #[error("encoding a message: {0}")]
+    Json(#[from] serde_json::Error),
+    /// Bad options.
+    #[error("log options: {0}")]
+    Options(String),
+    /// The caller asked to stop.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Write the log of `runs` (all made from `scenario`, which came from `source`) to `path`,
+/// atomically. `cancel` is polled every few thousand messages; when it returns true the
+/// temporary file is removed and [`LogError::Cancelled`] returned.
+pub fn write_file(
+    path: &Path,
+    scenario: &Scenario,
+    source: &str,
+    runs: &[RunResult],
+    options: &LogOptions,
+    cancel: &dyn Fn() -> bool,
+) -> Result<LogStats, LogError> {
+    let io = |source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "log".into());
+    let temp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".part")
+        .tempfile_in(&dir)
+        .map_err(io)?;
+    let file = temp.as_file().try_clone().map_err(io)?;
+    let (file, stats) = write(
+        BufWriter::new(file),
+        scenario,
+        source,
+        runs,
+        options,
+        cancel,
+    )?;
+    let file = file.into_inner().map_err(|e| io(e.into_error()))?;
+    file.sync_all().map_err(io)?;
+    let bytes = file.metadata().map_err(io)?.len();
+    temp.persist(path).map_err(|e| io(e.error))?;
+    Ok(LogStats { bytes, ..stats })
+}
+
+/// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
+/// stream position at the end).
+pub fn write<W: Write + Seek>(
+    out: W,
+    scenario: &Scenario,
+    source: &str,
+    runs: &[RunResult],
+    options: &LogOptions,
+    cancel: &dyn Fn() -> bool,
+) -> Result<(W, LogStats), LogError> {
+    if options.state_every == 0 {
+        return Err(LogError::Options("state_every must be >= 1".into()));
+    }
+    if !(options.scene_hz.is_finite() && options.scene_hz > 0.0) {
+        return Err(LogError::Options(format!(
+            "scene_hz must be > 0 (got {})",
+            options.scene_hz
+        )));
+    }
+    let plant_hz = scenario.timing.plant_hz;
+    let scene_every = (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64;
+    let mut log = Log {
+        writer: WriteOptions::new()
+            .compression(options.compression)
+            .library(format!("hybrid-attitude {}", env!("CARGO_PKG_VERSION")))
+            .create(out)?,
+        buffer: Vec::with_capacity(1024),
+        sequence: Vec::new(),
+        messages: 0,
+        channels: 0,
+        cancel,
+    };
+    let schemas = Schemas::add(&mut log.writer)?;
+    let channels: Vec<Channels> = runs
+        .iter()
+        .map(|r| Channels::add(&mut log, &schemas, &r.label, !r.record.position.is_empty()))
+        .collect::<Result<_, _>>()?;
+    let world = log.channel(schemas.frame_transform, "/world")?;
+
+    // Static frame: NED in a z-up world (180 deg about (1, 1, 0)/sqrt 2).
+    let half = std::f64::consts::FRAC_1_SQRT_2;
+    log.message(
+        world,
+        0,
+        &FrameTransform {
+            timestamp: Time::from_nanos(0),
+            parent_frame_id: "world",
+            child_frame_id: "ned",
+            translation: Vec3::from([0.0; 3]),
+            rotation: FoxgloveQuaternion::from([0.0, half, half, 0.0]),
+        },
+    )?;
+
+    let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
+    let mut jump_cursor = vec![0_usize; runs.len()];
+    let frames: Vec<String> = runs.iter().map(|r| format!("{}/body", r.label)).collect();
+    for k in 0..rows {
+        let log_time = nanos(k as u64, plant_hz);
+        let timestamp = Time::from_nanos(log_time);
+        for (i, run) in runs.iter().enumerate() {
+            let rec = &run.record;
+            if k >= rec.len() {
+                continue;
+            }
+            let t = rec.t[k];
+            let ch = &channels[i];
+            let h0 = rec.h[k];
+            while let Some(&(tj, j)) = rec.jumps.get(jump_cursor[i]) {
+                if tj > t {
+                    break;
+                }
+                jump_cursor[i] += 1;
+                log.message(
+                    ch.jump,
+                    log_time,
+                    &Jump {
+                        timestamp,
+                        t,
+                        j,
+                        before: Discrete {
+                            h: -h0,
+                            j: j.saturating_sub(1),
+                        },
+                        after: Discrete { h: h0, j },
+                        eta_meas: rec.q_e_meas[k][0],
+                        eta: rec.q_e[k][0],
+                        q: rec.q[k].into(),
+                        omega: rec.omega[k].into(),
+                    },
+                )?;
+            }
+            let j = rec.jumps.get(..jump_cursor[i]).map_or(0, |s| s.len()) as u32;
+            let vehicle = k < rec.position.len();
+            if k as u64 % options.state_every == 0 {
+                log.message(
+                    ch.attitude,
+                    log_time,
+                    &Attitude {
+                        timestamp,
+                        t,
+                        q: rec.q[k].into(),
+                        q_meas: rec.q_meas[k].into(),
+                        q_d: rec.q_d[k].into(),
+                        q_e: rec.q_e[k].into(),
+                        q_e_meas: rec.q_e_meas[k].into(),
+                        euler_deg: Axes::degrees(rec.euler[k]),
+                        euler_d_deg: Axes::degrees(rec.euler_d[k]),
+                        att_err_deg: rec.att_err[k].to_degrees(),
+                    },
+                )?;
+                log.message(
+                    ch.rates,
+                    log_time,
+                    &Rates {
+                        timestamp,
+                        t,
+                        omega: rec.omega[k].into(),
+                        omega_meas: rec.omega_meas[k].into(),
+                        omega_d: rec.omega_d[k].into(),
+                        rate_sp: rec.rate_sp[k].into(),
+                    },
+                )?;
+                log.message(
+                    ch.command,
+                    log_time,
+                    &Command {
+                        timestamp,
+                        t,
+                        kind: command_name(rec.command_kind),
+                        u: Axes::from_array(rec.command[k]),
+                        thrust_sp: rec.thrust_sp.get(k).copied(),
+                        motor_thrust_n: rec.motor_thrust.get(k).copied(),
+                    },
+                )?;
+                let eta_meas = rec.q_e_meas[k][0];
+                log.message(
+                    ch.logic,
+                    log_time,
+                    &Logic {
+                        timestamp,
+                        t,
+                        h: h0,
+                        j,
+                        eta_meas,
+                        eta: rec.q_e[k][0],
+                        h_eta_meas: f64::from(h0) * eta_meas,
+                    },
+                )?;
+                if let (true, Some(vc)) = (vehicle, ch.vehicle) {
+                    let p = rec.position[k];
+                    let sp = rec.position_sp[k];
+                    let err =
+                        ((p[0] - sp[0]).powi(2) + (p[1] - sp[1]).powi(2) + (p[2] - sp[2]).powi(2))
+                            .sqrt();
+                    log.message(
+                        vc,
+                        log_time,
+                        &Vehicle {
+                            timestamp,
+                            t,
+                            position: p.into(),
+                            position_sp: sp.into(),
+                            velocity: rec.velocity[k].into(),
+                            pos_err_m: err,
+                        },
+                    )?;
+                }
+            }
+            if k as u64 % scene_every == 0 {
+                let (position, position_sp) = if vehicle {
+                    (rec.position[k], rec.position_sp[k])
+                } else {
+                    let east = ATTITUDE_PLANT_SPACING_M * i as f64;
+                    ([0.0, east, 0.0], [0.0, east, 0.0])
+                };
+                log.message(
+                    ch.tf,
+                    log_time,
+                    &FrameTransform {
+                        timestamp,
+                        parent_frame_id: "ned",
+                        child_frame_id: &frames[i],
+                        translation: position.into(),
+                        rotation: rec.q[k].into(),
+                    },
+                )?;
+                log.message(
+                    ch.pose,
+                    log_time,
+                    &PoseInFrame {
+                        timestamp,
+                        frame_id: "ned",
+                        pose: Pose {
+                            position: position.into(),
+                            orientation: rec.q[k].into(),
+                        },
+                    },
+                )?;
+                log.message(
+                    ch.setpoint,
+                    log_time,
+                    &PoseInFrame {
+                        timestamp,
+                        frame_id: "ned",
+                        pose: Pose {
+                            position: position_sp.into(),
+                            orientation: rec.q_d[k].into(),
+                        },
+                    },
+                )?;
+            }
+        }
+    }
+
+    write_records(
+        &mut log.writer,
+        scenario,
+        source,
+        runs,
+        options,
+        scene_every,
+    )?;
+    log.writer.finish()?;
+    let messages = log.messages;
+    let channel_count = log.channels;
+    let mut out = log.writer.into_inner();
+    let bytes = out.stream_position().map_err(|source| LogError::Io {
+        path: PathBuf::from("<stream>"),
+        source,
+    })?;
+    Ok((
+        out,
+        LogStats {
+            messages,
+            channels: channel_count,
+            bytes,
+        },
+    ))
+}
+
+/// Plant step `k` in integer nanoseconds.
+fn nanos(k: u64, plant_hz: u32) -> u64 {
+    let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
+    u64::try_from(ns).unwrap_or(u64::MAX)
+}
+
+fn command_name(kind: Option<CommandKind>) -> &'static str {
+    match kind {
+        Some(CommandKind::Rate) => "rate",
+        Some(CommandKind::Torque) => "torque",
+        Some(CommandKind::MotorThrusts) => "motor_thrusts",
+        Some(CommandKind::Moments) | None => "moments",
+    }
+}
+
+struct Log<'c, W: Write + Seek> {
+    writer: Writer<W>,
+    buffer: Vec<u8>,
+    /// Next sequence number per channel id.
+    sequence: Vec<u32>,
+    messages: u64,
+    channels: usize,
+    cancel: &'c dyn Fn() -> bool,
+}
+
+/// How often the writer asks whether to stop \[messages\].
+const CANCEL_POLL_MESSAGES: u64 = 4096;
+
+impl<W: Write + Seek> Log<'_, W> {
+    fn channel(&mut self, schema: u16, topic: &str) -> Result<u16, LogError> {
+        let id = self
+            .writer
+            .add_channel(schema, topic, "json", &BTreeMap::new())?;
+        self.channels += 1;
+        let needed = usize::from(id) + 1;
+        if self.sequence.len() < needed {
+            self.sequence.resize(needed, 0);
+        }
+        Ok(id)
+    }
+
+    fn message<T: Serialize>(
+        &mut self,
+        channel: u16,
+        log_time: u64,
+        msg: &T,
+    ) -> Result<(), LogError> {
+        self.buffer.clear();
+        serde_json::to_writer(&mut self.buffer, msg)?;
+        let slot = &mut self.sequence[usize::from(channel)];
+        let sequence = *slot;
+        *slot = slot.wrapping_add(1);
+        self.writer.write_to_known_channel(
+            &MessageHeader {
+                channel_id: channel,
+                sequence,
+                log_time,
+                publish_time: log_time,
+            },
+            &self.buffer,
+        )?;
+        self.messages += 1;
+        if self.messages % CANCEL_POLL_MESSAGES == 0 && (self.cancel)() {
+            return Err(LogError::Cancelled);
+        }
+        Ok(())
+    }
+}
+
+/// Schema ids.
+struct Schemas {
+    attitude: u16,
+    rates: u16,
+    command: u16,
+    logic: u16,
+    jump: u16,
+    vehicle: u16,
+    frame_transform: u16,
+    pose_in_frame: u16,
+}
+
+fn own_schema<T: JsonSchema, W: Write + Seek>(
+    w: &mut Writer<W>,
+    name: &str,
+) -> Result<u16, LogError> {
+    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
+    if let Some(obj) = schema.as_object_mut() {
+        obj.insert("title".into(), name.into());
+    }
+    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
+}
+
+impl Schemas {
+    fn add<W: Write + Seek>(w: &mut Writer<W>) -> Result<Self, LogError> {
+        Ok(Self {
+            attitude: own_schema::<Attitude, W>(w, "hybrid_attitude.Attitude")?,
+            rates: own_schema::<Rates, W>(w, "hybrid_attitude.Rates")?,
+            command: own_schema::<Command, W>(w, "hybrid_attitude.Command")?,
+            logic: own_schema::<Logic, W>(w, "hybrid_attitude.Logic")?,
+            jump: own_schema::<Jump, W>(w, "hybrid_attitude.Jump")?,
+            vehicle: own_schema::<Vehicle, W>(w, "hybrid_attitude.Vehicle")?,
+            frame_transform: w.add_schema(
+                "foxglove.FrameTransform",
+                "jsonschema",
+                FRAME_TRANSFORM_SCHEMA.as_bytes(),
+            )?,
+            pose_in_frame: w.add_schema(
+                "foxglove.PoseInFrame",
+                "jsonschema",
+                POSE_IN_FRAME_SCHEMA.as_bytes(),
+            )?,
+        })
+    }
+}
+
+/// Channel ids of one controller.
+struct Channels {
+    attitude: u16,
+    rates: u16,
+    command: u16,
+    logic: u16,
+    jump: u16,
+    vehicle: Option<u16>,
+    tf: u16,
+    pose: u16,
+    setpoint: u16,
+}
+
+impl Channels {
+    fn add<W: Write + Seek>(
+        log: &mut Log<'_, W>,
+        s: &Schemas,
+        label: &str,
+        vehicle: bool,
+    ) -> Result<Self, LogError> {
+        let topic = |leaf: &str| format!("/{label}/{leaf}");
+        Ok(Self {
+            attitude: log.channel(s.attitude, &topic("attitude"))?,
+            rates: log.channel(s.rates, &topic("rates"))?,
+            command: log.channel(s.command, &topic("command"))?,
+            logic: log.channel(s.logic, &topic("logic"))?,
+            jump: log.channel(s.jump, &topic("jump"))?,
+            vehicle: if vehicle {
+                Some(log.channel(s.vehicle, &topic("vehicle"))?)
+            } else {
+                None
+            },
+            tf: log.channel(s.frame_transform, &topic("tf"))?,
+            pose: log.channel(s.pose_in_frame, &topic("pose"))?,
+            setpoint: log.channel(s.pose_in_frame, &topic("setpoint"))?,
+        })
+    }
+}
+
+/// The metadata and attachments that make a log self-contained.
+fn write_records<W: Write + Seek>(
+    w: &mut Writer<W>,
+    scenario: &Scenario,
+    source: &str,
+    runs: &[RunResult],
+    options: &LogOptions,
+    scene_every: u64,
+) -> Result<(), LogError> {
+    let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
+    let run: BTreeMap<String, String> = [
+        ("scenario", scenario.file.name.clone()),
+        ("source", source.to_string()),
+        ("seed", scenario.seed().to_string()),
+        (
+            "hybrid_attitude_version",
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+        ("controllers", labels.join(",")),
+        ("plant_hz", scenario.timing.plant_hz.to_string()),
+        ("duration_s", scenario.file.duration_s.to_string()),
+        ("state_every_steps", options.state_every.to_string()),
+        ("scene_every_steps", scene_every.to_string()),
+        ("report_format", quad_sim::report::REPORT_FORMAT.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    w.write_metadata(&Metadata {
+        name: "run".into(),
+        metadata: run,
+    })?;
+    for r in runs {
+        let value = serde_json::to_value(&r.metrics)?;
+        let mut metrics = BTreeMap::new();
+        if let Some(obj) = value.as_object() {
+            for (k, v) in obj {
+                metrics.insert(k.clone(), v.to_string());
+            }
+        }
+        metrics.insert("status".into(), r.status.name().into());
+        w.write_metadata(&Metadata {
+            name: format!("metrics/{}", r.label),
+            metadata: metrics,
+        })?;
+    }
+    w.attach(&Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "scenario.toml".into(),
+        media_type: "application/toml".into(),
+        data: Cow::Owned(scenario.to_toml().into_bytes()),
+    })?;
+    let report = Report::new(scenario, source, runs);
+    w.attach(&Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "metrics.json".into(),
+        media_type: "application/json".into(),
+        data: Cow::Owned(serde_json::to_vec_pretty(&report)?),
+    })?;
+    Ok(())
+}
+
+/// What a log stores about its own run: enough to run it again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredRun {
+    /// The `scenario.toml` attachment (seed included).
+    pub scenario_toml: String,
+    /// The `run` metadata: where the scenario came from.
+    pub source: String,
+    /// The `run` metadata: the labels of the controllers that ran, in order.
+    pub controllers: Vec<String>,
+}
+
+/// Read the stored scenario and run description of a log written by [`write`].
+pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
+    let summary = mcap::Summary::read(mcap_bytes)?
+        .ok_or_else(|| LogError::Options("no summary section: not a complete log".into()))?;
+    let mut scenario_toml = None;
+    for index in &summary.attachment_indexes {
+        if index.name == "scenario.toml" {
+            let a = mcap::read::attachment(mcap_bytes, index)?;
+            scenario_toml = Some(String::from_utf8_lossy(&a.data).into_owned());
+        }
+    }
+    let scenario_toml =
+        scenario_toml.ok_or_else(|| LogError::Options("no `scenario.toml` attachment".into()))?;
+    let mut run = BTreeMap::new();
+    for index in &summary.metadata_indexes {
+        if index.name == "run" {
+            run = mcap::read::metadata(mcap_bytes, index)?.metadata;
+        }
+    }
+    Ok(StoredRun {
+        scenario_toml,
+        source: run.get("source").cloned().unwrap_or_default(),
+        controllers: run
+            .get("controllers")
+            .map(|c| {
+                c.split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(str::to_string)
+                    .collect()
+            })
+            .unwrap_or_default(),
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use std::io::Cursor;
+
+    const SCENARIO: &str = r#"
+        name = "flip"
+        duration_s = 0.5
+        [plant]
+        kind = "antx_attitude"
+        [initial]
+        attitude_euler_deg = [0, 0, 0]
+        [reference]
+        kind = "hold"
+        attitude_euler_deg = [0, 0, 90]
+        [[controllers]]
+        kind = "baseline"
+        [[controllers]]
+        kind = "hybrid"
+        h0 = -1
+    "#;
+
+    fn log() -> (Vec<u8>, LogStats, Vec<RunResult>) {
+        let scenario = Scenario::from_toml(SCENARIO).unwrap();
+        let runs = quad_sim::run_all(&scenario).unwrap();
+        let (out, stats) = write(
+            Cursor::new(Vec::new()),
+            &scenario,
+            "<test>",
+            &runs,
+            &LogOptions::default(),
+            &|| false,
+        )
+        .unwrap();
+        (out.into_inner(), stats, runs)
+    }
+
+    #[test]
+    fn every_row_every_jump_and_the_scene_are_logged_in_time_order() {
+        let (bytes, stats, runs) = log();
+        let rows = runs[0].record.len() as u64;
+        assert_eq!(rows, 500);
+        let jumps: u64 = runs.iter().map(|r| r.record.jumps.len() as u64).sum();
+        // hybrid starts with h = -1 at eta = cos 45 deg: it jumps at the first tick
+        assert_eq!(runs[1].metrics.jumps, 1);
+        // 2 controllers x (4 signal topics x 500 rows + 3 scene topics x 25) + jumps + /world
+        assert_eq!(stats.messages, 2 * (4 * rows + 3 * 25) + jumps + 1);
+        assert_eq!(stats.channels, 2 * 8 + 1);
+        let mut last = 0;
+        let mut jump_msgs = Vec::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            assert!(m.log_time >= last, "time order");
+            last = m.log_time;
+            if m.channel.topic == "/hybrid/jump" {
+                jump_msgs.push(serde_json::from_slice::<serde_json::Value>(&m.data).unwrap());
+            }
+        }
+        assert_eq!(last, 499 * 1_000_000);
+        assert_eq!(jump_msgs.len(), 1);
+        let jm = &jump_msgs[0];
+        assert_eq!(jm["t"], 0.0);
+        assert_eq!(jm["j"], 1);
+        assert_eq!(jm["before"]["h"], -1);
+        assert_eq!(jm["after"]["h"], 1);
+        assert_eq!(jm["after"]["j"], 1);
+    }
+
+    #[test]
+    fn a_log_carries_its_scenario_and_reruns_to_the_same_bytes() {
+        let (bytes, _, runs) = log();
+        let stored = read_stored_run(&bytes).unwrap();
+        assert_eq!(stored.controllers, ["baseline", "hybrid"]);
+        assert_eq!(stored.source, "<test>");
+        let again = Scenario::from_toml(&stored.scenario_toml).unwrap();
+        let rerun = quad_sim::run_all(&again).unwrap();
+        assert_eq!(rerun, runs);
+    }
+
+    #[test]
+    fn the_same_run_gives_the_same_bytes() {
+        assert_eq!(log().0, log().0);
+    }
+
+    #[test]
+    fn cancelling_leaves_no_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.mcap");
+        let scenario = Scenario::from_toml(SCENARIO).unwrap();
+        let runs = quad_sim::run_all(&scenario).unwrap();
+        let e = write_file(
+            &path,
+            &scenario,
+            "<test>",
+            &runs,
+            &LogOptions::default(),
+            &|| true,
+        );
+        assert!(matches!(e, Err(LogError::Cancelled)), "{e:?}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        let stats = write_file(
+            &path,
+            &scenario,
+            "<test>",
+            &runs,
+            &LogOptions::default(),
+            &|| false,
+        )
+        .unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().len(), stats.bytes);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
