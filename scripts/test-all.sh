@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every check of the project, in the order a reviewer would run them. Run from anywhere:
 #   bash scripts/test-all.sh
-# Needs: Rust (rustup) with rustfmt, clippy and the thumbv7em-none-eabihf target.
+# Needs: Rust (rustup) with rustfmt, clippy and the thumbv7em-none-eabihf target, and
+# python3 with venv (the Python checks make their own environment in target/py-venv).
 # .ci/run installs those on a fresh machine, then calls this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,6 +17,17 @@ cargo clippy --workspace --all-targets --all-features --locked -- -D warnings
 
 step "tests (cargo test --workspace)"
 cargo test --workspace --locked
+
+step "MCAP logs of every bundled scenario, read back by the official Python reader (PyPI mcap, CRCs on)"
+# The CLI tests above left one log per bundled scenario in target/tmp/bundled-logs.
+python=$(bash scripts/py-env.sh)
+logs=(target/tmp/bundled-logs/*.mcap)
+if [ "${#logs[@]}" -ne "$(ls scenarios/*.toml | wc -l)" ]; then
+  echo "expected one log per bundled scenario in target/tmp/bundled-logs, found ${#logs[@]}" >&2
+  exit 1
+fi
+"$python" scripts/check_mcap.py --hybrid target/debug/hybrid \
+  --layout foxglove/hybrid-attitude-layout.json "${logs[@]}"
 
 step "hybrid-core feature matrix: std, serde"
 cargo test -p hybrid-core --locked --no-default-features --features std --lib

@@ -1,15 +1,495 @@
-//! The `hybrid` command. Its subcommands (run, check, list, plot) arrive with the CLI issue;
-//! today it answers `--help` and `--version` only.
+//! The `hybrid` command: run scenario files, write Foxglove-ready MCAP logs, print metric
+//! tables, draw figures. A thin layer: scenarios and runs are `quad_sim`'s, logs are
+//! `hybrid_mcap`'s, figures are [`plot`]'s.
+//!
+//! Exit codes: 0 success; 1 a run failed (the plant state diverged) or an output could not
+//! be written; 2 bad usage or bad input (nothing is written then); 130 interrupted (Ctrl-C;
+//! no partial output is left at the output paths).
 
-use clap::Parser;
+mod bundled;
+mod plot;
+mod table;
 
-/// Robust hybrid attitude control for multirotors: scenarios, logs, metrics and plots.
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use quad_sim::{ExitStatus, Report, RunResult, Scenario};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Robust hybrid attitude control for multirotors: run scenarios, write MCAP logs for
+/// Foxglove, print metrics, draw figures.
 #[derive(Debug, Parser)]
-#[command(name = "hybrid", version, about)]
-struct Cli {}
+#[command(name = "hybrid", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let Cli {} = Cli::parse();
-    eprintln!("hybrid: no subcommands yet; see `hybrid --help`");
-    std::process::exit(2);
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario's controllers, write one MCAP log, print their metrics side by side.
+    Run(RunArgs),
+    /// Validate scenario files without running them.
+    Check {
+        /// Scenario files or bundled scenario names.
+        #[arg(required = true, value_name = "SCENARIO")]
+        scenarios: Vec<String>,
+    },
+    /// List the bundled scenarios.
+    List,
+    /// Run a scenario and draw its figures (PNG and SVG), controllers overlaid.
+    Plot(PlotArgs),
+}
+
+/// Which scenario, seed and controllers.
+#[derive(Debug, Args)]
+struct Selection {
+    /// A scenario file (.toml), a bundled scenario name (see `hybrid list`), or an MCAP log
+    /// written by `hybrid run` (its stored scenario and controllers are run again).
+    #[arg(value_name = "SCENARIO")]
+    scenario: String,
+    /// Seed of the noise (default: the scenario's `seed`).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+    /// Run only this controller (by label); repeat for several (default: all).
+    #[arg(long = "controller", short = 'c', value_name = "NAME")]
+    controllers: Vec<String>,
+    /// No progress bar (it is shown on stderr only when stderr is a terminal).
+    #[arg(long, short = 'q')]
+    quiet: bool,
+}
+
+#[derive(Debug, Args)]
+struct RunArgs {
+    #[command(flatten)]
+    selection: Selection,
+    /// Where to write the MCAP log (default: runs/<scenario name>.mcap).
+    #[arg(long, short = 'o', value_name = "PATH")]
+    output: Option<PathBuf>,
+    /// Do not write a log.
+    #[arg(long, conflicts_with = "output")]
+    no_log: bool,
+    /// Print the metrics as JSON on stdout instead of a table (the shape is documented in
+    /// `quad_sim::report`; a `log` field gives the log path or null).
+    #[arg(long)]
+    json: bool,
+    /// Log the signal topics every N plant steps (1 = every step).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    log_every: u64,
+    /// Highest rate of the 3D topics (tf, pose, setpoint) [Hz].
+    #[arg(long, value_name = "HZ", default_value_t = 50.0)]
+    scene_hz: f64,
+}
+
+#[derive(Debug, Args)]
+struct PlotArgs {
+    #[command(flatten)]
+    selection: Selection,
+    /// Directory of the figures (created if missing).
+    #[arg(long, short = 'o', value_name = "DIR", default_value = "plots")]
+    output: PathBuf,
+    /// Image format; repeat for several (default: png and svg).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    format: Vec<plot::PlotFormat>,
+}
+
+/// Why the command stopped.
+#[derive(Debug)]
+enum Failure {
+    /// Bad usage or input: exit 2.
+    Input(String),
+    /// A run or an output failed: exit 1.
+    Run(String),
+    /// Ctrl-C: exit 130.
+    Interrupted,
+}
+
+impl Failure {
+    fn code(&self) -> u8 {
+        match self {
+            Self::Run(_) => 1,
+            Self::Input(_) => 2,
+            Self::Interrupted => 130,
+        }
+    }
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    // The first Ctrl-C stops the runs and removes partial files; a second one exits at once.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+    let result = match cli.command {
+        Command::Run(args) => run(&args),
+        Command::Check { scenarios } => check(&scenarios),
+        Command::List => {
+            list();
+            Ok(())
+        }
+        Command::Plot(args) => plot_cmd(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            match &f {
+                Failure::Input(m) | Failure::Run(m) => eprintln!("error: {m}"),
+                Failure::Interrupted => eprintln!("interrupted: nothing written"),
+            }
+            ExitCode::from(f.code())
+        }
+    }
+}
+
+/// A scenario resolved from the command line.
+struct Loaded {
+    scenario: Scenario,
+    /// How the user named it (a path or `bundled:NAME`).
+    source: String,
+    /// Controllers a log asks to rerun (empty: all).
+    controllers: Vec<String>,
+}
+
+fn load(arg: &str) -> Result<Loaded, Failure> {
+    let path = Path::new(arg);
+    let input = |e: &dyn std::fmt::Display| Failure::Input(e.to_string());
+    if path.is_file() {
+        if path.extension().is_some_and(|e| e == "mcap") {
+            let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{arg}: {e}")))?;
+            let stored = hybrid_mcap::read_stored_run(&bytes)
+                .map_err(|e| Failure::Input(format!("{arg}: not a hybrid log: {e}")))?;
+            let name = format!("{arg} (stored scenario.toml)");
+            let scenario =
+                Scenario::from_toml_named(&stored.scenario_toml, &name).map_err(|e| input(&e))?;
+            return Ok(Loaded {
+                scenario,
+                source: arg.to_string(),
+                controllers: stored.controllers,
+            });
+        }
+        let scenario = Scenario::load(path).map_err(|e| input(&e))?;
+        return Ok(Loaded {
+            scenario,
+            source: arg.to_string(),
+            controllers: Vec::new(),
+        });
+    }
+    if let Some(text) = bundled::find(arg) {
+        let name = arg.strip_suffix(".toml").unwrap_or(arg);
+        let file = format!("scenarios/{name}.toml (bundled)");
+        let scenario = Scenario::from_toml_named(text, &file).map_err(|e| input(&e))?;
+        return Ok(Loaded {
+            scenario,
+            source: format!("bundled:{name}"),
+            controllers: Vec::new(),
+        });
+    }
+    if path.exists() {
+        return Err(Failure::Input(format!("{arg}: not a file")));
+    }
+    Err(Failure::Input(format!(
+        "{arg}: no such file, and no bundled scenario of that name (`hybrid list` shows them)"
+    )))
+}
+
+/// Load, apply the seed, check the controller names, run (in parallel, with progress).
+fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
+    let mut loaded = load(&sel.scenario)?;
+    if let Some(seed) = sel.seed {
+        loaded.scenario = loaded.scenario.with_seed(seed);
+    }
+    let wanted: Vec<String> = if sel.controllers.is_empty() {
+        loaded.controllers.clone()
+    } else {
+        sel.controllers.clone()
+    };
+    let labels = quad_sim::engine::labels(&loaded.scenario);
+    let mut indices = Vec::new();
+    for name in &wanted {
+        match labels.iter().position(|l| l == name) {
+            Some(i) if !indices.contains(&i) => indices.push(i),
+            Some(_) => {}
+            None => {
+                return Err(Failure::Input(format!(
+                    "{}: --controller {name}: no such controller (this scenario has: {})",
+                    sel.scenario,
+                    labels.join(", ")
+                )));
+            }
+        }
+    }
+    if indices.is_empty() {
+        indices = (0..labels.len()).collect();
+    }
+    let runs = run_parallel(&loaded.scenario, &indices, sel.quiet)?;
+    loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
+    Ok((loaded, runs))
+}
+
+/// Delay before a progress bar appears (short runs stay quiet).
+const PROGRESS_DELAY: Duration = Duration::from_millis(300);
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    if let (false, Ok(style)) = (
+        quiet,
+        ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:30}] {percent:>3}% {elapsed} (eta {eta})",
+        ),
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Show `bar` on stderr once the work has taken a moment (indicatif stays hidden when
+/// stderr is not a terminal).
+fn reveal(bar: &ProgressBar, started: Instant, quiet: bool) {
+    if !quiet && bar.is_hidden() && started.elapsed() > PROGRESS_DELAY {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+}
+
+fn run_parallel(
+    scenario: &Scenario,
+    indices: &[usize],
+    quiet: bool,
+) -> Result<Vec<RunResult>, Failure> {
+    let total = scenario.timing.steps * indices.len() as u64;
+    let bar = progress_bar(total, quiet);
+    bar.set_message(format!("simulating {}", scenario.file.name));
+    let started = Instant::now();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut results: Vec<Option<Result<RunResult, quad_sim::SimError>>> =
+        (0..indices.len()).map(|_| None).collect();
+    // One worker per core; controller i goes to worker i % threads.
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads.min(indices.len()))
+            .map(|w| {
+                let bar = bar.clone();
+                s.spawn(move || {
+                    let mut out = Vec::new();
+                    for (slot, &index) in indices.iter().enumerate().skip(w).step_by(threads) {
+                        let mut seen = 0;
+                        let r = quad_sim::run_observed(scenario, index, &mut |p| {
+                            bar.inc(p.steps_done - seen);
+                            seen = p.steps_done;
+                            reveal(&bar, started, quiet);
+                            if interrupted() {
+                                ControlFlow::Break(())
+                            } else {
+                                ControlFlow::Continue(())
+                            }
+                        });
+                        out.push((slot, r));
+                    }
+                    out
+                })
+            })
+            .collect();
+        for w in workers {
+            if let Ok(done) = w.join() {
+                for (slot, r) in done {
+                    results[slot] = Some(r);
+                }
+            }
+        }
+    });
+    bar.finish_and_clear();
+    if interrupted() {
+        return Err(Failure::Interrupted);
+    }
+    results
+        .into_iter()
+        .map(|r| match r {
+            Some(Ok(run)) => Ok(run),
+            Some(Err(e)) => Err(Failure::Input(format!("{}: {e}", scenario.file.name))),
+            None => Err(Failure::Run("a simulation thread failed".into())),
+        })
+        .collect()
+}
+
+fn run(args: &RunArgs) -> Result<(), Failure> {
+    if !(args.scene_hz.is_finite() && args.scene_hz > 0.0) {
+        return Err(Failure::Input(format!(
+            "--scene-hz: must be a positive number of Hz (got {})",
+            args.scene_hz
+        )));
+    }
+    let log_path = if args.no_log {
+        None
+    } else {
+        Some(args.output.clone().unwrap_or_else(|| PathBuf::from("runs")))
+    };
+    if let Some(p) = args.output.as_ref().filter(|p| p.is_dir()) {
+        return Err(Failure::Input(format!(
+            "-o {}: is a directory; give a file path such as {}/run.mcap",
+            p.display(),
+            p.display()
+        )));
+    }
+    let (loaded, runs) = simulate(&args.selection)?;
+    let log_path = log_path.map(|p| {
+        if args.output.is_some() {
+            p
+        } else {
+            p.join(format!("{}.mcap", loaded.scenario.file.name))
+        }
+    });
+    let mut log_line = None;
+    if let Some(path) = &log_path {
+        let options = hybrid_mcap::LogOptions {
+            state_every: args.log_every,
+            scene_hz: args.scene_hz,
+            ..hybrid_mcap::LogOptions::default()
+        };
+        let bar = progress_bar(0, args.selection.quiet);
+        bar.set_message(format!("writing {}", path.display()));
+        let started = Instant::now();
+        let stats = hybrid_mcap::write_file(
+            path,
+            &loaded.scenario,
+            &loaded.source,
+            &runs,
+            &options,
+            &mut |done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+                reveal(&bar, started, args.selection.quiet);
+                if interrupted() {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        );
+        bar.finish_and_clear();
+        let stats = match stats {
+            Ok(s) => s,
+            Err(hybrid_mcap::LogError::Cancelled) => return Err(Failure::Interrupted),
+            Err(e) => return Err(Failure::Run(format!("log {}: {e}", path.display()))),
+        };
+        log_line = Some(format!(
+            "log: {} ({} messages on {} topics, {:.1} MiB); open it in Foxglove",
+            path.display(),
+            stats.messages,
+            stats.channels,
+            stats.bytes as f64 / (1024.0 * 1024.0)
+        ));
+    }
+    let mut report = Report::new(&loaded.scenario, &loaded.source, &runs);
+    report.log = log_path.as_ref().map(|p| p.display().to_string());
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| Failure::Run(format!("encoding the report: {e}")))?;
+        println!("{text}");
+        if let Some(line) = &log_line {
+            eprintln!("{line}");
+        }
+    } else {
+        println!("{}", table::heading(&loaded.scenario, &loaded.source));
+        println!("{}", table::metrics(&runs));
+        if let Some(line) = &log_line {
+            println!("{line}");
+        }
+    }
+    failed_runs(&runs)
+}
+
+/// A diverged run is a failed run (exit 1), after its table and log are out.
+fn failed_runs(runs: &[RunResult]) -> Result<(), Failure> {
+    let failed: Vec<String> = runs
+        .iter()
+        .filter_map(|r| match r.status {
+            ExitStatus::NonFinite { t } => Some(format!(
+                "{}: the plant state diverged at t = {t} s",
+                r.label
+            )),
+            _ => None,
+        })
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::Run(failed.join("; ")))
+    }
+}
+
+fn check(scenarios: &[String]) -> Result<(), Failure> {
+    let mut errors = Vec::new();
+    for arg in scenarios {
+        match load(arg) {
+            Ok(l) => {
+                let s = &l.scenario;
+                println!(
+                    "{arg}: ok: `{}`, {} s at {} Hz, controllers: {}",
+                    s.file.name,
+                    s.file.duration_s,
+                    s.timing.plant_hz,
+                    quad_sim::engine::labels(s).join(", ")
+                );
+            }
+            Err(Failure::Input(m)) => {
+                eprintln!("error: {m}");
+                errors.push(arg.clone());
+            }
+            Err(other) => return Err(other),
+        }
+    }
+    match errors.len() {
+        0 => Ok(()),
+        1 => Err(Failure::Input(format!("{} is not valid", errors[0]))),
+        n => Err(Failure::Input(format!(
+            "{n} of {} scenarios are not valid",
+            scenarios.len()
+        ))),
+    }
+}
+
+fn list() {
+    let width = bundled::SCENARIOS
+        .iter()
+        .map(|(n, _)| n.len())
+        .max()
+        .unwrap_or(0);
+    for (name, text) in bundled::SCENARIOS {
+        let description = Scenario::from_toml(text)
+            .map(|s| s.file.description)
+            .unwrap_or_else(|e| format!("(invalid: {e})"));
+        println!("{name:<width$}  {description}");
+    }
+}
+
+fn plot_cmd(args: &PlotArgs) -> Result<(), Failure> {
+    if args.output.is_file() {
+        return Err(Failure::Input(format!(
+            "-o {}: is a file; give a directory",
+            args.output.display()
+        )));
+    }
+    let (loaded, runs) = simulate(&args.selection)?;
+    let formats = if args.format.is_empty() {
+        vec![plot::PlotFormat::Png, plot::PlotFormat::Svg]
+    } else {
+        args.format.clone()
+    };
+    let name = &loaded.scenario.file.name;
+    let title = format!("{name} (seed {})", loaded.scenario.seed());
+    let written = plot::draw_all(&runs, &title, &args.output, name, &formats)
+        .map_err(|e| Failure::Run(format!("plotting into {}: {e:#}", args.output.display())))?;
+    for path in written {
+        println!("{}", path.display());
+    }
+    failed_runs(&runs)
 }

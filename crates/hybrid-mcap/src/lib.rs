@@ -66,6 +66,7 @@ use serde::Serialize;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 /// The `foxglove.FrameTransform` JSON schema (vendored from `@foxglove/schemas` 2.1.0).
@@ -134,15 +135,16 @@ pub enum LogError {
 }
 
 /// Write the log of `runs` (all made from `scenario`, which came from `source`) to `path`,
-/// atomically. `cancel` is polled every few thousand messages; when it returns true the
-/// temporary file is removed and [`LogError::Cancelled`] returned.
+/// atomically. `progress` is called every few thousand messages with the rows written so far
+/// and the rows in all; when it returns `ControlFlow::Break` the temporary file is removed
+/// and [`LogError::Cancelled`] returned.
 pub fn write_file(
     path: &Path,
     scenario: &Scenario,
     source: &str,
     runs: &[RunResult],
     options: &LogOptions,
-    cancel: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<LogStats, LogError> {
     let io = |source| LogError::Io {
         path: path.to_path_buf(),
@@ -157,11 +159,16 @@ pub fn write_file(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "log".into());
-    let temp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".part")
-        .tempfile_in(&dir)
-        .map_err(io)?;
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".part");
+    #[cfg(unix)]
+    {
+        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let temp = builder.tempfile_in(&dir).map_err(io)?;
     let file = temp.as_file().try_clone().map_err(io)?;
     let (file, stats) = write(
         BufWriter::new(file),
@@ -169,7 +176,7 @@ pub fn write_file(
         source,
         runs,
         options,
-        cancel,
+        progress,
     )?;
     let file = file.into_inner().map_err(|e| io(e.into_error()))?;
     file.sync_all().map_err(io)?;
@@ -179,14 +186,14 @@ pub fn write_file(
 }
 
 /// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
-/// stream position at the end).
+/// stream position at the end); `progress` as for [`write_file`].
 pub fn write<W: Write + Seek>(
     out: W,
     scenario: &Scenario,
     source: &str,
     runs: &[RunResult],
     options: &LogOptions,
-    cancel: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<(W, LogStats), LogError> {
     if options.state_every == 0 {
         return Err(LogError::Options("state_every must be >= 1".into()));
@@ -208,7 +215,9 @@ pub fn write<W: Write + Seek>(
         sequence: Vec::new(),
         messages: 0,
         channels: 0,
-        cancel,
+        progress,
+        row: 0,
+        rows: 0,
     };
     let schemas = Schemas::add(&mut log.writer)?;
     let channels: Vec<Channels> = runs
@@ -232,6 +241,7 @@ pub fn write<W: Write + Seek>(
     )?;
 
     let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
+    log.rows = (rows * runs.len()) as u64;
     let mut jump_cursor = vec![0_usize; runs.len()];
     let frames: Vec<String> = runs.iter().map(|r| format!("{}/body", r.label)).collect();
     for k in 0..rows {
@@ -239,6 +249,7 @@ pub fn write<W: Write + Seek>(
         let timestamp = Time::from_nanos(log_time);
         for (i, run) in runs.iter().enumerate() {
             let rec = &run.record;
+            log.row += 1;
             if k >= rec.len() {
                 continue;
             }
@@ -271,7 +282,7 @@ pub fn write<W: Write + Seek>(
             }
             let j = rec.jumps.get(..jump_cursor[i]).map_or(0, |s| s.len()) as u32;
             let vehicle = k < rec.position.len();
-            if k as u64 % options.state_every == 0 {
+            if (k as u64).is_multiple_of(options.state_every) {
                 log.message(
                     ch.attitude,
                     log_time,
@@ -346,7 +357,7 @@ pub fn write<W: Write + Seek>(
                     )?;
                 }
             }
-            if k as u64 % scene_every == 0 {
+            if (k as u64).is_multiple_of(scene_every) {
                 let (position, position_sp) = if vehicle {
                     (rec.position[k], rec.position_sp[k])
                 } else {
@@ -440,10 +451,13 @@ struct Log<'c, W: Write + Seek> {
     sequence: Vec<u32>,
     messages: u64,
     channels: usize,
-    cancel: &'c dyn Fn() -> bool,
+    progress: &'c mut dyn FnMut(u64, u64) -> ControlFlow<()>,
+    /// Rows written so far, of `rows`.
+    row: u64,
+    rows: u64,
 }
 
-/// How often the writer asks whether to stop \[messages\].
+/// How often the writer reports progress (and may be stopped) \[messages\].
 const CANCEL_POLL_MESSAGES: u64 = 4096;
 
 impl<W: Write + Seek> Log<'_, W> {
@@ -480,7 +494,9 @@ impl<W: Write + Seek> Log<'_, W> {
             &self.buffer,
         )?;
         self.messages += 1;
-        if self.messages % CANCEL_POLL_MESSAGES == 0 && (self.cancel)() {
+        if self.messages.is_multiple_of(CANCEL_POLL_MESSAGES)
+            && (self.progress)(self.row, self.rows).is_break()
+        {
             return Err(LogError::Cancelled);
         }
         Ok(())
@@ -713,7 +729,7 @@ mod tests {
             "<test>",
             &runs,
             &LogOptions::default(),
-            &|| false,
+            &mut |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         (out.into_inner(), stats, runs)
@@ -778,7 +794,7 @@ mod tests {
             "<test>",
             &runs,
             &LogOptions::default(),
-            &|| true,
+            &mut |_, _| ControlFlow::Break(()),
         );
         assert!(matches!(e, Err(LogError::Cancelled)), "{e:?}");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -788,7 +804,7 @@ mod tests {
             "<test>",
             &runs,
             &LogOptions::default(),
-            &|| false,
+            &mut |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert_eq!(std::fs::metadata(&path).unwrap().len(), stats.bytes);

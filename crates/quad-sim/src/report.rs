@@ -11,6 +11,7 @@
 //!   "seed": 1,
 //!   "duration_s": 3.0,
 //!   "plant_hz": 1000,
+//!   "log": "runs/yaw180_noise.mcap",
 //!   "runs": [
 //!     { "label": "baseline", "kind": "baseline", "status": "completed", "end_s": 2.999,
 //!       "metrics": { "settle_time_10deg_s": 1.02, "jumps": 14, "jump_times_s": [..], .. } }
@@ -20,7 +21,9 @@
 //!
 //! `metrics` holds every field of [`Metrics`] under its own name (units in the names; `null`
 //! where a metric is undefined, e.g. a band never reached). `status` is `completed`,
-//! `non_finite` (the plant state diverged at `end_s`) or `cancelled`.
+//! `non_finite` (the plant state diverged at `end_s`) or `cancelled`. `log` is the path of
+//! the MCAP log written with these results, or `null` (always `null` in the copy a log
+//! stores of itself).
 
 use crate::engine::{ExitStatus, RunResult};
 use crate::metrics::Metrics;
@@ -45,6 +48,8 @@ pub struct Report<'a> {
     pub duration_s: f64,
     /// Plant rate \[Hz\].
     pub plant_hz: u32,
+    /// The MCAP log written with these results, if any.
+    pub log: Option<String>,
     /// One entry per run, in run order.
     pub runs: Vec<RunReport<'a>>,
 }
@@ -74,6 +79,7 @@ impl<'a> Report<'a> {
             seed: scenario.seed(),
             duration_s: scenario.file.duration_s,
             plant_hz: scenario.timing.plant_hz,
+            log: None,
             runs: runs
                 .iter()
                 .map(|r| RunReport {

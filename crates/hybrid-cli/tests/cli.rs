@@ -1,0 +1,359 @@
+//! End to end: the `hybrid` binary as a user runs it. Every bundled scenario runs and logs
+//! (the logs are left in `target/tmp/bundled-logs/` for the independent Python reader that
+//! `scripts/test-all.sh` runs next); bad inputs give one clear message, exit code 2 and no
+//! output; interrupted runs leave nothing at the output path.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a failed unwrap is a failed test
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+fn hybrid() -> Command {
+    Command::cargo_bin("hybrid").unwrap()
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+const SHORT: &str = r#"
+name = "short"
+duration_s = 1.5
+[plant]
+kind = "antx_attitude"
+[reference]
+kind = "hold"
+attitude_euler_deg = [0, 0, 90]
+[[controllers]]
+kind = "baseline"
+[[controllers]]
+kind = "hybrid"
+delta = 0.11
+"#;
+
+struct Out {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(cmd: &mut Command) -> Out {
+    let o = cmd.output().unwrap();
+    Out {
+        code: o.status.code().unwrap_or(-1),
+        stdout: String::from_utf8(o.stdout).unwrap(),
+        stderr: String::from_utf8(o.stderr).unwrap(),
+    }
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_bundled_scenario_runs_prints_its_table_and_logs() {
+    let logs = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bundled-logs");
+    let _ = std::fs::remove_dir_all(&logs);
+    let list = run(hybrid().arg("list"));
+    assert_eq!(list.code, 0, "{}", list.stderr);
+    let names: Vec<&str> = list
+        .stdout
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(names.len(), 10, "{}", list.stdout);
+    for name in &names {
+        let path = logs.join(format!("{name}.mcap"));
+        let o = run(hybrid().args(["run", name, "-o"]).arg(&path));
+        assert_eq!(o.code, 0, "{name}: {}", o.stderr);
+        let text = std::fs::read_to_string(repo().join(format!("scenarios/{name}.toml"))).unwrap();
+        let scenario = quad_sim_labels(&text);
+        // heading, then a Markdown table with one column per controller
+        assert!(
+            o.stdout
+                .starts_with(&format!("{name} (bundled:{name}), seed ")),
+            "{}",
+            o.stdout
+        );
+        let header = o.stdout.lines().nth(1).unwrap();
+        for label in &scenario {
+            assert!(header.contains(label.as_str()), "{name}: {header}");
+        }
+        for metric in ["settle 10 deg [s]", "jumps", "unwinding [deg]"] {
+            assert!(o.stdout.contains(metric), "{name}: {}", o.stdout);
+        }
+        assert!(o.stdout.contains("log: "), "{}", o.stdout);
+        assert!(std::fs::metadata(&path).unwrap().len() > 1000);
+    }
+    assert_eq!(entries(&logs).len(), 10, "no temporary files left behind");
+}
+
+/// The controller labels of a scenario text (`label`, else `kind`), in order.
+fn quad_sim_labels(text: &str) -> Vec<String> {
+    let v: toml::Value = toml::from_str(text).unwrap();
+    v["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            c.get("label")
+                .or_else(|| c.get("kind"))
+                .unwrap()
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn json_output_is_the_documented_document_and_seeds_matter() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT).unwrap();
+    let json = |extra: &[&str]| {
+        let o = run(hybrid()
+            .arg("run")
+            .arg(&file)
+            .args(["--json", "--no-log"])
+            .args(extra));
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        serde_json::from_str::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = json(&[]);
+    assert_eq!(v["format"], "hybrid-attitude.report/1");
+    assert_eq!(v["scenario"], "short");
+    assert_eq!(v["seed"], 0, "the default seed");
+    assert_eq!(v["plant_hz"], 1000);
+    assert_eq!(v["log"], serde_json::Value::Null);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[0]["label"], "baseline");
+    assert_eq!(runs[1]["kind"], "hybrid");
+    assert_eq!(runs[1]["status"], "completed");
+    for key in [
+        "settle_time_10deg_s",
+        "att_err_rms_deg",
+        "jumps",
+        "jump_times_s",
+        "moment_sign_changes",
+        "unwinding_deg",
+        "pos_err_rms_m",
+    ] {
+        assert!(runs[0]["metrics"].get(key).is_some(), "{key}");
+    }
+    // a 90 deg yaw step without noise: no sign switch, within 10 deg within 1.5 s
+    assert_eq!(runs[1]["metrics"]["jumps"], 0);
+    assert!(runs[1]["metrics"]["first_within_10deg_s"].as_f64().unwrap() < 1.5);
+    // only the named controller
+    let one = json(&["--controller", "hybrid"]);
+    assert_eq!(one["runs"].as_array().unwrap().len(), 1);
+    assert_eq!(one["runs"][0]["metrics"], runs[1]["metrics"]);
+    // the seed is applied (it is reported) and, without noise, changes nothing else
+    let seeded = json(&["--seed", "7"]);
+    assert_eq!(seeded["seed"], 7);
+    assert_eq!(seeded["runs"][1]["metrics"], runs[1]["metrics"]);
+}
+
+#[test]
+fn noisy_runs_depend_on_the_seed_and_reproduce_from_their_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("y.mcap");
+    let metrics = |args: &[&str]| {
+        let o = run(hybrid().args(args).args(["--json", "--quiet"]));
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+        v["runs"].clone()
+    };
+    let a = metrics(&[
+        "run",
+        "yaw180_noise",
+        "--seed",
+        "3",
+        "-o",
+        log.to_str().unwrap(),
+    ]);
+    let b = metrics(&["run", "yaw180_noise", "--seed", "4", "--no-log"]);
+    assert_ne!(a, b, "another seed, another noise realization");
+    // `hybrid run LOG.mcap` runs the stored scenario (seed 3 included) again
+    let again = metrics(&["run", log.to_str().unwrap(), "--no-log"]);
+    assert_eq!(again, a);
+}
+
+fn assert_input_error(args: &[&str], dir: &Path, needles: &[&str]) {
+    let out = dir.join("out.mcap");
+    let o = run(hybrid().args(args).arg("-o").arg(&out));
+    assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+    assert!(o.stdout.is_empty(), "{}", o.stdout);
+    let line = o.stderr.trim_end();
+    assert_eq!(line.lines().count(), 1, "one line: {line}");
+    assert!(line.starts_with("error: "), "{line}");
+    for n in needles {
+        assert!(line.contains(n), "{args:?}: `{n}` not in: {line}");
+    }
+    assert!(!out.exists(), "nothing written after an input error");
+}
+
+#[test]
+fn bad_inputs_name_file_place_and_reason_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let missing = dir.path().join("nope.toml");
+    let missing = missing.to_str().unwrap();
+    assert_input_error(&["run", missing], dir.path(), &[missing, "no such file"]);
+    let f = write(
+        "syntax.toml",
+        &SHORT.replace("delta = 0.11", "delta = = 0.11"),
+    );
+    assert_input_error(
+        &["run", &f],
+        dir.path(),
+        &[&f, "TOML syntax error at line 13, column 9"],
+    );
+    let f = write(
+        "unknown.toml",
+        &SHORT.replace("delta = 0.11", "deltaa = 0.11"),
+    );
+    assert_input_error(
+        &["run", &f],
+        dir.path(),
+        &[&f, "controllers[1].deltaa", "unknown field", "line 13"],
+    );
+    let f = write(
+        "type.toml",
+        &SHORT.replace("duration_s = 1.5", "duration_s = \"long\""),
+    );
+    assert_input_error(&["run", &f], dir.path(), &[&f, "duration_s", "line 3"]);
+    let f = write("nan.toml", &SHORT.replace("delta = 0.11", "delta = nan"));
+    assert_input_error(
+        &["run", &f],
+        dir.path(),
+        &[&f, "controllers[1].delta", "finite"],
+    );
+    let f = write("range.toml", &SHORT.replace("delta = 0.11", "delta = -0.5"));
+    assert_input_error(&["run", &f], dir.path(), &[&f, "controllers[1].delta"]);
+    let f = write("ok.toml", SHORT);
+    assert_input_error(
+        &["run", &f, "--controller", "hybird"],
+        dir.path(),
+        &[
+            "--controller hybird",
+            "no such controller",
+            "baseline, hybrid",
+        ],
+    );
+    // `check` says the same, without running
+    let o = run(hybrid().args(["check", &f, missing]));
+    assert_eq!(o.code, 2);
+    assert!(o.stdout.contains("ok.toml: ok: `short`"), "{}", o.stdout);
+    assert!(o.stderr.contains("no such file"), "{}", o.stderr);
+    let o = run(hybrid().args(["check", "yaw180_noise", &f]));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // usage errors are clap's, also exit 2
+    assert_eq!(run(hybrid().args(["run"])).code, 2);
+    assert_eq!(run(hybrid().args(["frobnicate"])).code, 2);
+    assert_eq!(run(hybrid().args(["run", &f, "--log-every", "0"])).code, 2);
+    assert_eq!(
+        entries(dir.path())
+            .iter()
+            .filter(|n| n.ends_with(".mcap"))
+            .count(),
+        0
+    );
+}
+
+/// Start a run that takes a while to write its log, wait until its temporary file exists,
+/// send `signal`, and return the exit status and the directory's contents.
+fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo().join("scenarios/antx_circle.toml")).unwrap();
+    let scenario = dir.path().join("long.toml");
+    let long = text.replace("duration_s = ", "duration_s = 90 # was ");
+    std::fs::write(&scenario, long).unwrap();
+    let out = dir.path().join("long.mcap");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hybrid"))
+        .arg("run")
+        .arg(&scenario)
+        .arg("-o")
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    loop {
+        if entries(dir.path()).iter().any(|n| n.ends_with(".part")) {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before its log was being written; make it longer"
+        );
+        assert!(started.elapsed() < Duration::from_secs(300));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let pid = child.id().to_string();
+    let status = std::process::Command::new("kill")
+        .args([signal, &pid])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let code = child.wait().unwrap().code();
+    assert!(!out.exists(), "no file at the output path after {signal}");
+    let left = entries(dir.path())
+        .into_iter()
+        .filter(|n| n != "long.toml")
+        .collect();
+    (code, left)
+}
+
+#[test]
+fn ctrl_c_while_logging_exits_130_and_cleans_up() {
+    let (code, left) = interrupt_while_writing("-INT");
+    assert_eq!(code, Some(130));
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn a_killed_run_leaves_only_a_hidden_partial_file() {
+    let (code, left) = interrupt_while_writing("-KILL");
+    assert_eq!(code, None, "killed by the signal");
+    assert!(
+        left.iter()
+            .all(|n| n.starts_with(".long.mcap.") && n.ends_with(".part")),
+        "{left:?}"
+    );
+}
+
+#[test]
+fn plot_writes_png_and_svg_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT).unwrap();
+    let figs = dir.path().join("figs");
+    let o = run(hybrid().arg("plot").arg(&file).arg("-o").arg(&figs));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let written: Vec<&str> = o.stdout.lines().collect();
+    for fig in ["quat-error", "euler", "rates", "command", "logic"] {
+        for ext in ["png", "svg"] {
+            let p = figs.join(format!("short-{fig}.{ext}"));
+            assert!(
+                written.contains(&p.to_str().unwrap()),
+                "{p:?} in {written:?}"
+            );
+            assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+        }
+    }
+    assert!(!entries(&figs).iter().any(|n| n.starts_with('.')));
+}
