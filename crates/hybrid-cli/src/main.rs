@@ -66,7 +66,7 @@ struct Selection {
 struct RunArgs {
     #[command(flatten)]
     selection: Selection,
-    /// Where to write the MCAP log (default: runs/<scenario name>.mcap).
+    /// Where to write the MCAP log (default: runs/NAME.mcap, NAME the scenario's name).
     #[arg(long, short = 'o', value_name = "PATH")]
     output: Option<PathBuf>,
     /// Do not write a log.
@@ -79,7 +79,7 @@ struct RunArgs {
     /// Log the signal topics every N plant steps (1 = every step).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
-    /// Highest rate of the 3D topics (tf, pose, setpoint) [Hz].
+    /// Highest rate of the 3D topics (tf, pose, setpoint), in Hz.
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     scene_hz: f64,
 }

@@ -663,7 +663,7 @@ pub struct StoredRun {
     pub controllers: Vec<String>,
 }
 
-/// Read the stored scenario and run description of a log written by [`write`].
+/// Read the stored scenario and run description of a log written by [`write()`].
 pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
     let summary = mcap::Summary::read(mcap_bytes)?
         .ok_or_else(|| LogError::Options("no summary section: not a complete log".into()))?;
