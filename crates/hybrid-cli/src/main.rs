@@ -6,13 +6,12 @@
 //! be written; 2 bad usage or bad input (nothing is written then); 130 interrupted (Ctrl-C;
 //! no partial output is left at the output paths).
 
-mod bundled;
 mod plot;
 mod table;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quad_sim::{ExitStatus, Report, RunResult, Scenario};
+use quad_sim::{ExitStatus, Report, RunResult, Scenario, bundled};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -164,43 +163,25 @@ struct Loaded {
 fn load(arg: &str) -> Result<Loaded, Failure> {
     let path = Path::new(arg);
     let input = |e: &dyn std::fmt::Display| Failure::Input(e.to_string());
-    if path.is_file() {
-        if path.extension().is_some_and(|e| e == "mcap") {
-            let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{arg}: {e}")))?;
-            let stored = hybrid_mcap::read_stored_run(&bytes)
-                .map_err(|e| Failure::Input(format!("{arg}: not a hybrid log: {e}")))?;
-            let name = format!("{arg} (stored scenario.toml)");
-            let scenario =
-                Scenario::from_toml_named(&stored.scenario_toml, &name).map_err(|e| input(&e))?;
-            return Ok(Loaded {
-                scenario,
-                source: arg.to_string(),
-                controllers: stored.controllers,
-            });
-        }
-        let scenario = Scenario::load(path).map_err(|e| input(&e))?;
+    if path.is_file() && path.extension().is_some_and(|e| e == "mcap") {
+        let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{arg}: {e}")))?;
+        let stored = hybrid_mcap::read_stored_run(&bytes)
+            .map_err(|e| Failure::Input(format!("{arg}: not a hybrid log: {e}")))?;
+        let name = format!("{arg} (stored scenario.toml)");
+        let scenario =
+            Scenario::from_toml_named(&stored.scenario_toml, &name).map_err(|e| input(&e))?;
         return Ok(Loaded {
             scenario,
             source: arg.to_string(),
-            controllers: Vec::new(),
+            controllers: stored.controllers,
         });
     }
-    if let Some(text) = bundled::find(arg) {
-        let name = arg.strip_suffix(".toml").unwrap_or(arg);
-        let file = format!("scenarios/{name}.toml (bundled)");
-        let scenario = Scenario::from_toml_named(text, &file).map_err(|e| input(&e))?;
-        return Ok(Loaded {
-            scenario,
-            source: format!("bundled:{name}"),
-            controllers: Vec::new(),
-        });
-    }
-    if path.exists() {
-        return Err(Failure::Input(format!("{arg}: not a file")));
-    }
-    Err(Failure::Input(format!(
-        "{arg}: no such file, and no bundled scenario of that name (`hybrid list` shows them)"
-    )))
+    let (scenario, source) = bundled::resolve(arg).map_err(|e| input(&e))?;
+    Ok(Loaded {
+        scenario,
+        source,
+        controllers: Vec::new(),
+    })
 }
 
 /// Load, apply the seed, check the controller names, run (in parallel, with progress).

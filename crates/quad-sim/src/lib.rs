@@ -32,6 +32,7 @@
 
 pub use hybrid_core;
 
+pub mod bundled;
 pub mod controllers;
 pub mod engine;
 pub mod metrics;

@@ -56,6 +56,14 @@ use std::path::Path;
 /// A scenario that cannot be used: where (file, field) and why.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// Neither a file nor a bundled scenario.
+    #[error("{name}: {reason}")]
+    NotFound {
+        /// What the user gave.
+        name: String,
+        /// Why it was not found.
+        reason: String,
+    },
     /// The file could not be read.
     #[error("{file}: cannot read: {source}")]
     Io {

@@ -1,5 +1,9 @@
-//! The scenarios shipped in `scenarios/`, compiled into the binary so `hybrid run NAME`
-//! works from any directory. A test checks this list against the directory.
+//! The scenarios shipped in `scenarios/`, compiled in so `hybrid run NAME` and
+//! `hybrid_attitude.run("NAME")` work from any directory. A test checks this list against
+//! the directory.
+
+use crate::{Scenario, ScenarioError};
+use std::path::Path;
 
 /// `(name, TOML text)` of every bundled scenario, sorted by name.
 pub const SCENARIOS: &[(&str, &str)] = &[
@@ -54,6 +58,31 @@ pub fn find(name: &str) -> Option<&'static str> {
         .map(|(_, text)| *text)
 }
 
+/// A scenario named the way users name one: a path to a TOML file, or a bundled name.
+/// Returns it with its source (`the/path.toml` or `bundled:NAME`).
+pub fn resolve(arg: &str) -> Result<(Scenario, String), ScenarioError> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        return Ok((Scenario::load(path)?, arg.to_string()));
+    }
+    if let Some(text) = find(arg) {
+        let name = arg.strip_suffix(".toml").unwrap_or(arg);
+        let file = format!("scenarios/{name}.toml (bundled)");
+        return Ok((
+            Scenario::from_toml_named(text, &file)?,
+            format!("bundled:{name}"),
+        ));
+    }
+    Err(ScenarioError::NotFound {
+        name: arg.to_string(),
+        reason: if path.exists() {
+            "not a file".into()
+        } else {
+            "no such file, and no bundled scenario of that name (`hybrid list` shows them)".into()
+        },
+    })
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -71,7 +100,7 @@ mod tests {
         let listed: Vec<&str> = super::SCENARIOS.iter().map(|(n, _)| *n).collect();
         assert_eq!(on_disk, listed);
         for (name, text) in super::SCENARIOS {
-            let s = quad_sim::Scenario::from_toml(text).unwrap();
+            let s = crate::Scenario::from_toml(text).unwrap();
             assert_eq!(&s.file.name, name, "a scenario's `name` is its file name");
         }
     }
