@@ -1,12 +1,33 @@
 //! Python bindings of hybrid-attitude, imported as `hybrid_attitude._core` and re-exported by
-//! the `hybrid_attitude` package. Today the module carries its version only; the bindings to
-//! the simulator and the controllers arrive with the Python issue.
+//! the `hybrid_attitude` package: the same engine as the `hybrid` command, not a
+//! re-implementation. All arrays are `float64`; quaternions are `(N, 4)` in `[w, x, y, z]`
+//! order, body -> NED (Hamilton); SI units.
 
 use pyo3::prelude::*;
+
+mod controllers;
+mod sim;
+
+pyo3::create_exception!(
+    hybrid_attitude,
+    ScenarioError,
+    pyo3::exceptions::PyValueError,
+    "A scenario that cannot be used: the message names the file (or `<string>`, `<dict>`), \
+     the line and column or the field path, and the reason, as the `hybrid` command does."
+);
 
 /// The compiled core of the `hybrid_attitude` package.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("SIGNALS", sim::SIGNALS.to_vec())?;
+    m.add_class::<sim::Scenario>()?;
+    m.add_class::<sim::RunResult>()?;
+    m.add_class::<sim::Runs>()?;
+    m.add_function(wrap_pyfunction!(sim::run, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::bundled_scenarios, m)?)?;
+    controllers::register(m)?;
     Ok(())
 }

@@ -1,1 +1,458 @@
+"""Type stubs of the compiled core (`hybrid_attitude._core`).
+
+Conventions: NED inertial, FRD body, quaternions [w, x, y, z] body -> NED (Hamilton), SI
+units, float64 arrays.
+"""
+
+import os
+from typing import Any, Iterable, Iterator, Literal, Mapping, Optional, Sequence, Union, final
+
+import numpy as np
+import numpy.typing as npt
+
 __version__: str
+__all__ = [
+    "AntxHybridPid",
+    "Cascade",
+    "HybridPidLike",
+    "HybridTorque",
+    "ReferenceFilter",
+    "RunResult",
+    "Runs",
+    "SIGNALS",
+    "Scenario",
+    "ScenarioError",
+    "__version__",
+    "bundled_scenarios",
+    "run",
+    "run_batch",
+]
+SIGNALS: list[str]
+"""Names of the recorded signals, the keys of `RunResult.signals`."""
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message names the file (or `<string>`,
+    `<dict>`, `overrides[i]`), the line and column or the field path, and the reason,
+    exactly as the `hybrid` command prints it."""
+
+_ScenarioLike = Union["Scenario", str, os.PathLike[str], Mapping[str, Any]]
+"""A `Scenario`, a path, a bundled scenario name, TOML text, or a dict of the TOML
+structure."""
+
+@final
+class Scenario:
+    """A validated scenario (the TOML format of `scenarios/`)."""
+
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]]) -> "Scenario": ...
+    @staticmethod
+    def from_toml(text: str) -> "Scenario": ...
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> "Scenario": ...
+    @staticmethod
+    def bundled(name: str) -> "Scenario": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def source(self) -> str:
+        """A path, `bundled:NAME`, `<string>` or `<dict>`."""
+    @property
+    def seed(self) -> int: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def plant_hz(self) -> int: ...
+    @property
+    def controllers(self) -> list[str]:
+        """Controller labels in run order."""
+    def with_seed(self, seed: int) -> "Scenario": ...
+    def to_toml(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class RunResult:
+    """One controller's run. Every signal has one row per plant step: quaternions (N, 4)
+    [w, x, y, z]; vectors (N, 3); angles rad; rates rad/s; positions NED m. Quadrotor
+    columns are (0, k) on attitude-only plants."""
+
+    label: str
+    kind: str
+    seed: int
+    status: str
+    """`completed`, `non_finite` or `cancelled`."""
+    end_s: float
+    command_kind: str
+    """What `command` holds: `moments` (normalized), `torque` [N m] or `rate` [rad/s]."""
+    metrics: dict[str, Any]
+    """The metrics, keyed as in `hybrid run --json` (None where undefined)."""
+    signals: dict[str, npt.NDArray[Any]]
+    jump_times: npt.NDArray[np.float64]
+    """Times of the jumps of h [s], shape (J,)."""
+    jump_counts: npt.NDArray[np.uint32]
+    """Jump count j after each jump (hybrid time (t, j)), shape (J,)."""
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Time [s], (N,)."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """True attitude, (N, 4)."""
+    @property
+    def q_meas(self) -> npt.NDArray[np.float64]:
+        """Attitude the controller saw (noisy, delayed, held), (N, 4)."""
+    @property
+    def q_d(self) -> npt.NDArray[np.float64]:
+        """Desired attitude (after the reference filter), (N, 4)."""
+    @property
+    def q_e(self) -> npt.NDArray[np.float64]:
+        """True attitude error q_d^-1 q (thesis 1.28), (N, 4)."""
+    @property
+    def q_e_meas(self) -> npt.NDArray[np.float64]:
+        """The controller's attitude error, (N, 4)."""
+    @property
+    def euler(self) -> npt.NDArray[np.float64]:
+        """True ZYX Euler angles (roll, pitch, yaw) [rad], (N, 3)."""
+    @property
+    def euler_d(self) -> npt.NDArray[np.float64]:
+        """Desired ZYX Euler angles [rad], (N, 3)."""
+    @property
+    def omega(self) -> npt.NDArray[np.float64]:
+        """True body rate [rad/s], (N, 3)."""
+    @property
+    def omega_meas(self) -> npt.NDArray[np.float64]:
+        """Gyro measurement [rad/s], (N, 3)."""
+    @property
+    def omega_d(self) -> npt.NDArray[np.float64]:
+        """Desired rate, desired frame [rad/s], (N, 3)."""
+    @property
+    def rate_sp(self) -> npt.NDArray[np.float64]:
+        """Cascade body-rate setpoint [rad/s] (zero for torque laws), (N, 3)."""
+    @property
+    def command(self) -> npt.NDArray[np.float64]:
+        """Command to the plant (see `command_kind`), (N, 3)."""
+    @property
+    def h(self) -> npt.NDArray[np.int8]:
+        """Logic variable in force, +1 or -1, (N,)."""
+    @property
+    def att_err(self) -> npt.NDArray[np.float64]:
+        """True attitude error angle [rad] in [0, pi], (N,)."""
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """Quadrotor position NED [m], (N, 3)."""
+    @property
+    def position_sp(self) -> npt.NDArray[np.float64]:
+        """Quadrotor position setpoint NED [m], (N, 3)."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Quadrotor velocity NED [m/s], (N, 3)."""
+    @property
+    def thrust_sp(self) -> npt.NDArray[np.float64]:
+        """Collective thrust setpoint (normalized), (N,)."""
+    @property
+    def motor_thrust(self) -> npt.NDArray[np.float64]:
+        """Motor thrust commands [N], PX4 numbering, (N, 4)."""
+
+@final
+class Runs:
+    """The runs of one scenario and seed: index by position or label, iterate."""
+
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def labels(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, key: Union[int, str], /) -> RunResult: ...
+    def __iter__(self) -> Iterator[RunResult]: ...
+    def report(self) -> dict[str, Any]:
+        """The document `hybrid run --json` prints (with `log` None)."""
+    def write_mcap(
+        self, path: Union[str, os.PathLike[str]], *, log_every: int = 1, scene_hz: float = 50.0
+    ) -> int:
+        """Write the MCAP log `hybrid run` writes, atomically; returns the message count."""
+
+def run(
+    scenario: _ScenarioLike,
+    *,
+    seed: Optional[int] = None,
+    controllers: Optional[Sequence[str]] = None,
+) -> Runs:
+    """Run every controller of a scenario (or the named ones); GIL released."""
+
+def run_batch(
+    scenario: _ScenarioLike,
+    *,
+    seeds: Optional[Iterable[int]] = None,
+    overrides: Optional[Sequence[Mapping[str, Any]]] = None,
+    controllers: Optional[Sequence[str]] = None,
+    threads: Optional[int] = None,
+) -> dict[str, npt.NDArray[Any]]:
+    """Many seeds and/or parameter sets in parallel in Rust (GIL released); one row per
+    run: param_set, seed, controller, kind, status and every scalar metric."""
+
+def bundled_scenarios() -> list[tuple[str, str]]:
+    """(name, description) of every bundled scenario."""
+
+# ---------------------------------------------------------------- the controllers
+
+_Vector3Like = Union[npt.NDArray[Any], Sequence[float]]
+"""3 numbers: a 1-D array or any sequence of floats/ints."""
+
+_QuaternionLike = Union[npt.NDArray[Any], Sequence[float]]
+"""4 numbers [w, x, y, z] (Hamilton), body -> NED; need not be unit (the core renormalizes;
+NaN, infinite or zero is an input fault, flagged, never raised)."""
+
+_MatrixLike = Union[float, npt.NDArray[Any], Sequence[float], Sequence[Sequence[float]]]
+"""A 3x3 matrix as a scenario file accepts it: a number s (s I), 3 numbers (a diagonal) or
+3 rows of 3 numbers."""
+
+@final
+class Cascade:
+    """The attitude cascade: attitude P law (sign rule) -> PX4 rate PID -> moments in [-1, 1].
+
+    kind 'baseline': PX4's sign of canonical() (thesis 1.4.3, (1.34)); 'hybrid': the logic
+    variable h with hysteresis delta (2.13), (2.33); 'continuous': h fixed at h0 (1.4.2).
+    omega_sp = sat(-2 K (.) s eps_e + yaw feed-forward, +-rate_limit) [rad/s], FRD body,
+    q_e = q_d^-1 (x) q. step() is the rate loop at rate_hz; the attitude law runs on every
+    attitude_divider-th step (the first included) and its setpoint is held in between.
+    Defaults: the thesis' yaw-180 tuning (3.1.2, Table 3.2), the scenario file's keys.
+    Bad gains raise ValueError naming the argument, component, value and reason.
+    """
+
+    def __new__(
+        cls,
+        *,
+        kind: Literal["hybrid", "baseline", "continuous"] = "hybrid",
+        kp: Optional[_Vector3Like] = (10.0, 10.0, 2.8),
+        yaw_weight: Optional[float] = 1.0,
+        rate_limit_rad_s: Optional[_Vector3Like] = (10.0, 10.0, 10.0),
+        rate_p: Optional[_Vector3Like] = (0.08, 0.08, 0.2),
+        rate_i: Optional[_Vector3Like] = (0.05, 0.05, 0.1),
+        rate_d: Optional[_Vector3Like] = (0.0015, 0.0015, 0.0),
+        rate_ff: Optional[_Vector3Like] = (0.0, 0.0, 0.0),
+        rate_integrator_limit: Optional[_Vector3Like] = (0.3, 0.3, 0.3),
+        delta: Optional[float] = None,
+        h0: int = 1,
+        rate_hz: float = 1000.0,
+        attitude_divider: int = 4,
+    ) -> "Cascade":
+        """delta: hysteresis half-width, 'hybrid' only (None: 0.11; >= 1 never jumps);
+        h0: +1 or -1; rate_hz [Hz]; attitude_divider: rate steps per attitude step."""
+    def step(
+        self,
+        q_wb: _QuaternionLike,
+        omega_b: _Vector3Like,
+        q_d: _QuaternionLike,
+        yaw_rate: float = 0.0,
+        alpha_b: Optional[_Vector3Like] = None,
+    ) -> npt.NDArray[np.float64]:
+        """One rate-loop step: measured attitude q_wb [w, x, y, z], body rate omega_b
+        [rad/s] (FRD), desired attitude q_d, yaw-rate feed-forward [rad/s] about NED down,
+        angular acceleration alpha_b [rad/s^2] for the D term (None: zero). Returns the
+        normalized moments (roll, pitch, yaw), shape (3,), in [-1, 1]. NaN inputs hold and
+        are flagged in `last`."""
+    def reset(self, h0: Optional[int] = None) -> None:
+        """Initial state (integrator zero, attitude law due, no jumps), h = h0 (default the
+        constructor's)."""
+    @property
+    def h(self) -> int:
+        """The sign in force, +1 or -1."""
+    @property
+    def jumps(self) -> int:
+        """Jumps of h since construction or reset (the baseline's sign switches)."""
+    @property
+    def kind(self) -> str: ...
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def attitude_divider(self) -> int: ...
+    @property
+    def integral(self) -> npt.NDArray[np.float64]:
+        """The rate PID's integrator, (3,), normalized-moment units."""
+    @property
+    def last(self) -> Optional[dict[str, Any]]:
+        """The last step's output, None before the first step: moments (3,), rate_sp_b (3,)
+        [rad/s], q_e (4,) [w, x, y, z], h, jumped, jumps, attitude_tick, rate_pid (dict of
+        (3,): torque, p, i, d, ff), saturation (dict positive/negative: 3 bools), fault
+        (bool), fault_flags (dict attitude, setpoint, rates, held)."""
+    @property
+    def config(self) -> dict[str, Any]:
+        """The constructor's keyword arguments: Cascade(**c.config) is the same cascade."""
+    def __repr__(self) -> str: ...
+
+@final
+class HybridTorque:
+    """Mayhew's hybrid torque law (thesis 2.2, (2.23)): tau = -c h eps_e - K_omega omega
+    [N m], FRD body, q_e = q_d^-1 (x) q, h with hysteresis delta (2.13). Defaults: the
+    mayhew_stabilization scenario (3.1.1): c = 1, K_omega = 2 I, delta = 0.11."""
+
+    def __new__(
+        cls,
+        *,
+        c: float = 1.0,
+        k_omega: Optional[_MatrixLike] = 2.0,
+        delta: float = 0.11,
+        h0: int = 1,
+        rate_hz: float = 1000.0,
+    ) -> "HybridTorque":
+        """c > 0 [N m]; k_omega [N m s/rad] symmetric positive-definite; delta >= 0;
+        h0 +1 or -1; rate_hz [Hz]."""
+    def step(
+        self,
+        q_wb: _QuaternionLike,
+        omega_b: _Vector3Like,
+        q_d: Optional[_QuaternionLike] = None,
+    ) -> npt.NDArray[np.float64]:
+        """Torque tau [N m], (3,), for attitude q_wb, body rate omega_b [rad/s] and the
+        attitude to stabilize q_d (None: identity)."""
+    def reset(self, h0: Optional[int] = None) -> None: ...
+    @property
+    def h(self) -> int: ...
+    @property
+    def jumps(self) -> int: ...
+    @property
+    def kind(self) -> str:
+        """'mayhew'."""
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def last(self) -> Optional[dict[str, Any]]:
+        """torque_b, proportional (-c h eps_e), damping (-K_omega omega) (3,) [N m]; q_e (4,);
+        h, jumped, jumps, fault, fault_flags."""
+    @property
+    def config(self) -> dict[str, Any]: ...
+    def __repr__(self) -> str: ...
+
+@final
+class HybridPidLike:
+    """Su's hybrid PID-like tracking law (thesis 2.3, (2.30)), torque [N m], FRD body:
+    tau = -Xi - h (J C_i + c_p I) eps_e - C_d omega_e - C_d C_i I_e, I_e_dot = h eps_e,
+    omega_e = omega - R(q_e)^T omega_d (2.28), Xi of (2.29). Defaults: su_tracking (3.2.1,
+    Table 3.3), J = [[30, 10, 5], [10, 20, 3], [5, 3, 15]] kg m^2."""
+
+    def __new__(
+        cls,
+        *,
+        inertia_kg_m2: Optional[_MatrixLike] = [[30.0, 10.0, 5.0], [10.0, 20.0, 3.0], [5.0, 3.0, 15.0]],
+        c_i: Optional[_MatrixLike] = 0.1,
+        c_d: Optional[_MatrixLike] = 15.0,
+        c_p: float = 25.0,
+        delta: float = 0.11,
+        h0: int = 1,
+        rate_hz: float = 1000.0,
+    ) -> "HybridPidLike":
+        """inertia_kg_m2, c_i [1/s], c_d [N m s/rad]: symmetric positive-definite;
+        c_p > 0 [N m]; delta >= 0; h0 +1 or -1; rate_hz [Hz] (the integral's step)."""
+    def step(
+        self,
+        q_wb: _QuaternionLike,
+        omega_b: _Vector3Like,
+        q_d: Optional[_QuaternionLike] = None,
+        omega_d: Optional[_Vector3Like] = None,
+        omega_d_dot: Optional[_Vector3Like] = None,
+    ) -> npt.NDArray[np.float64]:
+        """Torque [N m], (3,). q_d (None: identity), omega_d [rad/s] and omega_d_dot
+        [rad/s^2] in the desired frame (None: zero); step(q, w, **ReferenceFilter.step(...))
+        works."""
+    def reset(self, h0: Optional[int] = None) -> None: ...
+    @property
+    def h(self) -> int: ...
+    @property
+    def jumps(self) -> int: ...
+    @property
+    def kind(self) -> str:
+        """'hybrid_pid_like'."""
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def integral(self) -> npt.NDArray[np.float64]:
+        """I_e [s] the next step uses, (3,)."""
+    @property
+    def last(self) -> Optional[dict[str, Any]]:
+        """torque_b, feedforward (-Xi), proportional, damping, integral (3,) [N m]; i_e (3,)
+        [s]; q_e (4,); omega_e (3,) [rad/s]; h, jumped, jumps, fault, fault_flags."""
+    @property
+    def config(self) -> dict[str, Any]: ...
+    def __repr__(self) -> str: ...
+
+@final
+class AntxHybridPid:
+    """The ANT-X hybrid PID (thesis 2.4.2, (2.34)), normalized moments in [-1, 1]:
+    u = -(C_d omega_e + (J C_i + c_p I) h eps_e + C_i C_d I_e), I_e_dot = h eps_e, all gains
+    diagonal. Defaults: antx_tracking (3.2.2, (3.5)-(3.7))."""
+
+    def __new__(
+        cls,
+        *,
+        inertia_kg_m2: Optional[_MatrixLike] = (0.00307, 0.00307, 0.00239),
+        c_i: Optional[_MatrixLike] = (18.0, 18.0, 0.003),
+        c_d: Optional[_MatrixLike] = (0.1, 0.1, 0.2),
+        c_p: float = 0.008,
+        delta: float = 0.11,
+        anti_windup: bool = True,
+        h0: int = 1,
+        rate_hz: float = 1000.0,
+    ) -> "AntxHybridPid":
+        """Diagonal matrices (a number, 3 numbers or a diagonal 3x3), each entry > 0;
+        c_p > 0; delta >= 0; anti_windup: conditional integration while saturated."""
+    def step(
+        self,
+        q_wb: _QuaternionLike,
+        omega_b: _Vector3Like,
+        q_d: Optional[_QuaternionLike] = None,
+        omega_d: Optional[_Vector3Like] = None,
+        omega_d_dot: Optional[_Vector3Like] = None,
+    ) -> npt.NDArray[np.float64]:
+        """Normalized moments (roll, pitch, yaw), (3,). omega_d_dot is not used by (2.34)
+        (checked only)."""
+    def reset(self, h0: Optional[int] = None) -> None: ...
+    @property
+    def h(self) -> int: ...
+    @property
+    def jumps(self) -> int: ...
+    @property
+    def kind(self) -> str:
+        """'antx_hybrid_pid'."""
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def integral(self) -> npt.NDArray[np.float64]:
+        """I_e [s] the next step uses, (3,)."""
+    @property
+    def last(self) -> Optional[dict[str, Any]]:
+        """moments, raw, proportional, damping, integral (3,); i_e (3,) [s]; saturation
+        (dict positive/negative); q_e (4,); omega_e (3,) [rad/s]; h, jumped, jumps, fault,
+        fault_flags."""
+    @property
+    def config(self) -> dict[str, Any]: ...
+    def __repr__(self) -> str: ...
+
+@final
+class ReferenceFilter:
+    """The S^3 reference filter (thesis 2.4.2, (2.35)-(2.38)): q_sp -> (q_d, omega_d,
+    omega_d_dot). omega_f_dot = -w_n^2 e_v - 2 xi w_n omega_f, q_f_dot = 1/2 q_f (x)
+    [0, omega_f]. Defaults: w_n = 20 rad/s, xi = 1, K_R = I, forward Euler (the thesis')."""
+
+    def __new__(
+        cls,
+        *,
+        natural_frequency_rad_s: float = 20.0,
+        damping: float = 1.0,
+        discretization: Literal["forward_euler", "euler", "exponential_map", "exponential"] = "forward_euler",
+        k_r: Optional[_MatrixLike] = 1.0,
+        rate_hz: float = 1000.0,
+        q0: Optional[_QuaternionLike] = (1.0, 0.0, 0.0, 0.0),
+    ) -> "ReferenceFilter": ...
+    def step(self, q_sp: _QuaternionLike) -> dict[str, npt.NDArray[np.float64]]:
+        """Advance one period; the sample at its start: q_d (4,), omega_d (3,) [rad/s],
+        omega_d_dot (3,) [rad/s^2], desired frame."""
+    def reset(self, q0: Optional[_QuaternionLike] = None) -> None: ...
+    @property
+    def state(self) -> dict[str, npt.NDArray[np.float64]]:
+        """q_f (4,), omega_f (3,) [rad/s], q_sp (4,)."""
+    @property
+    def last(self) -> Optional[dict[str, Any]]:
+        """The last sample plus fault (bool) and fault_flags."""
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def config(self) -> dict[str, Any]: ...
+    def __repr__(self) -> str: ...

@@ -1,0 +1,873 @@
+//! Scenarios, runs and batches: the simulator of `quad_sim`, from Python.
+
+use crate::ScenarioError;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use quad_sim::{ExitStatus, Report, bundled};
+use std::ops::ControlFlow;
+
+fn scenario_error(e: quad_sim::ScenarioError) -> PyErr {
+    ScenarioError::new_err(e.to_string())
+}
+
+/// Python JSON-compatible value from serialized Rust data (exactly what `--json` prints).
+fn to_python<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+// ------------------------------------------------------------------ Python -> TOML
+
+/// A Python value as a TOML value; `path` names it in errors.
+fn toml_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(obj.extract().map_err(|_| {
+            ScenarioError::new_err(format!("<dict>: {path}: integer out of range"))
+        })?));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(obj.extract()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                ScenarioError::new_err(format!("<dict>: {path}: keys must be strings"))
+            })?;
+            let sub = if path.is_empty() {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            if v.is_none() {
+                continue; // None means "not given": the default applies
+            }
+            table.insert(key, toml_value(&v, &sub)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("tolist")? {
+        let seq = if obj.hasattr("tolist")? {
+            obj.call_method0("tolist")?
+        } else {
+            obj.clone()
+        };
+        if !(seq.is_instance_of::<PyList>() || seq.is_instance_of::<PyTuple>()) {
+            return toml_value(&seq, path);
+        }
+        let mut items = Vec::new();
+        for (i, item) in seq.try_iter()?.enumerate() {
+            items.push(toml_value(&item?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(toml::Value::Array(items));
+    }
+    Err(ScenarioError::new_err(format!(
+        "<dict>: {path}: cannot be given as a {} (use numbers, strings, booleans, lists and dicts)",
+        obj.get_type().name()?
+    )))
+}
+
+/// Set `path` (`a.b[1].c` or `a.b.1.c`) in a TOML tree.
+fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut segments = Vec::new();
+    for part in path.split('.') {
+        let (name, rest) = part.split_once('[').unwrap_or((part, ""));
+        if !name.is_empty() {
+            segments.push(name.to_string());
+        }
+        for idx in rest.split('[') {
+            let idx = idx.trim_end_matches(']');
+            if !idx.is_empty() {
+                segments.push(idx.to_string());
+            }
+        }
+    }
+    let Some((last, parents)) = segments.split_last() else {
+        return Err("empty path".into());
+    };
+    let mut node = root;
+    for seg in parents {
+        node = match node {
+            toml::Value::Table(t) => t
+                .entry(seg.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            toml::Value::Array(a) => {
+                let i: usize = seg
+                    .parse()
+                    .map_err(|_| format!("`{seg}` is not a list index"))?;
+                let n = a.len();
+                a.get_mut(i)
+                    .ok_or_else(|| format!("index {i} out of range (the list has {n})"))?
+            }
+            _ => return Err(format!("`{seg}`: not a table or a list")),
+        };
+    }
+    match node {
+        toml::Value::Table(t) => {
+            t.insert(last.clone(), value);
+        }
+        toml::Value::Array(a) => {
+            let i: usize = last
+                .parse()
+                .map_err(|_| format!("`{last}` is not a list index"))?;
+            let n = a.len();
+            *a.get_mut(i)
+                .ok_or_else(|| format!("index {i} out of range (the list has {n})"))? = value;
+        }
+        _ => return Err(format!("`{last}`: parent is not a table or a list")),
+    }
+    Ok(())
+}
+
+// ------------------------------------------------------------------ Scenario
+
+/// A validated scenario (the TOML format of `scenarios/`; see `hybrid check`).
+///
+/// Build one with `Scenario.load(path)`, `Scenario.from_toml(text)`,
+/// `Scenario.from_dict(d)` or `Scenario.bundled(name)`; every function that takes a
+/// scenario also takes any of those forms directly.
+#[pyclass(module = "hybrid_attitude", frozen, from_py_object)]
+#[derive(Clone)]
+pub struct Scenario {
+    pub(crate) inner: quad_sim::Scenario,
+    /// Where it came from: a path, `bundled:NAME`, `<string>` or `<dict>`.
+    #[pyo3(get)]
+    pub(crate) source: String,
+}
+
+#[pymethods]
+impl Scenario {
+    /// Load and validate a scenario file.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        let source = path.display().to_string();
+        let inner = quad_sim::Scenario::load(&path).map_err(scenario_error)?;
+        Ok(Self { inner, source })
+    }
+
+    /// Parse and validate TOML text.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        let inner = quad_sim::Scenario::from_toml(text).map_err(scenario_error)?;
+        Ok(Self {
+            inner,
+            source: "<string>".into(),
+        })
+    }
+
+    /// Validate a scenario given as nested dicts and lists (the TOML structure; `None`
+    /// values mean "not given").
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let value = toml_value(d.as_any(), "")?;
+        let text =
+            toml::to_string(&value).map_err(|e| ScenarioError::new_err(format!("<dict>: {e}")))?;
+        let inner = quad_sim::Scenario::from_toml_named(&text, "<dict>").map_err(scenario_error)?;
+        Ok(Self {
+            inner,
+            source: "<dict>".into(),
+        })
+    }
+
+    /// A bundled scenario by name (`hybrid_attitude.bundled_scenarios()` lists them).
+    #[staticmethod]
+    fn bundled(name: &str) -> PyResult<Self> {
+        let text = bundled::find(name).ok_or_else(|| {
+            ScenarioError::new_err(format!(
+                "{name}: no bundled scenario of that name (have: {})",
+                bundled::SCENARIOS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        let name = name.strip_suffix(".toml").unwrap_or(name);
+        let inner =
+            quad_sim::Scenario::from_toml_named(text, &format!("scenarios/{name}.toml (bundled)"))
+                .map_err(scenario_error)?;
+        Ok(Self {
+            inner,
+            source: format!("bundled:{name}"),
+        })
+    }
+
+    /// The scenario's `name`.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.file.name
+    }
+
+    /// The seed of its noise.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed()
+    }
+
+    /// Simulated duration [s].
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.inner.file.duration_s
+    }
+
+    /// Plant rate [Hz].
+    #[getter]
+    fn plant_hz(&self) -> u32 {
+        self.inner.timing.plant_hz
+    }
+
+    /// The controller labels, in run order.
+    #[getter]
+    fn controllers(&self) -> Vec<String> {
+        quad_sim::engine::labels(&self.inner)
+            .into_iter()
+            .map(str::to_string)
+            .collect()
+    }
+
+    /// The same scenario with another seed.
+    fn with_seed(&self, seed: u64) -> Self {
+        Self {
+            inner: self.inner.with_seed(seed),
+            source: self.source.clone(),
+        }
+    }
+
+    /// The scenario as TOML (normalized; seed included).
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    /// The scenario as nested dicts (what `from_dict` takes).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.file)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?}, seed={}, {} s at {} Hz, controllers={:?})",
+            self.inner.file.name,
+            self.inner.seed(),
+            self.inner.file.duration_s,
+            self.inner.timing.plant_hz,
+            self.controllers()
+        )
+    }
+}
+
+/// Anything a user may pass as a scenario.
+pub(crate) fn scenario_from(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+    if let Ok(s) = obj.extract::<Scenario>() {
+        return Ok(s);
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        return Scenario::from_dict(d);
+    }
+    if obj.is_instance_of::<PyString>() {
+        let text: String = obj.extract()?;
+        if text.contains('\n') || text.contains('=') {
+            return Scenario::from_toml(&text);
+        }
+        let (inner, source) = bundled::resolve(&text).map_err(scenario_error)?;
+        return Ok(Scenario { inner, source });
+    }
+    if let Ok(path) = obj.extract::<std::path::PathBuf>() {
+        return Scenario::load(path);
+    }
+    Err(PyTypeError::new_err(format!(
+        "scenario: expected a path, a TOML string, a dict or a Scenario, got {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// Indices of the named controllers (all when `names` is None).
+fn select(scenario: &quad_sim::Scenario, names: Option<Vec<String>>) -> PyResult<Vec<usize>> {
+    let labels = quad_sim::engine::labels(scenario);
+    let Some(names) = names else {
+        return Ok((0..labels.len()).collect());
+    };
+    let mut out = Vec::new();
+    for name in names {
+        match labels.iter().position(|l| *l == name) {
+            Some(i) if !out.contains(&i) => out.push(i),
+            Some(_) => {}
+            None => {
+                return Err(ScenarioError::new_err(format!(
+                    "{}: --controller {name}: no such controller (this scenario has: {})",
+                    scenario.file.name,
+                    labels.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+// ------------------------------------------------------------------ results
+
+/// One controller's run: every recorded signal as a numpy array (one row per plant step),
+/// the metrics and the jumps.
+///
+/// Quaternions are `(N, 4)` arrays in `[w, x, y, z]` order, body -> NED; vectors `(N, 3)`
+/// (body FRD for rates and commands, NED for positions); angles in radians, rates in rad/s;
+/// `h` is `int8`. Quadrotor columns are `(0, k)` arrays on attitude-only plants.
+#[pyclass(module = "hybrid_attitude", frozen)]
+pub struct RunResult {
+    /// The controller's label.
+    #[pyo3(get)]
+    label: String,
+    /// Its law (`baseline`, `hybrid`, `continuous`, `mayhew`, `hybrid_pid_like`,
+    /// `antx_hybrid_pid`).
+    #[pyo3(get)]
+    kind: String,
+    /// The seed of the run's noise.
+    #[pyo3(get)]
+    seed: u64,
+    /// `completed`, `non_finite` (the plant state diverged) or `cancelled`.
+    #[pyo3(get)]
+    status: String,
+    /// Time of the last recorded row [s].
+    #[pyo3(get)]
+    end_s: f64,
+    /// What `command` holds: `moments` (normalized), `torque` [N m] or `rate` [rad/s].
+    #[pyo3(get)]
+    command_kind: String,
+    /// The metrics (SPEC section 6), keyed as in `hybrid run --json`.
+    #[pyo3(get)]
+    metrics: Py<PyDict>,
+    /// Every recorded signal by name.
+    #[pyo3(get)]
+    signals: Py<PyDict>,
+    /// Times of the jumps of `h` [s], `(J,)`.
+    #[pyo3(get)]
+    jump_times: Py<PyAny>,
+    /// Jump count after each jump (the `j` of hybrid time `(t, j)`), `(J,)` uint32.
+    #[pyo3(get)]
+    jump_counts: Py<PyAny>,
+}
+
+/// Signal names, in the order of `RunResult.signals`.
+pub(crate) const SIGNALS: &[&str] = &[
+    "t",
+    "q",
+    "q_meas",
+    "q_d",
+    "q_e",
+    "q_e_meas",
+    "euler",
+    "euler_d",
+    "omega",
+    "omega_meas",
+    "omega_d",
+    "rate_sp",
+    "command",
+    "h",
+    "att_err",
+    "position",
+    "position_sp",
+    "velocity",
+    "thrust_sp",
+    "motor_thrust",
+];
+
+fn rows<'py, const N: usize>(py: Python<'py>, v: &[[f64; N]]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = v.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape([v.len(), N])?
+        .into_any())
+}
+
+fn column<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, v).into_any()
+}
+
+fn command_name(kind: Option<quad_sim::plant::CommandKind>) -> &'static str {
+    use quad_sim::plant::CommandKind;
+    match kind {
+        Some(CommandKind::Rate) => "rate",
+        Some(CommandKind::Torque) => "torque",
+        Some(CommandKind::MotorThrusts) => "motor_thrusts",
+        Some(CommandKind::Moments) | None => "moments",
+    }
+}
+
+impl RunResult {
+    fn new(py: Python<'_>, r: &quad_sim::RunResult) -> PyResult<Self> {
+        let rec = &r.record;
+        let signals = PyDict::new(py);
+        signals.set_item("t", column(py, &rec.t))?;
+        signals.set_item("q", rows(py, &rec.q)?)?;
+        signals.set_item("q_meas", rows(py, &rec.q_meas)?)?;
+        signals.set_item("q_d", rows(py, &rec.q_d)?)?;
+        signals.set_item("q_e", rows(py, &rec.q_e)?)?;
+        signals.set_item("q_e_meas", rows(py, &rec.q_e_meas)?)?;
+        signals.set_item("euler", rows(py, &rec.euler)?)?;
+        signals.set_item("euler_d", rows(py, &rec.euler_d)?)?;
+        signals.set_item("omega", rows(py, &rec.omega)?)?;
+        signals.set_item("omega_meas", rows(py, &rec.omega_meas)?)?;
+        signals.set_item("omega_d", rows(py, &rec.omega_d)?)?;
+        signals.set_item("rate_sp", rows(py, &rec.rate_sp)?)?;
+        signals.set_item("command", rows(py, &rec.command)?)?;
+        signals.set_item("h", PyArray1::from_slice(py, &rec.h))?;
+        signals.set_item("att_err", column(py, &rec.att_err))?;
+        signals.set_item("position", rows(py, &rec.position)?)?;
+        signals.set_item("position_sp", rows(py, &rec.position_sp)?)?;
+        signals.set_item("velocity", rows(py, &rec.velocity)?)?;
+        signals.set_item("thrust_sp", column(py, &rec.thrust_sp))?;
+        signals.set_item("motor_thrust", rows(py, &rec.motor_thrust)?)?;
+        let metrics = to_python(py, &r.metrics)?.cast_into::<PyDict>()?.unbind();
+        let jt: Vec<f64> = rec.jumps.iter().map(|j| j.0).collect();
+        let jc: Vec<u32> = rec.jumps.iter().map(|j| j.1).collect();
+        Ok(Self {
+            label: r.label.clone(),
+            kind: r.kind.name().into(),
+            seed: r.seed,
+            status: r.status.name().into(),
+            end_s: match r.status {
+                ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
+                ExitStatus::Completed => rec.t.last().copied().unwrap_or(0.0),
+            },
+            command_kind: command_name(rec.command_kind).into(),
+            metrics,
+            signals: signals.unbind(),
+            jump_times: PyArray1::from_vec(py, jt).into_any().unbind(),
+            jump_counts: PyArray1::from_vec(py, jc).into_any().unbind(),
+        })
+    }
+}
+
+macro_rules! signal_getters {
+    ($($name:ident),* $(,)?) => {
+        #[pymethods]
+        impl RunResult {
+            $(
+                #[doc = concat!("The `", stringify!($name), "` signal (see the class docs).")]
+                #[getter]
+                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                    self.signals
+                        .bind(py)
+                        .get_item(stringify!($name))?
+                        .ok_or_else(|| PyRuntimeError::new_err(concat!("missing signal ", stringify!($name))))
+                }
+            )*
+    fn __repr__(&self, py: Python<'_>) -> String {
+                let jumps = self
+                    .metrics
+                    .bind(py)
+                    .get_item("jumps")
+                    .ok()
+                    .flatten()
+                    .map_or_else(|| "?".to_string(), |j| j.to_string());
+                format!(
+                    "RunResult({:?}, kind={:?}, seed={}, status={:?}, jumps={jumps})",
+                    self.label, self.kind, self.seed, self.status
+                )
+            }
+        }
+    };
+}
+
+signal_getters!(
+    t,
+    q,
+    q_meas,
+    q_d,
+    q_e,
+    q_e_meas,
+    euler,
+    euler_d,
+    omega,
+    omega_meas,
+    omega_d,
+    rate_sp,
+    command,
+    h,
+    att_err,
+    position,
+    position_sp,
+    velocity,
+    thrust_sp,
+    motor_thrust,
+);
+
+/// The runs of one scenario and seed: a sequence of `RunResult` (index by position or by
+/// label), the scenario, the report and the MCAP log.
+#[pyclass(module = "hybrid_attitude", frozen)]
+pub struct Runs {
+    scenario: Scenario,
+    runs: Vec<quad_sim::RunResult>,
+    results: Vec<Py<RunResult>>,
+}
+
+#[pymethods]
+impl Runs {
+    /// The scenario that was run (with the seed used).
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        self.scenario.clone()
+    }
+
+    /// The controller labels, in run order.
+    #[getter]
+    fn labels(&self) -> Vec<String> {
+        self.runs.iter().map(|r| r.label.clone()).collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.results.len()
+    }
+
+    fn __getitem__(&self, py: Python<'_>, key: &Bound<'_, PyAny>) -> PyResult<Py<RunResult>> {
+        if let Ok(label) = key.extract::<String>() {
+            return self
+                .runs
+                .iter()
+                .position(|r| r.label == label)
+                .map(|i| self.results[i].clone_ref(py))
+                .ok_or_else(|| {
+                    pyo3::exceptions::PyKeyError::new_err(format!(
+                        "no controller {label:?} (have: {})",
+                        self.labels().join(", ")
+                    ))
+                });
+        }
+        let i: isize = key.extract()?;
+        let n = self.results.len() as isize;
+        let j = if i < 0 { i + n } else { i };
+        if (0..n).contains(&j) {
+            Ok(self.results[j as usize].clone_ref(py))
+        } else {
+            Err(pyo3::exceptions::PyIndexError::new_err(
+                "run index out of range",
+            ))
+        }
+    }
+
+    fn __iter__(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let list = PyList::new(py, self.results.iter().map(|r| r.clone_ref(py)))?;
+        Ok(list.try_iter()?.into_any().unbind())
+    }
+
+    /// The metrics of every run as the document `hybrid run --json` prints (a dict;
+    /// `log` is None).
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(
+            py,
+            &Report::new(&self.scenario.inner, &self.scenario.source, &self.runs),
+        )
+    }
+
+    /// Write the MCAP log `hybrid run` writes for these runs, atomically, to `path`;
+    /// returns the number of messages. `log_every`: log the signal topics every N plant
+    /// steps; `scene_hz`: highest rate of the 3D topics [Hz].
+    #[pyo3(signature = (path, *, log_every = 1, scene_hz = 50.0))]
+    fn write_mcap(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        log_every: u64,
+        scene_hz: f64,
+    ) -> PyResult<u64> {
+        if log_every == 0 {
+            return Err(PyValueError::new_err("log_every: must be >= 1"));
+        }
+        if !(scene_hz.is_finite() && scene_hz > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "scene_hz: must be a positive number of Hz (got {scene_hz})"
+            )));
+        }
+        let options = hybrid_mcap::LogOptions {
+            state_every: log_every,
+            scene_hz,
+            ..hybrid_mcap::LogOptions::default()
+        };
+        let stats = py.detach(|| {
+            hybrid_mcap::write_file(
+                &path,
+                &self.scenario.inner,
+                &self.scenario.source,
+                &self.runs,
+                &options,
+                &mut |_, _| ControlFlow::Continue(()),
+            )
+        });
+        match stats {
+            Ok(s) => Ok(s.messages),
+            Err(hybrid_mcap::LogError::Io { path, source }) => {
+                Err(PyOSError::new_err(format!("{}: {source}", path.display())))
+            }
+            Err(e) => Err(PyRuntimeError::new_err(e.to_string())),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Runs({:?}, seed={}, labels={:?})",
+            self.scenario.inner.file.name,
+            self.scenario.inner.seed(),
+            self.labels()
+        )
+    }
+}
+
+// ------------------------------------------------------------------ functions
+
+/// Run every controller of a scenario (or the named ones) on the same conditions and noise.
+///
+/// `scenario`: a path, a bundled name, a TOML string, a dict or a `Scenario`. `seed`
+/// replaces the scenario's seed. The simulation runs with the GIL released.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, seed = None, controllers = None))]
+pub fn run(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    seed: Option<u64>,
+    controllers: Option<Vec<String>>,
+) -> PyResult<Runs> {
+    let mut scenario = scenario_from(scenario)?;
+    if let Some(seed) = seed {
+        scenario = scenario.with_seed(seed);
+    }
+    let indices = select(&scenario.inner, controllers)?;
+    let inner = &scenario.inner;
+    let runs = py.detach(|| {
+        indices
+            .iter()
+            .map(|&i| quad_sim::run(inner, i))
+            .collect::<Result<Vec<_>, _>>()
+    });
+    let runs = runs.map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    let results = runs
+        .iter()
+        .map(|r| Py::new(py, RunResult::new(py, r)?))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(Runs {
+        scenario,
+        runs,
+        results,
+    })
+}
+
+/// The bundled scenarios: `{name: description}`.
+#[pyfunction]
+pub fn bundled_scenarios() -> PyResult<Vec<(String, String)>> {
+    bundled::SCENARIOS
+        .iter()
+        .map(|(name, text)| {
+            let s = quad_sim::Scenario::from_toml(text).map_err(scenario_error)?;
+            Ok(((*name).to_string(), s.file.description))
+        })
+        .collect()
+}
+
+/// One batch job: parameter set `set`, seed, controller index.
+struct Job {
+    set: usize,
+    seed: u64,
+    controller: usize,
+}
+
+/// Run one scenario over many seeds and/or parameter sets, in parallel inside Rust with the
+/// GIL released, keeping the metrics only. Returns a dict of numpy arrays with one row per
+/// run: `param_set` (index into `overrides`, 0 without), `seed`, `controller` (label),
+/// `kind`, `status`, then every scalar metric under its `--json` name (undefined values are
+/// NaN; per-axis metrics split into `_roll`, `_pitch`, `_yaw`). Rows are ordered by
+/// parameter set, then seed, then controller; the result does not depend on `threads`.
+///
+/// `seeds`: iterable of ints (default: the scenario's seed). `overrides`: a list of dicts
+/// `{"controllers[1].delta": 0.3, "noise.attitude.sigma": 0.05, ...}`, each applied to the
+/// scenario (dotted paths into its TOML structure) and validated.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, seeds = None, overrides = None, controllers = None, threads = None))]
+pub fn run_batch<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    seeds: Option<Vec<u64>>,
+    overrides: Option<Vec<Bound<'py, PyDict>>>,
+    controllers: Option<Vec<String>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = scenario_from(scenario)?;
+    let seeds = seeds.unwrap_or_else(|| vec![base.inner.seed()]);
+    let mut sets = Vec::new();
+    match overrides {
+        None => sets.push(base.inner.clone()),
+        Some(list) => {
+            for (i, o) in list.iter().enumerate() {
+                let mut tree: toml::Value = toml::from_str(&base.inner.to_toml())
+                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+                for (k, v) in o.iter() {
+                    let key: String = k.extract()?;
+                    let value = toml_value(&v, &key)?;
+                    set_path(&mut tree, &key, value).map_err(|e| {
+                        ScenarioError::new_err(format!("overrides[{i}]: {key}: {e}"))
+                    })?;
+                }
+                let text =
+                    toml::to_string(&tree).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+                let s = quad_sim::Scenario::from_toml_named(&text, &format!("overrides[{i}]"))
+                    .map_err(scenario_error)?;
+                sets.push(s);
+            }
+        }
+    }
+    let indices = select(&sets[0], controllers.clone())?;
+    for s in &sets[1..] {
+        if quad_sim::engine::labels(s) != quad_sim::engine::labels(&sets[0]) {
+            return Err(ScenarioError::new_err(
+                "overrides: every parameter set must keep the same controllers",
+            ));
+        }
+    }
+    let jobs: Vec<Job> = (0..sets.len())
+        .flat_map(|set| {
+            let indices = &indices;
+            seeds.iter().flat_map(move |&seed| {
+                indices.iter().map(move |&controller| Job {
+                    set,
+                    seed,
+                    controller,
+                })
+            })
+        })
+        .collect();
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, jobs.len().max(1));
+    let outcomes = py.detach(|| run_jobs(&sets, &jobs, threads));
+    let mut table = BatchTable::default();
+    for (job, outcome) in jobs.iter().zip(outcomes) {
+        let r = outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        table.push(job, &r).map_err(PyRuntimeError::new_err)?;
+    }
+    table.into_dict(py)
+}
+
+/// Run the jobs on `threads` threads; results in job order.
+fn run_jobs(
+    sets: &[quad_sim::Scenario],
+    jobs: &[Job],
+    threads: usize,
+) -> Vec<Result<quad_sim::RunResult, quad_sim::SimError>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut slots: Vec<Option<Result<quad_sim::RunResult, quad_sim::SimError>>> =
+        (0..jobs.len()).map(|_| None).collect();
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(job) = jobs.get(i) else { break };
+                        let scenario = sets[job.set].with_seed(job.seed);
+                        let mut r = quad_sim::run(&scenario, job.controller);
+                        // Keep the metrics, drop the trace now.
+                        if let Ok(run) = r.as_mut() {
+                            run.record = quad_sim::Record::default();
+                        }
+                        done.push((i, r));
+                    }
+                    done
+                })
+            })
+            .collect();
+        for w in workers {
+            if let Ok(done) = w.join() {
+                for (i, r) in done {
+                    slots[i] = Some(r);
+                }
+            }
+        }
+    });
+    slots
+        .into_iter()
+        .map(|s| {
+            s.unwrap_or(Err(quad_sim::SimError::UnknownController(
+                "a worker thread failed".into(),
+            )))
+        })
+        .collect()
+}
+
+/// Column-wise batch results.
+#[derive(Default)]
+struct BatchTable {
+    param_set: Vec<i64>,
+    seed: Vec<u64>,
+    controller: Vec<String>,
+    kind: Vec<String>,
+    status: Vec<String>,
+    /// Metric columns in first-seen order: name -> (all integer so far, values).
+    metrics: Vec<(String, bool, Vec<f64>)>,
+}
+
+impl BatchTable {
+    fn push(&mut self, job: &Job, r: &quad_sim::RunResult) -> Result<(), String> {
+        self.param_set.push(job.set as i64);
+        self.seed.push(job.seed);
+        self.controller.push(r.label.clone());
+        self.kind.push(r.kind.name().into());
+        self.status.push(r.status.name().into());
+        let value = serde_json::to_value(&r.metrics).map_err(|e| e.to_string())?;
+        let obj = value.as_object().ok_or("metrics are not an object")?;
+        let row = self.param_set.len() - 1;
+        let mut cells: Vec<(String, Option<f64>, bool)> = Vec::new();
+        for (k, v) in obj {
+            match v {
+                serde_json::Value::Array(items) if items.len() == 3 && k != "jump_times_s" => {
+                    for (axis, item) in ["roll", "pitch", "yaw"].iter().zip(items) {
+                        cells.push((format!("{k}_{axis}"), item.as_f64(), item.is_u64()));
+                    }
+                }
+                serde_json::Value::Array(_) => {} // variable-length: not a column
+                serde_json::Value::Null => cells.push((k.clone(), None, false)),
+                other => cells.push((k.clone(), other.as_f64(), other.is_u64())),
+            }
+        }
+        for (name, x, int) in cells {
+            let idx = match self.metrics.iter().position(|(n, _, _)| *n == name) {
+                Some(i) => i,
+                None => {
+                    self.metrics.push((name, true, vec![f64::NAN; row]));
+                    self.metrics.len() - 1
+                }
+            };
+            let col = &mut self.metrics[idx];
+            col.1 &= int && x.is_some();
+            col.2.push(x.unwrap_or(f64::NAN));
+        }
+        Ok(())
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let np = py.import("numpy")?;
+        let d = PyDict::new(py);
+        d.set_item("param_set", PyArray1::from_vec(py, self.param_set))?;
+        d.set_item("seed", PyArray1::from_vec(py, self.seed))?;
+        for (name, col) in [
+            ("controller", self.controller),
+            ("kind", self.kind),
+            ("status", self.status),
+        ] {
+            d.set_item(name, np.call_method1("array", (col,))?)?;
+        }
+        for (name, int, values) in self.metrics {
+            if int {
+                let v: Vec<i64> = values.iter().map(|x| *x as i64).collect();
+                d.set_item(name, PyArray1::from_vec(py, v))?;
+            } else {
+                d.set_item(name, PyArray1::from_vec(py, values))?;
+            }
+        }
+        Ok(d)
+    }
+}
