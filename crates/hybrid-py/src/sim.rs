@@ -739,63 +739,25 @@ pub fn run_batch<'py>(
             })
         })
         .collect();
-    let threads = threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, jobs.len().max(1));
-    let outcomes = py.detach(|| run_jobs(&sets, &jobs, threads));
+    let threads = threads.unwrap_or_else(quad_sim::batch::default_threads);
+    let batch: Vec<quad_sim::batch::BatchJob<'_>> = jobs
+        .iter()
+        .map(|j| quad_sim::batch::BatchJob {
+            scenario: &sets[j.set],
+            seed: j.seed,
+            controller: j.controller,
+        })
+        .collect();
+    let options = quad_sim::RunOptions { record: false };
+    let outcomes = py.detach(|| {
+        quad_sim::batch::run_batch(&batch, options, threads, &|_| ControlFlow::Continue(()))
+    });
     let mut table = BatchTable::default();
     for (job, outcome) in jobs.iter().zip(outcomes) {
         let r = outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?;
         table.push(job, &r).map_err(PyRuntimeError::new_err)?;
     }
     table.into_dict(py)
-}
-
-/// Run the jobs on `threads` threads; results in job order.
-fn run_jobs(
-    sets: &[quad_sim::Scenario],
-    jobs: &[Job],
-    threads: usize,
-) -> Vec<Result<quad_sim::RunResult, quad_sim::SimError>> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut slots: Vec<Option<Result<quad_sim::RunResult, quad_sim::SimError>>> =
-        (0..jobs.len()).map(|_| None).collect();
-    std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(job) = jobs.get(i) else { break };
-                        let scenario = sets[job.set].with_seed(job.seed);
-                        let mut r = quad_sim::run(&scenario, job.controller);
-                        // Keep the metrics, drop the trace now.
-                        if let Ok(run) = r.as_mut() {
-                            run.record = quad_sim::Record::default();
-                        }
-                        done.push((i, r));
-                    }
-                    done
-                })
-            })
-            .collect();
-        for w in workers {
-            if let Ok(done) = w.join() {
-                for (i, r) in done {
-                    slots[i] = Some(r);
-                }
-            }
-        }
-    });
-    slots
-        .into_iter()
-        .map(|s| {
-            s.unwrap_or(Err(quad_sim::SimError::UnknownController(
-                "a worker thread failed".into(),
-            )))
-        })
-        .collect()
 }
 
 /// Column-wise batch results.

@@ -20,7 +20,7 @@
 //! same records, bit for bit.
 
 use crate::controllers::{SimController, Tick};
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, MetricsBuilder, Sample};
 use crate::plant::{Command, CommandKind, Plant, PlantState};
 use crate::record::{Record, Row, VehicleRow};
 use crate::scenario::{ControllerKind, ControllerSetup, Scenario, SetpointSource};
@@ -89,6 +89,9 @@ pub enum SimError {
     /// No controller of that index or label.
     #[error("no controller `{0}` in this scenario")]
     UnknownController(String),
+    /// A batch was stopped before this run started (or its worker thread failed).
+    #[error("not run: the batch was stopped")]
+    Cancelled,
 }
 
 /// One controller's run.
@@ -133,9 +136,26 @@ pub fn run_selected(scenario: &Scenario, labels: &[&str]) -> Result<Vec<RunResul
         .collect()
 }
 
+/// What a run keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Keep the full [`Record`] (every signal, every plant step). Off, the record is empty
+    /// and only the metrics (computed on line, equal either way) are kept: what batches
+    /// and campaigns use.
+    pub record: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { record: true }
+    }
+}
+
 /// Run controller `index` of `scenario`.
 pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
-    run_observed(scenario, index, &mut |_| ControlFlow::Continue(()))
+    run_with(scenario, index, RunOptions::default(), &mut |_| {
+        ControlFlow::Continue(())
+    })
 }
 
 /// Run controller `index` of `scenario`, calling `observer` every
@@ -145,6 +165,16 @@ pub fn run(scenario: &Scenario, index: usize) -> Result<RunResult, SimError> {
 pub fn run_observed(
     scenario: &Scenario,
     index: usize,
+    observer: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+) -> Result<RunResult, SimError> {
+    run_with(scenario, index, RunOptions::default(), observer)
+}
+
+/// [`run_observed`] with [`RunOptions`].
+pub fn run_with(
+    scenario: &Scenario,
+    index: usize,
+    options: RunOptions,
     observer: &mut dyn FnMut(Progress) -> ControlFlow<()>,
 ) -> Result<RunResult, SimError> {
     let setup = scenario
@@ -198,7 +228,12 @@ pub fn run_observed(
     let rate_div = u64::from(timing.rate_divider);
     let att_div = u64::from(timing.attitude_divider);
     let pos_div = u64::from(timing.position_divider);
-    let mut record = Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0));
+    let mut record = if options.record {
+        Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
+    } else {
+        Record::default()
+    };
+    let mut metrics = MetricsBuilder::new(timing.dt(), scenario.transient_s);
     let plant_input = scenario.plant.input();
     record.command_kind = Some(plant_input);
 
@@ -276,10 +311,14 @@ pub fn run_observed(
                 last = tick;
                 last.command = adapt(&tick.command, &scenario.plant);
                 if tick.jumped {
-                    record.jumps.push((t, tick.jumps));
+                    if options.record {
+                        record.jumps.push((t, tick.jumps));
+                    }
+                    metrics.jump(t);
                 }
                 if tick.fault {
                     record.faults += 1;
+                    metrics.fault();
                 }
             }
             if let Some(pl) = position_loop.as_mut() {
@@ -289,6 +328,8 @@ pub fn run_observed(
                 controller.report_mixer_saturation(mixed.saturation);
             }
         }
+        let q_e = hybrid_core::quat::error_quaternion(&setpoint.q_d, &state.q);
+        let att_err = hybrid_core::quat::rotation_angle(&q_e);
         let vehicle = position_loop.as_ref().map(|pl| VehicleRow {
             position: state.position,
             position_sp: pl.setpoint.position,
@@ -296,20 +337,36 @@ pub fn run_observed(
             thrust_sp: pl.collective(),
             motor_thrust: motor_cmd,
         });
-        record.push(&Row {
+        let command_vector = last.command.vector();
+        metrics.push(&Sample {
             t,
             q: state.q,
-            q_meas,
-            q_d: setpoint.q_d,
-            q_e_meas: last.q_e,
+            q_e,
+            att_err,
             omega: state.omega,
-            omega_meas: gyro,
             omega_d: setpoint.omega_d,
-            rate_sp: last.rate_sp,
-            command: last.command.vector(),
+            command: command_vector,
             h: last.h.as_i8(),
-            vehicle,
+            position: vehicle.map(|v| (v.position, v.position_sp)),
         });
+        if options.record {
+            record.push(&Row {
+                t,
+                q: state.q,
+                q_meas,
+                q_d: setpoint.q_d,
+                q_e,
+                att_err,
+                q_e_meas: last.q_e,
+                omega: state.omega,
+                omega_meas: gyro,
+                omega_d: setpoint.omega_d,
+                rate_sp: last.rate_sp,
+                command: command_vector,
+                h: last.h.as_i8(),
+                vehicle,
+            });
+        }
         let command = if position_loop.is_some() {
             Command::MotorThrusts(motor_cmd)
         } else {
@@ -329,7 +386,7 @@ pub fn run_observed(
             steps_total: timing.steps,
         });
     }
-    let metrics = Metrics::of(&record, dt, scenario.transient_s);
+    let metrics = metrics.finish();
     Ok(RunResult {
         label: setup.label.clone(),
         kind: setup.kind,

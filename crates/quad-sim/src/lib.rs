@@ -32,6 +32,7 @@
 
 pub use hybrid_core;
 
+pub mod batch;
 pub mod bundled;
 pub mod controllers;
 pub mod engine;
@@ -47,7 +48,8 @@ pub mod sensors;
 pub mod trajectory;
 
 pub use engine::{
-    ExitStatus, Progress, RunResult, SimError, run, run_all, run_observed, run_selected,
+    ExitStatus, Progress, RunOptions, RunResult, SimError, run, run_all, run_observed,
+    run_selected, run_with,
 };
 pub use metrics::Metrics;
 pub use plant::{Command, Plant, PlantState};

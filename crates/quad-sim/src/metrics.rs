@@ -60,123 +60,238 @@ pub struct Metrics {
     pub final_pos_err_m: Option<f64>,
 }
 
-fn settle_time(t: &[f64], err: &[f64], band: f64) -> Option<f64> {
-    match err.iter().rposition(|e| *e > band) {
-        None => t.first().copied(),
-        Some(last) if last + 1 < t.len() => Some(t[last + 1]),
-        Some(_) => None,
+/// One recorded row, as the metrics see it (true values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time \[s\].
+    pub t: f64,
+    /// True attitude.
+    pub q: UnitQuaternion<f64>,
+    /// True attitude error `q_d^-1 (x) q`.
+    pub q_e: UnitQuaternion<f64>,
+    /// Its angle \[rad\].
+    pub att_err: f64,
+    /// True body rate \[rad/s\].
+    pub omega: Vector3<f64>,
+    /// Desired rate, desired frame \[rad/s\].
+    pub omega_d: Vector3<f64>,
+    /// Command to the plant.
+    pub command: Vector3<f64>,
+    /// Logic variable in force.
+    pub h: i8,
+    /// Quadrotor: position and its setpoint, NED \[m\].
+    pub position: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// `t` of the first row of the within-`band` streak that lasts to the end (so far).
+#[derive(Debug, Clone, Copy, Default)]
+struct Settle {
+    since: Option<f64>,
+    first: Option<f64>,
+}
+
+impl Settle {
+    fn push(&mut self, t: f64, err_deg: f64, band: f64) {
+        if err_deg > band {
+            self.since = None;
+        } else {
+            self.since.get_or_insert(t);
+            self.first.get_or_insert(t);
+        }
     }
 }
 
-fn first_within(t: &[f64], err: &[f64], band: f64) -> Option<f64> {
-    err.iter().position(|e| *e <= band).map(|i| t[i])
+/// The metrics computed on line, one row at a time, with no trace kept: what a run with
+/// recording off uses, and what [`Metrics::of`] feeds a whole record to (one definition).
+#[derive(Debug, Clone)]
+pub struct MetricsBuilder {
+    dt: f64,
+    transient: f64,
+    n: usize,
+    settle_10: Settle,
+    settle_5: Settle,
+    err_sq: f64,
+    err_max: f64,
+    err_last: f64,
+    rate_sq: f64,
+    rate_last: f64,
+    effort: f64,
+    last_sign: [i8; 3],
+    sign_changes: [u32; 3],
+    variation: [f64; 3],
+    last_command: Option<Vector3<f64>>,
+    path: f64,
+    first_q: Option<UnitQuaternion<f64>>,
+    last_q: Option<UnitQuaternion<f64>>,
+    min_h_eta: f64,
+    jump_times: Vec<f64>,
+    faults: u32,
+    pos_any: bool,
+    pos_n: usize,
+    pos_sq: f64,
+    pos_max: f64,
+    pos_last: Option<f64>,
+}
+
+impl MetricsBuilder {
+    /// For rows `dt` \[s\] apart; position errors count from `transient` \[s\] on.
+    pub fn new(dt: f64, transient: f64) -> Self {
+        Self {
+            dt,
+            transient,
+            n: 0,
+            settle_10: Settle::default(),
+            settle_5: Settle::default(),
+            err_sq: 0.0,
+            err_max: 0.0,
+            err_last: 0.0,
+            rate_sq: 0.0,
+            rate_last: 0.0,
+            effort: 0.0,
+            last_sign: [0; 3],
+            sign_changes: [0; 3],
+            variation: [0.0; 3],
+            last_command: None,
+            path: 0.0,
+            first_q: None,
+            last_q: None,
+            min_h_eta: f64::INFINITY,
+            jump_times: Vec::new(),
+            faults: 0,
+            pos_any: false,
+            pos_n: 0,
+            pos_sq: 0.0,
+            pos_max: 0.0,
+            pos_last: None,
+        }
+    }
+
+    /// Take one row.
+    pub fn push(&mut self, s: &Sample) {
+        self.n += 1;
+        let err = s.att_err.to_degrees();
+        self.settle_10.push(s.t, err, 10.0);
+        self.settle_5.push(s.t, err, 5.0);
+        self.err_sq += err * err;
+        self.err_max = self.err_max.max(err);
+        self.err_last = err;
+        let rate_err = (s.omega - s.q_e.inverse_transform_vector(&s.omega_d)).norm();
+        self.rate_sq += rate_err * rate_err;
+        self.rate_last = rate_err;
+        let u = s.command;
+        self.effort += u.norm_squared() * self.dt;
+        for a in 0..3 {
+            let sign = if u[a] > 0.0 {
+                1
+            } else if u[a] < 0.0 {
+                -1
+            } else {
+                0
+            };
+            if sign != 0 {
+                if self.last_sign[a] != 0 && sign != self.last_sign[a] {
+                    self.sign_changes[a] += 1;
+                }
+                self.last_sign[a] = sign;
+            }
+            if let Some(prev) = self.last_command {
+                self.variation[a] += (u[a] - prev[a]).abs();
+            }
+        }
+        self.last_command = Some(u);
+        if let Some(prev) = self.last_q {
+            self.path += rotation_angle(&(prev.inverse() * s.q));
+        }
+        self.first_q.get_or_insert(s.q);
+        self.last_q = Some(s.q);
+        self.min_h_eta = self.min_h_eta.min(f64::from(s.h) * s.q_e.w);
+        if let Some((p, sp)) = s.position {
+            self.pos_any = true;
+            if s.t >= self.transient {
+                let e = (p - sp).norm();
+                self.pos_n += 1;
+                self.pos_sq += e * e;
+                self.pos_max = self.pos_max.max(e);
+                self.pos_last = Some(e);
+            }
+        }
+    }
+
+    /// A jump of `h` at `t` \[s\].
+    pub fn jump(&mut self, t: f64) {
+        self.jump_times.push(t);
+    }
+
+    /// An input fault flagged by the controller.
+    pub fn fault(&mut self) {
+        self.faults += 1;
+    }
+
+    /// The metrics of the rows so far.
+    pub fn finish(self) -> Metrics {
+        let rms = |sq: f64, n: usize| if n == 0 { 0.0 } else { (sq / n as f64).sqrt() };
+        let geodesic = match (self.first_q, self.last_q) {
+            (Some(a), Some(b)) => rotation_angle(&(a.inverse() * b)),
+            _ => 0.0,
+        };
+        let deg = f64::to_degrees;
+        let quad = self.pos_any;
+        Metrics {
+            settle_time_10deg_s: self.settle_10.since,
+            settle_time_5deg_s: self.settle_5.since,
+            first_within_10deg_s: self.settle_10.first,
+            first_within_5deg_s: self.settle_5.first,
+            att_err_rms_deg: rms(self.err_sq, self.n),
+            att_err_max_deg: self.err_max,
+            final_att_err_deg: self.err_last,
+            rate_err_rms_rad_s: rms(self.rate_sq, self.n),
+            final_rate_err_rad_s: self.rate_last,
+            effort: self.effort,
+            moment_sign_changes: self.sign_changes,
+            moment_total_variation: self.variation,
+            jumps: self.jump_times.len() as u32,
+            jump_times_s: self.jump_times,
+            path_length_deg: deg(self.path),
+            unwinding_deg: deg(self.path - geodesic),
+            min_h_eta: self.min_h_eta,
+            input_faults: self.faults,
+            pos_err_rms_m: quad.then(|| rms(self.pos_sq, self.pos_n)),
+            pos_err_max_m: quad.then_some(self.pos_max),
+            final_pos_err_m: if quad { self.pos_last } else { None },
+        }
+    }
 }
 
 fn quat(q: &[f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
-fn rms(xs: impl Iterator<Item = f64>, n: usize) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    (xs.map(|x| x * x).sum::<f64>() / n as f64).sqrt()
-}
-
 impl Metrics {
     /// The metrics of `record`, whose rows are `dt` \[s\] apart; position errors count
-    /// from `transient` \[s\] on.
+    /// from `transient` \[s\] on. Equal to what the engine computes on line.
     pub fn of(record: &Record, dt: f64, transient: f64) -> Self {
-        let n = record.len();
-        let deg = f64::to_degrees;
-        let err_deg: Vec<f64> = record.att_err.iter().map(|e| deg(*e)).collect();
-        let rate_err = |k: usize| {
-            let q_e = quat(&record.q_e[k]);
-            (Vector3::from(record.omega[k])
-                - q_e.inverse_transform_vector(&Vector3::from(record.omega_d[k])))
-            .norm()
-        };
-        let mut sign_changes = [0u32; 3];
-        let mut variation = [0f64; 3];
-        let mut last_sign = [0i8; 3];
-        let mut effort = 0.0;
-        for (k, u) in record.command.iter().enumerate() {
-            effort += Vector3::from(*u).norm_squared() * dt;
-            for a in 0..3 {
-                let s = if u[a] > 0.0 {
-                    1
-                } else if u[a] < 0.0 {
-                    -1
-                } else {
-                    0
-                };
-                if s != 0 {
-                    if last_sign[a] != 0 && s != last_sign[a] {
-                        sign_changes[a] += 1;
-                    }
-                    last_sign[a] = s;
-                }
-                if k > 0 {
-                    variation[a] += (u[a] - record.command[k - 1][a]).abs();
-                }
-            }
+        let mut b = MetricsBuilder::new(dt, transient);
+        for k in 0..record.len() {
+            b.push(&Sample {
+                t: record.t[k],
+                q: quat(&record.q[k]),
+                q_e: quat(&record.q_e[k]),
+                att_err: record.att_err[k],
+                omega: Vector3::from(record.omega[k]),
+                omega_d: Vector3::from(record.omega_d[k]),
+                command: Vector3::from(record.command[k]),
+                h: record.h[k],
+                position: record
+                    .position
+                    .get(k)
+                    .zip(record.position_sp.get(k))
+                    .map(|(p, sp)| (Vector3::from(*p), Vector3::from(*sp))),
+            });
         }
-        let path: f64 = record
-            .q
-            .windows(2)
-            .map(|w| rotation_angle(&(quat(&w[0]).inverse() * quat(&w[1]))))
-            .sum();
-        let geodesic = match (record.q.first(), record.q.last()) {
-            (Some(a), Some(b)) => rotation_angle(&(quat(a).inverse() * quat(b))),
-            _ => 0.0,
-        };
-        let min_h_eta = record
-            .q_e
-            .iter()
-            .zip(&record.h)
-            .map(|(q, h)| f64::from(*h) * q[0])
-            .fold(f64::INFINITY, f64::min);
-        Self {
-            settle_time_10deg_s: settle_time(&record.t, &err_deg, 10.0),
-            settle_time_5deg_s: settle_time(&record.t, &err_deg, 5.0),
-            first_within_10deg_s: first_within(&record.t, &err_deg, 10.0),
-            first_within_5deg_s: first_within(&record.t, &err_deg, 5.0),
-            att_err_rms_deg: rms(err_deg.iter().copied(), n),
-            att_err_max_deg: err_deg.iter().copied().fold(0.0, f64::max),
-            final_att_err_deg: err_deg.last().copied().unwrap_or(0.0),
-            rate_err_rms_rad_s: rms((0..n).map(rate_err), n),
-            final_rate_err_rad_s: if n > 0 { rate_err(n - 1) } else { 0.0 },
-            effort,
-            moment_sign_changes: sign_changes,
-            moment_total_variation: variation,
-            jumps: record.jumps.len() as u32,
-            jump_times_s: record.jumps.iter().map(|(t, _)| *t).collect(),
-            path_length_deg: deg(path),
-            unwinding_deg: deg(path - geodesic),
-            min_h_eta,
-            input_faults: record.faults,
-            pos_err_rms_m: None,
-            pos_err_max_m: None,
-            final_pos_err_m: None,
+        for (t, _) in &record.jumps {
+            b.jump(*t);
         }
-        .with_position(record, transient)
-    }
-
-    fn with_position(mut self, record: &Record, transient: f64) -> Self {
-        if record.position.is_empty() {
-            return self;
-        }
-        let err: Vec<f64> = record
-            .position
-            .iter()
-            .zip(&record.position_sp)
-            .zip(&record.t)
-            .filter(|(_, t)| **t >= transient)
-            .map(|((p, s), _)| (Vector3::from(*p) - Vector3::from(*s)).norm())
-            .collect();
-        self.pos_err_rms_m = Some(rms(err.iter().copied(), err.len()));
-        self.pos_err_max_m = Some(err.iter().copied().fold(0.0, f64::max));
-        self.final_pos_err_m = err.last().copied();
-        self
+        b.faults = record.faults;
+        b.finish()
     }
 }

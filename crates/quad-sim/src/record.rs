@@ -116,6 +116,10 @@ pub struct Row {
     pub q_meas: UnitQuaternion<f64>,
     /// Desired attitude.
     pub q_d: UnitQuaternion<f64>,
+    /// True attitude error `q_d^-1 (x) q`.
+    pub q_e: UnitQuaternion<f64>,
+    /// Its angle \[rad\].
+    pub att_err: f64,
     /// Controller's error quaternion.
     pub q_e_meas: UnitQuaternion<f64>,
     /// True rate.
@@ -150,14 +154,13 @@ pub struct VehicleRow {
 }
 
 impl Record {
-    /// Append a row (derived columns: true error, Euler angles, error angle).
+    /// Append a row (derived columns: Euler angles).
     pub fn push(&mut self, row: &Row) {
-        let q_e = hybrid_core::quat::error_quaternion(&row.q_d, &row.q);
         self.t.push(row.t);
         self.q.push(wxyz(&row.q));
         self.q_meas.push(wxyz(&row.q_meas));
         self.q_d.push(wxyz(&row.q_d));
-        self.q_e.push(wxyz(&q_e));
+        self.q_e.push(wxyz(&row.q_e));
         self.q_e_meas.push(wxyz(&row.q_e_meas));
         self.euler.push(hybrid_core::quat::euler_zyx(&row.q).into());
         self.euler_d
@@ -168,7 +171,7 @@ impl Record {
         self.rate_sp.push(row.rate_sp.into());
         self.command.push(row.command.into());
         self.h.push(row.h);
-        self.att_err.push(hybrid_core::quat::rotation_angle(&q_e));
+        self.att_err.push(row.att_err);
         if let Some(v) = &row.vehicle {
             if self.position.capacity() == 0 {
                 let rows = self.t.capacity();
