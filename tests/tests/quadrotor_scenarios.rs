@@ -107,7 +107,7 @@ fn yaw_step_settles() {
             m.final_att_err_deg
         );
         assert!(m.final_pos_err_m.unwrap() < 0.01, "{}", r.label);
-        let yaw = r.record.euler.last().unwrap()[2].to_degrees();
+        let yaw = r.record.euler().last().unwrap()[2].to_degrees();
         assert!((yaw - 90.0).abs() < 1.0, "{}: yaw {yaw}", r.label);
     }
 }

@@ -484,19 +484,19 @@ impl<'a> Plot<'a> {
 
     fn euler<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let names = ["roll φ [deg]", "pitch θ [deg]", "yaw ψ [deg]"];
-        let setpoints = setpoint_runs(&self.runs, |r| &r.euler_d);
+        let setpoints = setpoint_runs(&self.runs, |r| &r.q_d);
         let mut panels = Vec::new();
         let mut wrapped = false;
         for (axis, name) in names.iter().enumerate() {
             let mut curves = Vec::new();
             for run in &self.runs {
                 let r = run.record();
-                let angle = unwrapped_deg(&r.t, r.euler.iter().map(|e| e[axis]));
+                let angle = unwrapped_deg(&r.t, r.euler().iter().map(|e| e[axis]));
                 curves.push((angle, run.colour, Line::Solid, run.width));
             }
             for (run, colour) in &setpoints {
                 let r = run.record();
-                let sp = unwrapped_deg(&r.t, r.euler_d.iter().map(|e| e[axis]));
+                let sp = unwrapped_deg(&r.t, r.euler_d().iter().map(|e| e[axis]));
                 curves.push((sp, *colour, Line::Dashed, 2));
             }
             let mut panel = Panel::new(*name);
@@ -1429,7 +1429,7 @@ mod tests {
         let mut runs = quad_sim::run_all(&scenario).unwrap();
         let r = &mut runs[0].record;
         r.q_e[3][0] = f64::NAN;
-        r.euler[5][2] = f64::INFINITY;
+        r.q[5] = [f64::INFINITY, 0.0, 0.0, 0.0];
         r.omega[7] = [f64::NAN; 3];
         r.command[8] = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
         r.att_err[2] = f64::NEG_INFINITY;

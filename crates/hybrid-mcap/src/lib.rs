@@ -294,8 +294,8 @@ pub fn write<W: Write + Seek>(
                         q_d: rec.q_d[k].into(),
                         q_e: rec.q_e[k].into(),
                         q_e_meas: rec.q_e_meas[k].into(),
-                        euler_deg: Axes::degrees(rec.euler[k]),
-                        euler_d_deg: Axes::degrees(rec.euler_d[k]),
+                        euler_deg: Axes::degrees(rec.euler_at(k)),
+                        euler_d_deg: Axes::degrees(rec.euler_d_at(k)),
                         att_err_deg: rec.att_err[k].to_degrees(),
                     },
                 )?;

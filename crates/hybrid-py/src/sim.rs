@@ -409,8 +409,8 @@ impl RunResult {
         signals.set_item("q_d", rows(py, &rec.q_d)?)?;
         signals.set_item("q_e", rows(py, &rec.q_e)?)?;
         signals.set_item("q_e_meas", rows(py, &rec.q_e_meas)?)?;
-        signals.set_item("euler", rows(py, &rec.euler)?)?;
-        signals.set_item("euler_d", rows(py, &rec.euler_d)?)?;
+        signals.set_item("euler", rows(py, &rec.euler())?)?;
+        signals.set_item("euler_d", rows(py, &rec.euler_d())?)?;
         signals.set_item("omega", rows(py, &rec.omega)?)?;
         signals.set_item("omega_meas", rows(py, &rec.omega_meas)?)?;
         signals.set_item("omega_d", rows(py, &rec.omega_d)?)?;

@@ -7,7 +7,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs = run_selected(&s, &[args[2].as_str()])?;
     let r = &runs[0].record;
     for k in (0..r.len()).step_by(250) {
-        let e = r.euler[k];
+        let e = r.euler_at(k);
         println!(
             "t {:6.2} att_err {:7.3} deg euler ({:7.2} {:7.2} {:7.2}) pos {:?} sp {:?} thrust {:?} u {:?}",
             r.t[k],

@@ -60,6 +60,21 @@ pub struct Metrics {
     pub final_pos_err_m: Option<f64>,
 }
 
+/// The rotation angle `2 atan2(|eps|, |eta|)` of the small rotation between consecutive rows:
+/// the series of `atan` below `|eps| / |eta| = 0.01` (truncation below 1e-19 relative),
+/// `atan2` above. The path length sums one per plant step, so this is its hot spot.
+fn step_angle(dq: &UnitQuaternion<f64>) -> f64 {
+    let v = dq.imag().norm();
+    let w = dq.w.abs();
+    if v < 0.01 * w {
+        let x = v / w;
+        let x2 = x * x;
+        2.0 * x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 / 7.0)))
+    } else {
+        rotation_angle(dq)
+    }
+}
+
 /// One recorded row, as the metrics see it (true values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
@@ -200,7 +215,7 @@ impl MetricsBuilder {
         }
         self.last_command = Some(u);
         if let Some(prev) = self.last_q {
-            self.path += rotation_angle(&(prev.inverse() * s.q));
+            self.path += step_angle(&(prev.inverse() * s.q));
         }
         self.first_q.get_or_insert(s.q);
         self.last_q = Some(s.q);
@@ -293,5 +308,28 @@ impl Metrics {
         }
         b.faults = record.faults;
         b.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_small_angle_series_matches_atan2() {
+        for k in 0..2000 {
+            let angle = 1e-9 * 1.02_f64.powi(k); // 1e-9 rad .. beyond 0.02 rad
+            if angle > 0.1 {
+                break;
+            }
+            let axis = Vector3::new(0.6, 0.0, -0.8); // unit
+            let dq = UnitQuaternion::from_scaled_axis(axis * angle);
+            let exact = rotation_angle(&dq);
+            assert!(
+                (step_angle(&dq) - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                "{angle}: {} vs {exact}",
+                step_angle(&dq)
+            );
+        }
     }
 }

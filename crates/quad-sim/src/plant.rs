@@ -116,14 +116,13 @@ impl PlantState {
 
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
-        self.q
-            .coords
-            .iter()
-            .chain(self.omega.iter())
-            .chain(self.position.iter())
-            .chain(self.velocity.iter())
-            .all(|x| x.is_finite())
-            && self.rotor_speed.iter().all(|x| x.is_finite())
+        // Plain loops: this runs once per plant step.
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        finite(self.q.coords.as_slice())
+            && finite(self.omega.as_slice())
+            && finite(self.position.as_slice())
+            && finite(self.velocity.as_slice())
+            && finite(&self.rotor_speed)
     }
 }
 
@@ -132,6 +131,9 @@ impl PlantState {
 pub struct Inertia {
     j: Matrix3<f64>,
     j_inv: Matrix3<f64>,
+    /// `(diag J, diag J^-1)` when `J` is diagonal (the products then skip the zeros and give
+    /// the same numbers).
+    diagonal: Option<(Vector3<f64>, Vector3<f64>)>,
 }
 
 impl Inertia {
@@ -141,7 +143,24 @@ impl Inertia {
             return None;
         }
         let j_inv = j.try_inverse()?;
-        Some(Self { j, j_inv })
+        let off_diagonal_zero = (0..3).all(|r| (0..3).all(|c| r == c || j[(r, c)] == 0.0));
+        let diagonal = off_diagonal_zero.then(|| (j.diagonal(), j_inv.diagonal()));
+        Some(Self { j, j_inv, diagonal })
+    }
+
+    /// `omega_dot = J^-1 ((J omega) x omega + tau)` (1.19) [rad/s^2], body frame.
+    #[inline]
+    pub fn angular_acceleration(
+        &self,
+        omega_b: &Vector3<f64>,
+        torque_b: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        match &self.diagonal {
+            Some((j, j_inv)) => {
+                (j.component_mul(omega_b).cross(omega_b) + torque_b).component_mul(j_inv)
+            }
+            None => rigid_body::angular_acceleration(&self.j, &self.j_inv, omega_b, torque_b),
+        }
     }
 
     /// `J` [kg m^2].
@@ -230,8 +249,7 @@ impl Plant {
             Self::RigidBody { inertia } => {
                 let (q, omega, _) =
                     rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
-                        let accel =
-                            rigid_body::angular_acceleration(&inertia.j, &inertia.j_inv, w, &u);
+                        let accel = inertia.angular_acceleration(w, &u);
                         (accel, Vector3::zeros())
                     });
                 PlantState::new(q, omega)
@@ -246,15 +264,7 @@ impl Plant {
                 let (q, omega, actuator) =
                     rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
                         let torque = a.component_mul(torque_max);
-                        (
-                            rigid_body::angular_acceleration(
-                                &inertia.j,
-                                &inertia.j_inv,
-                                w,
-                                &torque,
-                            ),
-                            (u - a) * inv_tau,
-                        )
+                        (inertia.angular_acceleration(w, &torque), (u - a) * inv_tau)
                     });
                 PlantState {
                     actuator,

@@ -6,13 +6,13 @@
 
 use crate::plant::Inertia;
 use crate::rigid_body::{
-    angular_acceleration, quaternion_at, quaternion_rate, rk4, set_quaternion, set_vector,
-    vector_at,
+    quaternion_at, quaternion_rate, rk4, set_quaternion, set_vector, vector_at,
 };
 use hybrid_core::mixer::{QuadXMixer, QuadXMixerConfig};
-use hybrid_core::nalgebra::{Matrix3, SVector, UnitQuaternion, Vector3};
+use hybrid_core::nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3, Vector4};
 use hybrid_core::position::GRAVITY;
 use hybrid_core::quat::safe_normalize;
+use std::ops::{Add, Mul};
 
 /// Physical parameters of a quadrotor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,39 +107,83 @@ impl Quadrotor {
         let k_t = p.thrust_coefficient();
         let omega_cmd = thrust_cmd.map(|t| p.rotor_speed_for(t));
         let inv_tau = 1.0 / p.motor_time_constant;
-        let (j, j_inv) = (p.inertia.matrix(), p.inertia.inverse());
-        let mut next = rk4(x, dt, |s| {
-            let v = vector_at(s, 3);
-            let q = quaternion_at(s, 6);
-            let qu = safe_normalize(&q).unwrap_or(UnitQuaternion::identity());
-            let w = vector_at(s, 10);
-            let rotor = [s[13], s[14], s[15], s[16]];
-            let thrust = rotor.map(|o| k_t * o.max(0.0) * o.max(0.0));
-            let (total, moments) = self.mixer.wrench(&thrust);
+        let start = QuadState {
+            position: vector_at(x, 0),
+            velocity: vector_at(x, 3),
+            q: quaternion_at(x, 6),
+            omega: vector_at(x, 10),
+            rotor: Vector4::new(x[13], x[14], x[15], x[16]),
+        };
+        let omega_cmd = Vector4::from(omega_cmd);
+        let next = rk4(&start, dt, |s| {
+            let qu = safe_normalize(&s.q).unwrap_or(UnitQuaternion::identity());
+            let thrust = s.rotor.map(|o| k_t * o.max(0.0) * o.max(0.0));
+            let (total, moments) = self
+                .mixer
+                .wrench(&[thrust[0], thrust[1], thrust[2], thrust[3]]);
             let force = qu.transform_vector(&Vector3::new(0.0, 0.0, -total))
-                - p.linear_drag.component_mul(&v);
-            let accel = force / p.mass + Vector3::new(0.0, 0.0, GRAVITY);
-            let mut d = QuadrotorVector::zeros();
-            set_vector(&mut d, 0, &v);
-            set_vector(&mut d, 3, &accel);
-            set_quaternion(&mut d, 6, &quaternion_rate(&q, &w));
-            set_vector(&mut d, 10, &angular_acceleration(j, j_inv, &w, &moments));
-            for i in 0..4 {
-                d[13 + i] = (omega_cmd[i] - rotor[i]) * inv_tau;
+                - p.linear_drag.component_mul(&s.velocity);
+            QuadState {
+                position: s.velocity,
+                velocity: force / p.mass + Vector3::new(0.0, 0.0, GRAVITY),
+                q: quaternion_rate(&s.q, &s.omega),
+                omega: p.inertia.angular_acceleration(&s.omega, &moments),
+                rotor: (omega_cmd - s.rotor) * inv_tau,
             }
-            d
         });
-        let q = safe_normalize(&quaternion_at(&next, 6)).unwrap_or(UnitQuaternion::identity());
-        set_quaternion(&mut next, 6, q.quaternion());
-        for i in 13..17 {
-            next[i] = next[i].clamp(0.0, p.rotor_speed_max);
+        let q = safe_normalize(&next.q).unwrap_or(UnitQuaternion::identity());
+        let mut out = QuadrotorVector::zeros();
+        set_vector(&mut out, 0, &next.position);
+        set_vector(&mut out, 3, &next.velocity);
+        set_quaternion(&mut out, 6, q.quaternion());
+        set_vector(&mut out, 10, &next.omega);
+        for i in 0..4 {
+            out[13 + i] = next.rotor[i].clamp(0.0, p.rotor_speed_max);
         }
-        next
+        out
     }
 
     /// The thrust of each motor at rotor speeds `rotor` \[N\].
     pub fn motor_thrust(&self, rotor: &[f64; 4]) -> [f64; 4] {
         let k_t = self.params.thrust_coefficient();
         rotor.map(|o| k_t * o * o)
+    }
+}
+
+/// The quadrotor's state inside one RK4 step (the quaternion as integrated).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct QuadState {
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    q: Quaternion<f64>,
+    omega: Vector3<f64>,
+    rotor: Vector4<f64>,
+}
+
+impl Add for QuadState {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self {
+            position: self.position + o.position,
+            velocity: self.velocity + o.velocity,
+            q: self.q + o.q,
+            omega: self.omega + o.omega,
+            rotor: self.rotor + o.rotor,
+        }
+    }
+}
+
+impl Mul<f64> for QuadState {
+    type Output = Self;
+    #[inline]
+    fn mul(self, k: f64) -> Self {
+        Self {
+            position: self.position * k,
+            velocity: self.velocity * k,
+            q: self.q * k,
+            omega: self.omega * k,
+            rotor: self.rotor * k,
+        }
     }
 }

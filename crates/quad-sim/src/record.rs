@@ -5,7 +5,7 @@
 //! column holds what the plant was driven with ([`CommandKind`] says which).
 
 use crate::plant::CommandKind;
-use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
+use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// A quaternion as `[w, x, y, z]`.
 #[inline]
@@ -30,10 +30,6 @@ pub struct Record {
     pub q_e: Vec<[f64; 4]>,
     /// The controller's (measured) attitude error.
     pub q_e_meas: Vec<[f64; 4]>,
-    /// True ZYX Euler angles (roll, pitch, yaw) \[rad\].
-    pub euler: Vec<[f64; 3]>,
-    /// Desired ZYX Euler angles \[rad\].
-    pub euler_d: Vec<[f64; 3]>,
     /// True body rate [rad/s].
     pub omega: Vec<[f64; 3]>,
     /// Measured body rate [rad/s].
@@ -75,8 +71,6 @@ impl Record {
             q_d: Vec::with_capacity(rows),
             q_e: Vec::with_capacity(rows),
             q_e_meas: Vec::with_capacity(rows),
-            euler: Vec::with_capacity(rows),
-            euler_d: Vec::with_capacity(rows),
             omega: Vec::with_capacity(rows),
             omega_meas: Vec::with_capacity(rows),
             omega_d: Vec::with_capacity(rows),
@@ -103,6 +97,32 @@ impl Record {
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
+
+    /// True ZYX Euler angles (roll, pitch, yaw) \[rad\] of row `k`, derived from `q`
+    /// (Euler angles are an edge format: computed when shown, not stored).
+    pub fn euler_at(&self, k: usize) -> [f64; 3] {
+        euler(&self.q[k])
+    }
+
+    /// Desired ZYX Euler angles \[rad\] of row `k`, derived from `q_d`.
+    pub fn euler_d_at(&self, k: usize) -> [f64; 3] {
+        euler(&self.q_d[k])
+    }
+
+    /// True ZYX Euler angles of every row \[rad\].
+    pub fn euler(&self) -> Vec<[f64; 3]> {
+        self.q.iter().map(euler).collect()
+    }
+
+    /// Desired ZYX Euler angles of every row \[rad\].
+    pub fn euler_d(&self) -> Vec<[f64; 3]> {
+        self.q_d.iter().map(euler).collect()
+    }
+}
+
+fn euler(q: &[f64; 4]) -> [f64; 3] {
+    let q = UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]));
+    hybrid_core::quat::euler_zyx(&q).into()
 }
 
 /// One row, as the engine produces it.
@@ -154,7 +174,7 @@ pub struct VehicleRow {
 }
 
 impl Record {
-    /// Append a row (derived columns: Euler angles).
+    /// Append a row.
     pub fn push(&mut self, row: &Row) {
         self.t.push(row.t);
         self.q.push(wxyz(&row.q));
@@ -162,9 +182,6 @@ impl Record {
         self.q_d.push(wxyz(&row.q_d));
         self.q_e.push(wxyz(&row.q_e));
         self.q_e_meas.push(wxyz(&row.q_e_meas));
-        self.euler.push(hybrid_core::quat::euler_zyx(&row.q).into());
-        self.euler_d
-            .push(hybrid_core::quat::euler_zyx(&row.q_d).into());
         self.omega.push(row.omega.into());
         self.omega_meas.push(row.omega_meas.into());
         self.omega_d.push(row.omega_d.into());
