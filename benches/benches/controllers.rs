@@ -1,68 +1,145 @@
-//! One controller step, for each controller, in f32 and f64.
+//! One controller step, for each controller, in f32 and f64: criterion group `step`, ids
+//! `step/<controller>/<f64|f32>`.
+//!
+//! | id | one iteration |
+//! |---|---|
+//! | `baseline`, `hybrid`, `continuous` | a cascade tick that runs the attitude law and the rate PID (`attitude_divider = 1`), thesis gains |
+//! | `hybrid_yaw_weight_0.4` | the same with PX4's default gains (yaw weight 0.4: PX4's reduced-attitude path) |
+//! | `cascade_rate_only` | a cascade tick between attitude ticks: the rate PID and the clamp only |
+//! | `mayhew` | Mayhew's hybrid torque law (2.23) |
+//! | `su` | Su's hybrid PID-like law (2.30) |
+//! | `antx_hybrid_pid` | the ANT-X hybrid PID (2.34) |
+//! | `reference_filter`, `reference_filter_exp_map` | the S^3 reference filter, forward Euler and exponential map |
+//! | `position` | PX4's position loop (100 Hz) |
+//! | `mixer` | the quad X mixer |
 //!
 //! `cargo bench -p hybrid-benches --bench controllers`
 
 #![allow(clippy::expect_used)] // a benchmark with a bad config should stop loudly
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use hybrid_core::nalgebra::{Matrix3, Vector3};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, criterion_group, criterion_main};
+use hybrid_benches::{attitude_inputs, desired, lit, reference_sample};
+use hybrid_core::nalgebra::Vector3;
 use hybrid_core::{
-    AttitudeSetpoint, Cascade, CascadeConfig, Controller, HybridTorqueConfig, HybridTorqueLaw,
-    Measurement, Real, SamplePeriod, SignRule, quat,
+    AntxHybridPid, AntxHybridPidConfig, Cascade, CascadeConfig, Controller, FilterDiscretization,
+    HybridPidLikeConfig, HybridPidLikeLaw, HybridTorqueConfig, HybridTorqueLaw, PositionConfig,
+    PositionController, PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real,
+    ReferenceFilter, ReferenceFilterConfig, SamplePeriod, SignRule,
 };
 use std::hint::black_box;
+use std::time::Duration;
 
-fn lit<T: Real>(x: f64) -> T {
-    hybrid_core::nalgebra::convert(x)
+/// `f64` or `f32`, the last part of every id.
+fn precision<T>() -> &'static str {
+    std::any::type_name::<T>()
 }
 
-fn inputs<T: Real>() -> (Measurement<T>, AttitudeSetpoint<T>) {
-    let q = quat::from_euler_zyx(lit(0.1), lit(-0.2), lit(0.3));
-    let mut meas = Measurement::new(q, Vector3::new(lit(0.5), lit(-0.4), lit(0.3)));
-    meas.alpha_b = Vector3::new(lit(1.0), lit(2.0), lit(-1.0));
-    let sp = AttitudeSetpoint::hold(quat::from_euler_zyx(lit(0.0), lit(0.0), lit(2.5)));
-    (meas, sp)
+/// The 1 kHz period of the rate loop (and of every attitude law here).
+fn period<T: Real>() -> SamplePeriod<T> {
+    SamplePeriod::new(lit::<T>(0.001)).expect("period")
 }
 
-fn bench_cascade<T: Real>(c: &mut Criterion, label: &str, name: &str, rule: SignRule<T>) {
-    let period = SamplePeriod::new(lit::<T>(0.001)).expect("period");
-    let mut config = CascadeConfig::thesis(rule);
-    // Every call runs the attitude law: the cost of a full attitude + rate tick.
-    config.attitude_divider = 1;
-    let mut ctrl = Cascade::new(config, period).expect("config");
-    let (meas, sp) = inputs::<T>();
-    c.bench_function(&format!("cascade/{name}/{label}"), |b| {
-        b.iter(|| ctrl.step(black_box(&meas), black_box(&sp)))
+/// `step/<name>/<T>`: `step` stepped with the same inputs every iteration.
+fn bench_controller<T: Real, C: Controller<T>>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    mut ctrl: C,
+    meas: &C::Measurement,
+    sp: &C::Setpoint,
+) {
+    g.bench_function(BenchmarkId::new(name, precision::<T>()), |b| {
+        b.iter(|| ctrl.step(black_box(meas), black_box(sp)))
     });
 }
 
-fn bench_mayhew<T: Real>(c: &mut Criterion, label: &str) {
-    let period = SamplePeriod::new(lit::<T>(0.001)).expect("period");
-    let mut config = HybridTorqueConfig::thesis();
-    config.k_omega = Matrix3::identity() * lit::<T>(2.0);
-    let mut ctrl = HybridTorqueLaw::new(config, period).expect("config");
-    let (meas, sp) = inputs::<T>();
-    c.bench_function(&format!("mayhew/{label}"), |b| {
-        b.iter(|| ctrl.step(black_box(&meas), black_box(&sp.q_wb)))
+/// A cascade with the thesis gains whose every tick runs the attitude law.
+fn attitude_tick_cascade<T: Real>(rule: SignRule<T>) -> Cascade<T> {
+    let mut config = CascadeConfig::thesis(rule);
+    config.attitude_divider = 1;
+    Cascade::new(config, period()).expect("config")
+}
+
+fn steps<T: Real>(g: &mut BenchmarkGroup<'_, WallTime>) {
+    let (meas, sp) = attitude_inputs::<T>();
+    let cascades = [
+        ("baseline", SignRule::Px4Canonical),
+        ("hybrid", SignRule::thesis_hybrid()),
+        ("continuous", SignRule::continuous()),
+    ];
+    for (name, rule) in cascades {
+        bench_controller(g, name, attitude_tick_cascade::<T>(rule), &meas, &sp);
+    }
+
+    let mut px4 = CascadeConfig::<T>::px4_default(SignRule::thesis_hybrid());
+    px4.attitude_divider = 1;
+    let ctrl = Cascade::new(px4, period()).expect("config");
+    bench_controller(g, "hybrid_yaw_weight_0.4", ctrl, &meas, &sp);
+
+    // The attitude law runs on the first tick only: every measured tick is a rate-only one.
+    let mut rate_only = CascadeConfig::<T>::thesis(SignRule::thesis_hybrid());
+    rate_only.attitude_divider = u32::MAX;
+    let ctrl = Cascade::new(rate_only, period()).expect("config");
+    bench_controller(g, "cascade_rate_only", ctrl, &meas, &sp);
+
+    let ctrl = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).expect("config");
+    bench_controller(g, "mayhew", ctrl, &meas, &sp.q_wb);
+
+    let reference = reference_sample::<T>();
+    let ctrl = HybridPidLikeLaw::new(HybridPidLikeConfig::thesis(), period()).expect("config");
+    bench_controller(g, "su", ctrl, &meas, &reference);
+
+    let ctrl = AntxHybridPid::new(AntxHybridPidConfig::antx(), period()).expect("config");
+    bench_controller(g, "antx_hybrid_pid", ctrl, &meas, &reference);
+
+    for (name, discretization) in [
+        ("reference_filter", FilterDiscretization::ForwardEuler),
+        (
+            "reference_filter_exp_map",
+            FilterDiscretization::ExponentialMap,
+        ),
+    ] {
+        let config = ReferenceFilterConfig {
+            discretization,
+            ..ReferenceFilterConfig::thesis()
+        };
+        let mut filter = ReferenceFilter::new(config, period()).expect("config");
+        let q_sp = desired::<T>();
+        g.bench_function(BenchmarkId::new(name, precision::<T>()), |b| {
+            b.iter(|| filter.step(black_box(&q_sp)))
+        });
+    }
+
+    let position_period = SamplePeriod::new(lit::<T>(0.01)).expect("period");
+    let ctrl = PositionController::new(PositionConfig::antx(), position_period).expect("config");
+    let position_meas = PositionMeasurement {
+        position_ned: Vector3::new(lit(0.1), lit(-0.2), lit(-1.4)),
+        velocity_ned: Vector3::new(lit(0.3), lit(0.1), lit(-0.05)),
+        acceleration_ned: Vector3::new(lit(0.2), lit(-0.1), lit(0.05)),
+    };
+    let position_sp = PositionSetpoint {
+        position_ned: Vector3::new(lit(1.0), lit(0.0), lit(-1.5)),
+        velocity_ff_ned: Vector3::new(lit(0.0), lit(1.0), lit(0.0)),
+        acceleration_ff_ned: Vector3::new(lit(-1.0), lit(0.0), lit(0.0)),
+        yaw: lit(0.3),
+    };
+    bench_controller(g, "position", ctrl, &position_meas, &position_sp);
+
+    let mut mixer = QuadXMixer::new(QuadXMixerConfig::<T>::antx()).expect("config");
+    let collective = lit::<T>(0.4);
+    let moments = Vector3::new(lit::<T>(0.1), lit(-0.2), lit(0.05));
+    g.bench_function(BenchmarkId::new("mixer", precision::<T>()), |b| {
+        b.iter(|| mixer.mix(black_box(collective), black_box(&moments)))
     });
 }
 
 fn controllers(c: &mut Criterion) {
-    bench_cascade::<f64>(c, "f64", "baseline", SignRule::Px4Canonical);
-    bench_cascade::<f32>(c, "f32", "baseline", SignRule::Px4Canonical);
-    bench_cascade::<f64>(c, "f64", "hybrid", SignRule::thesis_hybrid());
-    bench_cascade::<f32>(c, "f32", "hybrid", SignRule::thesis_hybrid());
-    bench_cascade::<f64>(c, "f64", "continuous", SignRule::continuous());
-    bench_cascade::<f32>(c, "f32", "continuous", SignRule::continuous());
-    let mut px4 = CascadeConfig::<f64>::px4_default(SignRule::thesis_hybrid());
-    px4.attitude_divider = 1;
-    let mut ctrl = Cascade::new(px4, SamplePeriod::new(0.001).expect("period")).expect("config");
-    let (meas, sp) = inputs::<f64>();
-    c.bench_function("cascade/hybrid_yaw_weight_0.4/f64", |b| {
-        b.iter(|| ctrl.step(black_box(&meas), black_box(&sp)))
-    });
-    bench_mayhew::<f64>(c, "f64");
-    bench_mayhew::<f32>(c, "f32");
+    let mut g = c.benchmark_group("step");
+    g.warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2));
+    steps::<f64>(&mut g);
+    steps::<f32>(&mut g);
+    g.finish();
 }
 
 criterion_group!(benches, controllers);

@@ -222,15 +222,23 @@ impl<T: Real> AttitudeLaw<T> {
         // PX4's error q^-1 (x) q_d: our q_e is its conjugate (same eta, opposite eps).
         let qe_px4 = q_inv.quaternion() * q_d.quaternion();
 
-        // Reduced attitude: roll and pitch first (PX4 AttitudeControl::update).
-        let arc = shortest_arc(&quat::body_z_in_ned(&q), &quat::body_z_in_ned(&q_d));
-        let near_one = T::one() - lit(1e-5);
-        let tilt_flip = arc.i.abs() > near_one || arc.j.abs() > near_one;
-        let q_red = arc * q;
-        // A pure yaw rotation (cos b, 0, 0, sin b) in the normal case.
-        let m = q_red.inverse().quaternion() * q_d.quaternion();
+        // Reduced attitude: roll and pitch first (PX4 AttitudeControl::update). Only PX4's
+        // canonical() rule and a yaw weight below 1 read it; the hysteresis rule with w = 1
+        // skips it (the result is the same either way).
+        let w = self.config.yaw_weight;
+        let reduced = (w != T::one() || matches!(self.config.sign_rule, SignRule::Px4Canonical))
+            .then(|| {
+                let arc = shortest_arc(&quat::body_z_in_ned(&q), &quat::body_z_in_ned(&q_d));
+                let near_one = T::one() - lit(1e-5);
+                let tilt_flip = arc.i.abs() > near_one || arc.j.abs() > near_one;
+                let q_red = arc * q;
+                // A pure yaw rotation (cos b, 0, 0, sin b) in the normal case.
+                let m = q_red.inverse().quaternion() * q_d.quaternion();
+                (tilt_flip, q_red, m)
+            })
+            .filter(|(tilt_flip, _, _)| !tilt_flip);
 
-        let candidate = if tilt_flip { &qe_px4 } else { &m };
+        let candidate = reduced.as_ref().map_or(&qe_px4, |(_, _, m)| m);
         let jumped = self
             .state
             .logic
@@ -239,13 +247,13 @@ impl<T: Real> AttitudeLaw<T> {
 
         // The weighted setpoint for the representative s q_d, without canonicalization. With
         // w = 1 (or in the tilt-flip fallback, where PX4 uses q_d itself) it is s q_d.
-        let w = self.config.yaw_weight;
-        let q_d_weighted = if tilt_flip || w == T::one() {
-            q_d.quaternion() * s
-        } else {
-            let m = m * s;
-            let (sb, cb) = (m.k.atan2(m.w) * w).sin_cos();
-            q_red.quaternion() * Quaternion::new(cb, T::zero(), T::zero(), sb)
+        let q_d_weighted = match reduced {
+            Some((_, q_red, m)) if w != T::one() => {
+                let m = m * s;
+                let (sb, cb) = (m.k.atan2(m.w) * w).sin_cos();
+                q_red.quaternion() * Quaternion::new(cb, T::zero(), T::zero(), sb)
+            }
+            _ => q_d.quaternion() * s,
         };
         let mut qe_w = q_inv.quaternion() * q_d_weighted;
         if matches!(self.config.sign_rule, SignRule::Px4Canonical) {
@@ -253,7 +261,7 @@ impl<T: Real> AttitudeLaw<T> {
         }
         let two: T = lit(2.0);
         let mut rate_sp = (qe_w.imag() * two).component_mul(&self.gain);
-        if setpoint.yaw_rate.is_finite() {
+        if setpoint.yaw_rate.is_finite() && setpoint.yaw_rate != T::zero() {
             // The NED down axis in body axes, times the yaw rate (PX4's yawspeed feed-forward).
             rate_sp += q_inv.transform_vector(&Vector3::z()) * setpoint.yaw_rate;
         }
