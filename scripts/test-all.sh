@@ -3,6 +3,7 @@
 #   bash scripts/test-all.sh
 # Needs: Rust (rustup) with rustfmt, clippy and the thumbv7em-none-eabihf target, and
 # python3 with venv (the Python checks make their own environment in target/py-venv).
+# The firmware test also needs qemu-system-arm, binutils-arm-none-eabi and gcc.
 # .ci/run installs those on a fresh machine, then calls this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,6 +45,10 @@ cargo build -p hybrid-core --locked --features serde
 
 step "firmware target: hybrid-core for thumbv7em-none-eabihf (Cortex-M4F)"
 cargo build -p hybrid-core --locked --target thumbv7em-none-eabihf --release
+
+step "firmware example (examples/firmware-m4f, its own workspace): format, clippy; its QEMU run is tests/tests/firmware_qemu.rs"
+(cd examples/firmware-m4f && cargo fmt --check &&
+  CARGO_TARGET_DIR=../../target/firmware cargo clippy --release --locked -- -D warnings)
 
 step "docs (cargo doc, warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked

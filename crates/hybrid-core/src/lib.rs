@@ -57,6 +57,124 @@
 //! # Ok::<(), hybrid_core::ConfigError>(())
 //! ```
 //!
+//! ## Firmware guide
+//!
+//! The example `examples/firmware-m4f` of the repository is a complete bare-metal program
+//! for a Cortex-M4F that does what follows; the README's *Firmware* section gives its cost
+//! (instructions per step, flash, RAM) measured under QEMU.
+//!
+//! **Add the crate** with its default features: `hybrid-core = { path = "...",
+//! version = "0.1" }` brings `libm`, pure-Rust math for targets without `std`; the core
+//! needs no allocator, no `unsafe`, no global state and no clock. Do not enable `std` on the
+//! firmware (it needs the platform's C math library). `serde` is only for configs and
+//! telemetry sent over a link. Use the re-exported [`nalgebra`] (`hybrid_core::nalgebra`)
+//! rather than a second copy of your own.
+//!
+//! **Pick `f32`.** The FPU of a Cortex-M4F (and of most flight controllers) is single
+//! precision: `f32` arithmetic is one instruction, `f64` is emulated in software. Every type
+//! is generic; write `Cascade<f32>`, `Measurement<f32>`, `SamplePeriod::<f32>::from_hz`.
+//!
+//! **Build the controller at start-up**, from a config (`CascadeConfig::thesis`,
+//! `CascadeConfig::px4_default`, or your gains loaded from parameters) and the period you
+//! will really step it at: [`Cascade::new`] validates both and returns a [`ConfigError`]
+//! instead of panicking. Handle it before arming (refuse to arm, or fall back to defaults);
+//! after that nothing can fail: `step` has no error path, allocates nothing and never
+//! panics. Retune in flight with [`Cascade::set_config`] (validated, state kept). In a
+//! firmware, print the error's `field` rather than the whole error: its `Display` formats
+//! the offending value as `f64`, which links float formatting (about 14 KiB of flash).
+//!
+//! **Call it from the control interrupt or task**, at the rate-loop period: one context owns
+//! the controller (a plain value, a couple of hundred bytes; `step` takes `&mut self`), so
+//! it needs no lock. With RTIC it is a `#[local]` resource of the task bound to the gyro's
+//! data-ready interrupt (or to a timer); the task reads the gyro and the latest attitude
+//! estimate, steps, hands the moments to the mixer, and copies what telemetry needs into a
+//! `#[shared]` resource or a channel for a lower-priority task. With Embassy it lives in the
+//! task that awaits the gyro's data ready (or a `Ticker` at the rate-loop period) and sends
+//! telemetry through a `Channel` or `Signal`. The attitude law runs on every
+//! `attitude_divider`-th call by itself; call `step` on every gyro sample.
+//!
+//! **Feed it** a [`Measurement`]: the attitude estimate as a quaternion body (FRD) -> NED,
+//! `[w, x, y, z]` (the core renormalizes it; a NaN or zero one is flagged in
+//! [`InputFault`] and not used), the body rates in rad/s in the FRD body frame (convert from
+//! the gyro's units and axes), and the angular acceleration if the estimator has one (else
+//! zero). After mixing, report the mixer's saturation with
+//! [`Cascade::set_mixer_saturation`] so the rate integrator does not wind up, and call
+//! [`Cascade::set_landed`] on the ground to freeze it.
+//!
+//! **Read `h` and the jump counter for telemetry** from the [`CascadeOutput`]: `h` (a
+//! [`LogicVar`], `as_i8()` for a log), `jumped` (this tick), `jumps` (since reset,
+//! saturating), `q_e.w` (`eta_e`, what the hysteresis compares with `-delta`), `fault` and
+//! `saturation`. Sampled at a telemetry rate, a change of `jumps` between two samples shows
+//! that `h` jumped in between; a count that keeps rising in hover means attitude noise
+//! larger than `delta`.
+//!
+//! ```
+//! use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
+//! use hybrid_core::{AttitudeSetpoint, Cascade, CascadeConfig, ConfigError, Controller,
+//!                   Measurement, SamplePeriod, Saturation, SignRule};
+//!
+//! /// What the rate-loop interrupt (or task) owns.
+//! struct RateLoop {
+//!     ctrl: Cascade<f32>,
+//! }
+//!
+//! /// What it hands the telemetry task each tick.
+//! struct Telemetry {
+//!     h: i8,
+//!     jumps: u32,
+//!     eta_e: f32,
+//!     fault: bool,
+//! }
+//!
+//! impl RateLoop {
+//!     /// At start-up, before arming.
+//!     fn new() -> Result<Self, ConfigError> {
+//!         let period = SamplePeriod::from_hz(1000.0)?;
+//!         let ctrl = Cascade::new(CascadeConfig::thesis(SignRule::thesis_hybrid()), period)?;
+//!         Ok(Self { ctrl })
+//!     }
+//!
+//!     /// On every gyro sample: rates in deg/s (already in FRD axes), the estimator's
+//!     /// quaternion `[w, x, y, z]` body -> NED; gives the normalized moments.
+//!     fn on_gyro(
+//!         &mut self,
+//!         gyro_dps: [f32; 3],
+//!         q_est: [f32; 4],
+//!         setpoint: &AttitudeSetpoint<f32>,
+//!         mixer: Saturation,
+//!     ) -> ([f32; 3], Telemetry) {
+//!         let [w, x, y, z] = q_est;
+//!         let meas = Measurement::new(
+//!             UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z)),
+//!             Vector3::from(gyro_dps) * (core::f32::consts::PI / 180.0),
+//!         );
+//!         let out = self.ctrl.step(&meas, setpoint);
+//!         self.ctrl.set_mixer_saturation(mixer); // the mixer's flags for the next step
+//!         let telemetry = Telemetry {
+//!             h: out.h.as_i8(),
+//!             jumps: out.jumps,
+//!             eta_e: out.q_e.w,
+//!             fault: out.fault.any(),
+//!         };
+//!         (out.moments.into(), telemetry)
+//!     }
+//! }
+//!
+//! let mut rate_loop = RateLoop::new()?;
+//! let level = AttitudeSetpoint::hold(UnitQuaternion::identity());
+//! let (moments, telemetry) =
+//!     rate_loop.on_gyro([0.0; 3], [1.0, 0.0, 0.0, 0.0], &level, Saturation::default());
+//! assert_eq!(moments, [0.0; 3]);
+//! assert_eq!((telemetry.h, telemetry.jumps, telemetry.fault), (1, 0, false));
+//! assert_eq!(telemetry.eta_e, 1.0);
+//! # Ok::<(), ConfigError>(())
+//! ```
+//!
+//! Costs to know: the thesis config (yaw weight 1) needs only `sqrt` from the math library.
+//! A yaw weight below 1 (PX4's default is 0.4) adds `atan2` and `sin_cos` to every attitude
+//! tick, and `libm`'s `sinf` and `cosf` evaluate their polynomials in `f64`, in software on
+//! an M4F.
+//!
 //! ## Bad input
 //!
 //! `step` never panics and never emits NaN. A NaN, infinite or zero quaternion (measured or
