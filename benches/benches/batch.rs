@@ -30,7 +30,7 @@ fn batch(c: &mut Criterion) {
         .collect();
     let threads = default_threads();
     let options = RunOptions { record: false };
-    let go = |_: usize| ControlFlow::Continue(());
+    let go = |_: u64| ControlFlow::Continue(());
 
     // Once outside the measurement: every run completes, and the time of one batch sets
     // the measurement time to about SAMPLES batches: one batch per sample. (Criterion then

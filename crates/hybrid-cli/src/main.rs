@@ -11,7 +11,8 @@ mod table;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quad_sim::{ExitStatus, Report, RunResult, Scenario, bundled};
+use quad_sim::batch::{BatchJob, default_threads, run_batch};
+use quad_sim::{ExitStatus, Report, RunOptions, RunResult, Scenario, bundled};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -195,24 +196,8 @@ fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
     } else {
         sel.controllers.clone()
     };
-    let labels = quad_sim::engine::labels(&loaded.scenario);
-    let mut indices = Vec::new();
-    for name in &wanted {
-        match labels.iter().position(|l| l == name) {
-            Some(i) if !indices.contains(&i) => indices.push(i),
-            Some(_) => {}
-            None => {
-                return Err(Failure::Input(format!(
-                    "{}: --controller {name}: no such controller (this scenario has: {})",
-                    sel.scenario,
-                    labels.join(", ")
-                )));
-            }
-        }
-    }
-    if indices.is_empty() {
-        indices = (0..labels.len()).collect();
-    }
+    let indices =
+        quad_sim::engine::select_controllers(&loaded.scenario, &wanted).map_err(Failure::Input)?;
     let runs = run_parallel(&loaded.scenario, &indices, sel.quiet)?;
     loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
     Ok((loaded, runs))
@@ -242,6 +227,7 @@ fn reveal(bar: &ProgressBar, started: Instant, quiet: bool) {
     }
 }
 
+/// The selected controllers in parallel (one per core), with progress and Ctrl-C.
 fn run_parallel(
     scenario: &Scenario,
     indices: &[usize],
@@ -251,40 +237,21 @@ fn run_parallel(
     let bar = progress_bar(total, quiet);
     bar.set_message(format!("simulating {}", scenario.file.name));
     let started = Instant::now();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut results: Vec<Option<Result<RunResult, quad_sim::SimError>>> =
-        (0..indices.len()).map(|_| None).collect();
-    // One worker per core; controller i goes to worker i % threads.
-    std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads.min(indices.len()))
-            .map(|w| {
-                let bar = bar.clone();
-                s.spawn(move || {
-                    let mut out = Vec::new();
-                    for (slot, &index) in indices.iter().enumerate().skip(w).step_by(threads) {
-                        let mut seen = 0;
-                        let r = quad_sim::run_observed(scenario, index, &mut |p| {
-                            bar.inc(p.steps_done - seen);
-                            seen = p.steps_done;
-                            reveal(&bar, started, quiet);
-                            if interrupted() {
-                                ControlFlow::Break(())
-                            } else {
-                                ControlFlow::Continue(())
-                            }
-                        });
-                        out.push((slot, r));
-                    }
-                    out
-                })
-            })
-            .collect();
-        for w in workers {
-            if let Ok(done) = w.join() {
-                for (slot, r) in done {
-                    results[slot] = Some(r);
-                }
-            }
+    let jobs: Vec<BatchJob<'_>> = indices
+        .iter()
+        .map(|&controller| BatchJob {
+            scenario,
+            seed: scenario.seed(),
+            controller,
+        })
+        .collect();
+    let results = run_batch(&jobs, RunOptions::default(), default_threads(), &|steps| {
+        bar.inc(steps);
+        reveal(&bar, started, quiet);
+        if interrupted() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
         }
     });
     bar.finish_and_clear();
@@ -293,11 +260,7 @@ fn run_parallel(
     }
     results
         .into_iter()
-        .map(|r| match r {
-            Some(Ok(run)) => Ok(run),
-            Some(Err(e)) => Err(Failure::Input(format!("{}: {e}", scenario.file.name))),
-            None => Err(Failure::Run("a simulation thread failed".into())),
-        })
+        .map(|r| r.map_err(|e| Failure::Input(format!("{}: {e}", scenario.file.name))))
         .collect()
 }
 

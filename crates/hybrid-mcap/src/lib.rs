@@ -59,7 +59,6 @@ use messages::{
     Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
     PoseInFrame, Rates, Time, Vec3, Vehicle,
 };
-use quad_sim::plant::CommandKind;
 use quad_sim::{Report, RunResult, Scenario};
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -129,6 +128,9 @@ pub enum LogError {
     /// Bad options.
     #[error("log options: {0}")]
     Options(String),
+    /// Not a complete log written by this crate.
+    #[error("{0}")]
+    NotALog(String),
     /// The caller asked to stop.
     #[error("cancelled")]
     Cancelled,
@@ -317,7 +319,7 @@ pub fn write<W: Write + Seek>(
                     &Command {
                         timestamp,
                         t,
-                        kind: command_name(rec.command_kind),
+                        kind: run.command_kind().name(),
                         u: Axes::from_array(rec.command[k]),
                         thrust_sp: rec.thrust_sp.get(k).copied(),
                         motor_thrust_n: rec.motor_thrust.get(k).copied(),
@@ -433,15 +435,6 @@ pub fn write<W: Write + Seek>(
 fn nanos(k: u64, plant_hz: u32) -> u64 {
     let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
     u64::try_from(ns).unwrap_or(u64::MAX)
-}
-
-fn command_name(kind: Option<CommandKind>) -> &'static str {
-    match kind {
-        Some(CommandKind::Rate) => "rate",
-        Some(CommandKind::Torque) => "torque",
-        Some(CommandKind::MotorThrusts) => "motor_thrusts",
-        Some(CommandKind::Moments) | None => "moments",
-    }
 }
 
 struct Log<'c, W: Write + Seek> {
@@ -666,7 +659,7 @@ pub struct StoredRun {
 /// Read the stored scenario and run description of a log written by [`write()`].
 pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
     let summary = mcap::Summary::read(mcap_bytes)?
-        .ok_or_else(|| LogError::Options("no summary section: not a complete log".into()))?;
+        .ok_or_else(|| LogError::NotALog("no summary section: not a complete log".into()))?;
     let mut scenario_toml = None;
     for index in &summary.attachment_indexes {
         if index.name == "scenario.toml" {
@@ -675,7 +668,7 @@ pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
         }
     }
     let scenario_toml =
-        scenario_toml.ok_or_else(|| LogError::Options("no `scenario.toml` attachment".into()))?;
+        scenario_toml.ok_or_else(|| LogError::NotALog("no `scenario.toml` attachment".into()))?;
     let mut run = BTreeMap::new();
     for index in &summary.metadata_indexes {
         if index.name == "run" {

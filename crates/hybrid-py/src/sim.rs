@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use quad_sim::{ExitStatus, Report, bundled};
+use quad_sim::{Report, bundled};
 use std::ops::ControlFlow;
 
 fn scenario_error(e: quad_sim::ScenarioError) -> PyErr {
@@ -290,25 +290,8 @@ pub(crate) fn scenario_from(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
 
 /// Indices of the named controllers (all when `names` is None).
 fn select(scenario: &quad_sim::Scenario, names: Option<Vec<String>>) -> PyResult<Vec<usize>> {
-    let labels = quad_sim::engine::labels(scenario);
-    let Some(names) = names else {
-        return Ok((0..labels.len()).collect());
-    };
-    let mut out = Vec::new();
-    for name in names {
-        match labels.iter().position(|l| *l == name) {
-            Some(i) if !out.contains(&i) => out.push(i),
-            Some(_) => {}
-            None => {
-                return Err(ScenarioError::new_err(format!(
-                    "{}: --controller {name}: no such controller (this scenario has: {})",
-                    scenario.file.name,
-                    labels.join(", ")
-                )));
-            }
-        }
-    }
-    Ok(out)
+    quad_sim::engine::select_controllers(scenario, &names.unwrap_or_default())
+        .map_err(ScenarioError::new_err)
 }
 
 // ------------------------------------------------------------------ results
@@ -389,16 +372,6 @@ fn column<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyAny> {
     PyArray1::from_slice(py, v).into_any()
 }
 
-fn command_name(kind: Option<quad_sim::plant::CommandKind>) -> &'static str {
-    use quad_sim::plant::CommandKind;
-    match kind {
-        Some(CommandKind::Rate) => "rate",
-        Some(CommandKind::Torque) => "torque",
-        Some(CommandKind::MotorThrusts) => "motor_thrusts",
-        Some(CommandKind::Moments) | None => "moments",
-    }
-}
-
 impl RunResult {
     fn new(py: Python<'_>, r: &quad_sim::RunResult) -> PyResult<Self> {
         let rec = &r.record;
@@ -431,11 +404,8 @@ impl RunResult {
             kind: r.kind.name().into(),
             seed: r.seed,
             status: r.status.name().into(),
-            end_s: match r.status {
-                ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
-                ExitStatus::Completed => rec.t.last().copied().unwrap_or(0.0),
-            },
-            command_kind: command_name(rec.command_kind).into(),
+            end_s: r.end_s(),
+            command_kind: r.command_kind().name().into(),
             metrics,
             signals: signals.unbind(),
             jump_times: PyArray1::from_vec(py, jt).into_any().unbind(),

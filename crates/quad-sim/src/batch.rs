@@ -23,18 +23,20 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// Run `jobs` on `threads` threads (at least 1); results in job order. `done` is called
-/// (from the worker threads) after each finished job with the count finished so far;
-/// returning `ControlFlow::Break` stops the batch: jobs not started yet then come back as
-/// [`SimError::Cancelled`].
+/// Run `jobs` on `threads` threads (at least 1); results in job order. `progress` is called
+/// (from the worker threads) every [`crate::engine::PROGRESS_EVERY_STEPS`] plant steps of
+/// any run with the plant steps simulated since its last call; returning
+/// `ControlFlow::Break` stops the batch: the running runs end [`ExitStatus::Cancelled`]
+/// and jobs not started come back as [`SimError::Cancelled`].
+///
+/// [`ExitStatus::Cancelled`]: crate::ExitStatus::Cancelled
 pub fn run_batch(
     jobs: &[BatchJob<'_>],
     options: RunOptions,
     threads: usize,
-    done: &(dyn Fn(usize) -> ControlFlow<()> + Sync),
+    progress: &(dyn Fn(u64) -> ControlFlow<()> + Sync),
 ) -> Vec<Result<RunResult, SimError>> {
     let next = AtomicUsize::new(0);
-    let finished = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
     let threads = threads.clamp(1, jobs.len().max(1));
     let mut slots: Vec<Option<Result<RunResult, SimError>>> =
@@ -48,7 +50,13 @@ pub fn run_batch(
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some(job) = jobs.get(i) else { break };
                         let scenario = job.scenario.with_seed(job.seed);
-                        let r = run_with(&scenario, job.controller, options, &mut |_| {
+                        let mut seen = 0;
+                        let r = run_with(&scenario, job.controller, options, &mut |p| {
+                            let flow = progress(p.steps_done - seen);
+                            seen = p.steps_done;
+                            if flow.is_break() {
+                                stop.store(true, Ordering::Relaxed);
+                            }
                             if stop.load(Ordering::Relaxed) {
                                 ControlFlow::Break(())
                             } else {
@@ -56,10 +64,6 @@ pub fn run_batch(
                             }
                         });
                         out.push((i, r));
-                        let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                        if done(n).is_break() {
-                            stop.store(true, Ordering::Relaxed);
-                        }
                     }
                     out
                 })

@@ -111,6 +111,46 @@ pub struct RunResult {
     pub metrics: Metrics,
 }
 
+impl RunResult {
+    /// Time of the last recorded row \[s\] (where a diverged or cancelled run stopped).
+    pub fn end_s(&self) -> f64 {
+        match self.status {
+            ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
+            ExitStatus::Completed => self.record.t.last().copied().unwrap_or(0.0),
+        }
+    }
+
+    /// What the command column holds (`moments` when nothing was recorded).
+    pub fn command_kind(&self) -> CommandKind {
+        self.record.command_kind.unwrap_or(CommandKind::Moments)
+    }
+}
+
+/// The indices of the controllers labelled `names`, in the order given, each once (all of
+/// them, in scenario order, when `names` is empty). The error names the unknown label and
+/// the scenario's labels.
+pub fn select_controllers(scenario: &Scenario, names: &[String]) -> Result<Vec<usize>, String> {
+    let labels = labels(scenario);
+    if names.is_empty() {
+        return Ok((0..labels.len()).collect());
+    }
+    let mut out = Vec::new();
+    for name in names {
+        match labels.iter().position(|l| l == name) {
+            Some(i) if !out.contains(&i) => out.push(i),
+            Some(_) => {}
+            None => {
+                return Err(format!(
+                    "{}: --controller {name}: no such controller (this scenario has: {})",
+                    scenario.file.name,
+                    labels.join(", ")
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Run every controller of `scenario`, each on the same conditions and noise.
 pub fn run_all(scenario: &Scenario) -> Result<Vec<RunResult>, SimError> {
     (0..scenario.controllers.len())

@@ -4,8 +4,8 @@
 //! attitude and the setpoint the controller was given (after the reference filter), in
 //! degrees. Sums over time treat each recorded row as held for one plant step `dt`.
 
-use crate::record::Record;
-use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use crate::record::{Record, from_wxyz};
+use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::quat::rotation_angle;
 use serde::Serialize;
 
@@ -277,10 +277,6 @@ impl MetricsBuilder {
     }
 }
 
-fn quat(q: &[f64; 4]) -> UnitQuaternion<f64> {
-    UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))
-}
-
 impl Metrics {
     /// The metrics of `record`, whose rows are `dt` \[s\] apart; position errors count
     /// from `transient` \[s\] on. Equal to what the engine computes on line.
@@ -289,8 +285,8 @@ impl Metrics {
         for k in 0..record.len() {
             b.push(&Sample {
                 t: record.t[k],
-                q: quat(&record.q[k]),
-                q_e: quat(&record.q_e[k]),
+                q: from_wxyz(&record.q[k]),
+                q_e: from_wxyz(&record.q_e[k]),
                 att_err: record.att_err[k],
                 omega: Vector3::from(record.omega[k]),
                 omega_d: Vector3::from(record.omega_d[k]),

@@ -73,6 +73,19 @@ pub enum CommandKind {
     MotorThrusts,
 }
 
+impl CommandKind {
+    /// The snake_case name logs and Python use: `rate`, `torque`, `moments`,
+    /// `motor_thrusts`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Rate => "rate",
+            Self::Torque => "torque",
+            Self::Moments => "moments",
+            Self::MotorThrusts => "motor_thrusts",
+        }
+    }
+}
+
 impl core::fmt::Display for CommandKind {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {

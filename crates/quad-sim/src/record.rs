@@ -13,6 +13,12 @@ pub fn wxyz(q: &UnitQuaternion<f64>) -> [f64; 4] {
     [q.w, q.i, q.j, q.k]
 }
 
+/// The quaternion of a stored `[w, x, y, z]` row (stored rows are unit quaternions).
+#[inline]
+pub fn from_wxyz(q: &[f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
 /// The columns of one run.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Record {
@@ -121,8 +127,7 @@ impl Record {
 }
 
 fn euler(q: &[f64; 4]) -> [f64; 3] {
-    let q = UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]));
-    hybrid_core::quat::euler_zyx(&q).into()
+    hybrid_core::quat::euler_zyx(&from_wxyz(q)).into()
 }
 
 /// One row, as the engine produces it.

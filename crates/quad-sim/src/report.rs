@@ -25,7 +25,7 @@
 //! the MCAP log written with these results, or `null` (always `null` in the copy a log
 //! stores of itself).
 
-use crate::engine::{ExitStatus, RunResult};
+use crate::engine::RunResult;
 use crate::metrics::Metrics;
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -86,10 +86,7 @@ impl<'a> Report<'a> {
                     label: &r.label,
                     kind: r.kind.name(),
                     status: r.status.name(),
-                    end_s: match r.status {
-                        ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
-                        ExitStatus::Completed => r.record.t.last().copied().unwrap_or(0.0),
-                    },
+                    end_s: r.end_s(),
                     metrics: &r.metrics,
                 })
                 .collect(),
