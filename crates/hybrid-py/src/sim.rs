@@ -75,58 +75,6 @@ fn toml_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     )))
 }
 
-/// Set `path` (`a.b[1].c` or `a.b.1.c`) in a TOML tree.
-fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
-    let mut segments = Vec::new();
-    for part in path.split('.') {
-        let (name, rest) = part.split_once('[').unwrap_or((part, ""));
-        if !name.is_empty() {
-            segments.push(name.to_string());
-        }
-        for idx in rest.split('[') {
-            let idx = idx.trim_end_matches(']');
-            if !idx.is_empty() {
-                segments.push(idx.to_string());
-            }
-        }
-    }
-    let Some((last, parents)) = segments.split_last() else {
-        return Err("empty path".into());
-    };
-    let mut node = root;
-    for seg in parents {
-        node = match node {
-            toml::Value::Table(t) => t
-                .entry(seg.clone())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
-            toml::Value::Array(a) => {
-                let i: usize = seg
-                    .parse()
-                    .map_err(|_| format!("`{seg}` is not a list index"))?;
-                let n = a.len();
-                a.get_mut(i)
-                    .ok_or_else(|| format!("index {i} out of range (the list has {n})"))?
-            }
-            _ => return Err(format!("`{seg}`: not a table or a list")),
-        };
-    }
-    match node {
-        toml::Value::Table(t) => {
-            t.insert(last.clone(), value);
-        }
-        toml::Value::Array(a) => {
-            let i: usize = last
-                .parse()
-                .map_err(|_| format!("`{last}` is not a list index"))?;
-            let n = a.len();
-            *a.get_mut(i)
-                .ok_or_else(|| format!("index {i} out of range (the list has {n})"))? = value;
-        }
-        _ => return Err(format!("`{last}`: parent is not a table or a list")),
-    }
-    Ok(())
-}
-
 // ------------------------------------------------------------------ Scenario
 
 /// A validated scenario (the TOML format of `scenarios/`; see `hybrid check`).
@@ -672,18 +620,18 @@ pub fn run_batch<'py>(
         None => sets.push(base.inner.clone()),
         Some(list) => {
             for (i, o) in list.iter().enumerate() {
-                let mut tree: toml::Value = toml::from_str(&base.inner.to_toml())
-                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+                let mut pairs = Vec::new();
                 for (k, v) in o.iter() {
                     let key: String = k.extract()?;
                     let value = toml_value(&v, &key)?;
-                    set_path(&mut tree, &key, value).map_err(|e| {
-                        ScenarioError::new_err(format!("overrides[{i}]: {key}: {e}"))
-                    })?;
+                    pairs.push((key, value));
                 }
-                let text =
-                    toml::to_string(&tree).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-                let s = quad_sim::Scenario::from_toml_named(&text, &format!("overrides[{i}]"))
+                let s = base
+                    .inner
+                    .with_overrides(
+                        pairs.iter().map(|(k, v)| (k.as_str(), v.clone())),
+                        &format!("overrides[{i}]"),
+                    )
                     .map_err(scenario_error)?;
                 sets.push(s);
             }

@@ -49,6 +49,39 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     ),
 ];
 
+/// `(name, TOML text)` of every bundled campaign (`scenarios/campaigns/`), sorted by name.
+pub const CAMPAIGNS: &[(&str, &str)] = &[
+    (
+        "adversarial_band",
+        include_str!("../../../scenarios/campaigns/adversarial_band.toml"),
+    ),
+    (
+        "delta_sweep",
+        include_str!("../../../scenarios/campaigns/delta_sweep.toml"),
+    ),
+    (
+        "noise_sweep",
+        include_str!("../../../scenarios/campaigns/noise_sweep.toml"),
+    ),
+    (
+        "uniform_so3",
+        include_str!("../../../scenarios/campaigns/uniform_so3.toml"),
+    ),
+    (
+        "yaw180_seeds",
+        include_str!("../../../scenarios/campaigns/yaw180_seeds.toml"),
+    ),
+];
+
+/// The bundled campaign called `name` (with or without `.toml`).
+pub fn find_campaign(name: &str) -> Option<&'static str> {
+    let name = name.strip_suffix(".toml").unwrap_or(name);
+    CAMPAIGNS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
 /// The bundled scenario called `name` (with or without `.toml`).
 pub fn find(name: &str) -> Option<&'static str> {
     let name = name.strip_suffix(".toml").unwrap_or(name);
@@ -102,6 +135,25 @@ mod tests {
         for (name, text) in super::SCENARIOS {
             let s = crate::Scenario::from_toml(text).unwrap();
             assert_eq!(&s.file.name, name, "a scenario's `name` is its file name");
+        }
+    }
+
+    #[test]
+    fn the_campaign_list_is_the_campaigns_directory() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/campaigns");
+        let mut on_disk: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().into_string().unwrap();
+                name.strip_suffix(".toml").map(str::to_string)
+            })
+            .collect();
+        on_disk.sort();
+        let listed: Vec<&str> = super::CAMPAIGNS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(on_disk, listed);
+        for (name, text) in super::CAMPAIGNS {
+            let c = crate::campaign::Campaign::from_toml_named(text, name, None).unwrap();
+            assert_eq!(c.name(), *name, "a campaign's `name` is its file name");
         }
     }
 }

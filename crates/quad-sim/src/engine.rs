@@ -483,8 +483,9 @@ impl PositionLoop {
     }
 }
 
-/// The attitude setpoint at t = 0 (the filter starts at rest there).
-fn initial_attitude_setpoint(scenario: &Scenario) -> UnitQuaternion<f64> {
+/// The attitude setpoint at t = 0 (the filter starts at rest there): the reference's
+/// `q_d(0)`, or level at the trajectory's start yaw.
+pub fn initial_attitude_setpoint(scenario: &Scenario) -> UnitQuaternion<f64> {
     match &scenario.source {
         SetpointSource::Attitude(r) => r.sample(0.0).q_d,
         SetpointSource::Position { trajectory, .. } => {

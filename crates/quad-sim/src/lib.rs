@@ -34,6 +34,7 @@ pub use hybrid_core;
 
 pub mod batch;
 pub mod bundled;
+pub mod campaign;
 pub mod controllers;
 pub mod engine;
 pub mod metrics;
@@ -47,6 +48,7 @@ pub mod scenario;
 pub mod sensors;
 pub mod trajectory;
 
+pub use campaign::Campaign;
 pub use engine::{
     ExitStatus, Progress, RunOptions, RunResult, SimError, run, run_all, run_observed,
     run_selected, run_with,

@@ -7,10 +7,10 @@
 use crate::record::{Record, from_wxyz};
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::quat::rotation_angle;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Metrics of one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Time of the last entry into the 10 deg band, staying within it to the end \[s\];
     /// `None` if the run ends outside it.
@@ -277,7 +277,70 @@ impl MetricsBuilder {
     }
 }
 
+/// A scalar metric: a count or a float (NaN where undefined).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MetricValue {
+    /// A count.
+    Int(u64),
+    /// A value (NaN: undefined, e.g. a settling time of a run that never settles).
+    Float(f64),
+}
+
 impl Metrics {
+    /// Every scalar metric under its serde (`--json`) name, in declaration order; per-axis
+    /// metrics as `NAME_roll`, `NAME_pitch`, `NAME_yaw`; `jump_times_s` (a list) left out.
+    /// The columns of batch and campaign tables.
+    pub fn scalars(&self) -> Vec<(String, MetricValue)> {
+        use MetricValue::{Float, Int};
+        let opt = |v: Option<f64>| Float(v.unwrap_or(f64::NAN));
+        let mut out: Vec<(String, MetricValue)> = vec![
+            ("settle_time_10deg_s".into(), opt(self.settle_time_10deg_s)),
+            ("settle_time_5deg_s".into(), opt(self.settle_time_5deg_s)),
+            (
+                "first_within_10deg_s".into(),
+                opt(self.first_within_10deg_s),
+            ),
+            ("first_within_5deg_s".into(), opt(self.first_within_5deg_s)),
+            ("att_err_rms_deg".into(), Float(self.att_err_rms_deg)),
+            ("att_err_max_deg".into(), Float(self.att_err_max_deg)),
+            ("final_att_err_deg".into(), Float(self.final_att_err_deg)),
+            ("rate_err_rms_rad_s".into(), Float(self.rate_err_rms_rad_s)),
+            (
+                "final_rate_err_rad_s".into(),
+                Float(self.final_rate_err_rad_s),
+            ),
+            ("effort".into(), Float(self.effort)),
+        ];
+        for (a, axis) in ["roll", "pitch", "yaw"].iter().enumerate() {
+            out.push((
+                format!("moment_sign_changes_{axis}"),
+                Int(u64::from(self.moment_sign_changes[a])),
+            ));
+        }
+        for (a, axis) in ["roll", "pitch", "yaw"].iter().enumerate() {
+            out.push((
+                format!("moment_total_variation_{axis}"),
+                Float(self.moment_total_variation[a]),
+            ));
+        }
+        out.extend([
+            ("jumps".into(), Int(u64::from(self.jumps))),
+            ("path_length_deg".into(), Float(self.path_length_deg)),
+            ("unwinding_deg".into(), Float(self.unwinding_deg)),
+            ("min_h_eta".into(), Float(self.min_h_eta)),
+            ("input_faults".into(), Int(u64::from(self.input_faults))),
+            ("pos_err_rms_m".into(), opt(self.pos_err_rms_m)),
+            ("pos_err_max_m".into(), opt(self.pos_err_max_m)),
+            ("final_pos_err_m".into(), opt(self.final_pos_err_m)),
+        ]);
+        out
+    }
+
+    /// [`Metrics::scalars`] of a run with no rows (the column names and types).
+    pub fn default_scalars() -> Vec<(String, MetricValue)> {
+        MetricsBuilder::new(1.0, 0.0).finish().scalars()
+    }
+
     /// The metrics of `record`, whose rows are `dt` \[s\] apart; position errors count
     /// from `transient` \[s\] on. Equal to what the engine computes on line.
     pub fn of(record: &Record, dt: f64, transient: f64) -> Self {

@@ -419,6 +419,18 @@ pub enum ControllerKind {
     AntxHybridPid,
 }
 
+impl AttitudeNoiseKind {
+    /// The snake_case name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Uniform => "uniform",
+            Self::Gaussian => "gaussian",
+            Self::Adversarial => "adversarial",
+        }
+    }
+}
+
 impl ControllerKind {
     /// The snake_case name used in files.
     pub fn name(&self) -> &'static str {
@@ -430,6 +442,12 @@ impl ControllerKind {
             Self::HybridPidLike => "hybrid_pid_like",
             Self::AntxHybridPid => "antx_hybrid_pid",
         }
+    }
+
+    /// Whether the law has a hysteresis half-width `delta` (every hybrid law; not the
+    /// baseline, not the continuous cascade).
+    pub fn has_delta(&self) -> bool {
+        !matches!(self, Self::Baseline | Self::Continuous)
     }
 
     fn is_cascade(&self) -> bool {
@@ -604,6 +622,25 @@ pub struct ControllerSetup {
     pub config: ControllerConfig,
 }
 
+impl ControllerSetup {
+    /// The hysteresis half-width in force, for the laws that have one.
+    pub fn delta(&self) -> Option<f64> {
+        if !self.kind.has_delta() {
+            return None;
+        }
+        let rule = match &self.config {
+            ControllerConfig::Cascade(c) => c.attitude.sign_rule,
+            ControllerConfig::Mayhew(c) => c.sign_rule,
+            ControllerConfig::HybridPidLike(c) => c.sign_rule,
+            ControllerConfig::AntxHybridPid(c) => c.sign_rule,
+        };
+        match rule {
+            SignRule::Hysteresis { delta } => Some(delta),
+            SignRule::Px4Canonical => None,
+        }
+    }
+}
+
 /// Where the attitude controllers' setpoint comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SetpointSource {
@@ -685,6 +722,30 @@ impl Scenario {
         let mut s = self.clone();
         s.file.seed = seed;
         s
+    }
+
+    /// The scenario with `overrides` applied: each a dotted path into its TOML structure
+    /// (`duration_s`, `noise.attitude.sigma`, `controllers[1].delta`) and a value; the
+    /// result is validated like a file, errors naming `file` and the path.
+    pub fn with_overrides<'a>(
+        &self,
+        overrides: impl IntoIterator<Item = (&'a str, toml::Value)>,
+        file: &str,
+    ) -> Result<Self, ScenarioError> {
+        let internal = |message: String| ScenarioError::Parse {
+            file: file.to_string(),
+            message,
+        };
+        let mut tree = toml::Value::try_from(&self.file).map_err(|e| internal(e.to_string()))?;
+        for (path, value) in overrides {
+            set_path(&mut tree, path, value).map_err(|reason| ScenarioError::Invalid {
+                file: file.to_string(),
+                field: path.to_string(),
+                reason,
+            })?;
+        }
+        let text = toml::to_string(&tree).map_err(|e| internal(e.to_string()))?;
+        Self::from_toml_named(&text, file)
     }
 
     /// The seed.
@@ -808,6 +869,12 @@ impl Scenario {
 }
 
 fn parse_file(text: &str) -> Result<ScenarioFile, String> {
+    parse_toml(text)
+}
+
+/// Deserialize TOML text into a file model; the error is one line with the key path and
+/// `line L, column C`.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
     let de = toml::Deserializer::parse(text).map_err(|e| {
         // One line: "line L, column C: reason" (the parser's own text spans several).
         let at = e
@@ -1603,4 +1670,56 @@ fn unique_labels(controllers: &mut [ControllerSetup]) {
             n += 1;
         }
     }
+}
+
+/// Set `path` (`a.b[1].c` or `a.b.1.c`) in a TOML tree.
+pub fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut segments = Vec::new();
+    for part in path.split('.') {
+        let (name, rest) = part.split_once('[').unwrap_or((part, ""));
+        if !name.is_empty() {
+            segments.push(name.to_string());
+        }
+        for idx in rest.split('[') {
+            let idx = idx.trim_end_matches(']');
+            if !idx.is_empty() {
+                segments.push(idx.to_string());
+            }
+        }
+    }
+    let Some((last, parents)) = segments.split_last() else {
+        return Err("empty path".into());
+    };
+    let mut node = root;
+    for seg in parents {
+        node = match node {
+            toml::Value::Table(t) => t
+                .entry(seg.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            toml::Value::Array(a) => {
+                let i: usize = seg
+                    .parse()
+                    .map_err(|_| format!("`{seg}` is not a list index"))?;
+                let n = a.len();
+                a.get_mut(i)
+                    .ok_or_else(|| format!("index {i} out of range (the list has {n})"))?
+            }
+            _ => return Err(format!("`{seg}`: not a table or a list")),
+        };
+    }
+    match node {
+        toml::Value::Table(t) => {
+            t.insert(last.clone(), value);
+        }
+        toml::Value::Array(a) => {
+            let i: usize = last
+                .parse()
+                .map_err(|_| format!("`{last}` is not a list index"))?;
+            let n = a.len();
+            *a.get_mut(i)
+                .ok_or_else(|| format!("index {i} out of range (the list has {n})"))? = value;
+        }
+        _ => return Err(format!("`{last}`: parent is not a table or a list")),
+    }
+    Ok(())
 }
