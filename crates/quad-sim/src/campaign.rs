@@ -70,6 +70,10 @@ use std::ops::{ControlFlow, Range};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// A run "went the long way round" when its attitude error rose by more than this above
+/// the initial error \[deg\] (noise alone moves it by a few degrees).
+pub const LONG_WAY_RISE_DEG: f64 = 10.0;
+
 /// The ChaCha8 stream of a seed the initial attitude is drawn from.
 pub const ATTITUDE_STREAM: u64 = 1;
 /// The ChaCha8 stream of a seed the initial rate direction is drawn from.
@@ -92,7 +96,7 @@ pub enum ValuesSpec {
     Range(RangeSpec),
 }
 
-/// `{ from, to, count }`.
+/// `{ from, to, count }`: inner values rounded to 12 significant digits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RangeSpec {
@@ -125,7 +129,9 @@ impl ValuesSpec {
                         } else if i == n - 1 {
                             r.to
                         } else {
-                            r.from + (r.to - r.from) * f64::from(i) / f64::from(n - 1)
+                            // 12 significant digits: 0.03, not 0.030000000000000006
+                            let x = r.from + (r.to - r.from) * f64::from(i) / f64::from(n - 1);
+                            format!("{x:.11e}").parse().unwrap_or(x)
                         }
                     })
                     .collect()
@@ -1254,6 +1260,12 @@ pub struct GroupSummary {
     pub unwinding_p95_deg: f64,
     /// Worst \[deg\].
     pub unwinding_max_deg: f64,
+    /// Error rise (`error_rise_deg`: how far the body first turned away): median \[deg\].
+    pub error_rise_median_deg: f64,
+    /// 95th percentile \[deg\].
+    pub error_rise_p95_deg: f64,
+    /// Share of runs that went the long way round: error rise above [`LONG_WAY_RISE_DEG`].
+    pub long_way_share: f64,
     /// Runs that failed the criterion: `(run, seed)`, in id order.
     pub failed: Vec<(u64, u64)>,
 }
@@ -1288,6 +1300,7 @@ fn summarize_group(
     let col = |f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> { rows.iter().map(|r| f(r)).collect() };
     let mut settle = col(&|r| success.settle_time(&r.metrics).unwrap_or(f64::INFINITY));
     let mut unwinding = col(&|r| r.metrics.unwinding_deg);
+    let mut rise = col(&|r| r.metrics.error_rise_deg);
     let mut jumps = col(&|r| f64::from(r.metrics.jumps));
     let mut signs = col(&|r| {
         r.metrics
@@ -1340,6 +1353,13 @@ fn summarize_group(
         unwinding_median_deg: quantile(&mut unwinding, 0.5),
         unwinding_p95_deg: quantile(&mut unwinding, 0.95),
         unwinding_max_deg: quantile(&mut unwinding, 1.0),
+        error_rise_median_deg: quantile(&mut rise, 0.5),
+        error_rise_p95_deg: quantile(&mut rise, 0.95),
+        long_way_share: share(
+            rows.iter()
+                .filter(|r| r.metrics.error_rise_deg > LONG_WAY_RISE_DEG)
+                .count() as u64,
+        ),
         failed: rows
             .iter()
             .filter(|r| !r.success)

@@ -47,6 +47,12 @@ pub struct Metrics {
     /// `path_length_deg` minus the geodesic distance between the first and last attitude
     /// \[deg\]: rotation beyond the shortest way.
     pub unwinding_deg: f64,
+    /// Largest attitude error minus the initial one \[deg\]: how far the body turned away
+    /// from the setpoint before converging. About `180 - initial error` when it went the
+    /// long way round (unwinding), about 0 when it took the short way; unlike
+    /// `unwinding_deg` it does not grow with the small motions noise causes near the
+    /// setpoint.
+    pub error_rise_deg: f64,
     /// Smallest `h eta_e` of the true error over the run (dimensionless): below `-delta`
     /// means the state entered the jump set.
     pub min_h_eta: f64,
@@ -127,6 +133,7 @@ pub struct MetricsBuilder {
     settle_5: Settle,
     err_sq: f64,
     err_max: f64,
+    err_first: Option<f64>,
     err_last: f64,
     rate_sq: f64,
     rate_last: f64,
@@ -159,6 +166,7 @@ impl MetricsBuilder {
             settle_5: Settle::default(),
             err_sq: 0.0,
             err_max: 0.0,
+            err_first: None,
             err_last: 0.0,
             rate_sq: 0.0,
             rate_last: 0.0,
@@ -189,6 +197,7 @@ impl MetricsBuilder {
         self.settle_5.push(s.t, err, 5.0);
         self.err_sq += err * err;
         self.err_max = self.err_max.max(err);
+        self.err_first.get_or_insert(err);
         self.err_last = err;
         let rate_err = (s.omega - s.q_e.inverse_transform_vector(&s.omega_d)).norm();
         self.rate_sq += rate_err * rate_err;
@@ -268,6 +277,7 @@ impl MetricsBuilder {
             jump_times_s: self.jump_times,
             path_length_deg: deg(self.path),
             unwinding_deg: deg(self.path - geodesic),
+            error_rise_deg: self.err_first.map_or(0.0, |e0| self.err_max - e0),
             min_h_eta: self.min_h_eta,
             input_faults: self.faults,
             pos_err_rms_m: quad.then(|| rms(self.pos_sq, self.pos_n)),
@@ -327,6 +337,7 @@ impl Metrics {
             ("jumps".into(), Int(u64::from(self.jumps))),
             ("path_length_deg".into(), Float(self.path_length_deg)),
             ("unwinding_deg".into(), Float(self.unwinding_deg)),
+            ("error_rise_deg".into(), Float(self.error_rise_deg)),
             ("min_h_eta".into(), Float(self.min_h_eta)),
             ("input_faults".into(), Int(u64::from(self.input_faults))),
             ("pos_err_rms_m".into(), opt(self.pos_err_rms_m)),
