@@ -2,7 +2,7 @@
 //! the draws distributed as documented, statistics equal to hand-computed values, and bad
 //! files named precisely.
 
-#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+#![allow(clippy::unwrap_used, clippy::panic)] // tests: a failed unwrap is a failed test
 
 use quad_sim::campaign::{Campaign, RunRow, merge, quantile};
 use quad_sim::{Scenario, ScenarioError, run};
