@@ -3,6 +3,12 @@
 //! criterion group `batch`, id `batch/yaw180_noise_1000_seeds`. The throughput line is runs
 //! per second.
 //!
+//! The same 2,000 runs as the bundled campaign `yaw180_seeds` through
+//! `quad_sim::Campaign::run` (rayon, one scenario built and validated per run, initial
+//! state and setting written in, success and statistics per group): id
+//! `batch/campaign_yaw180_seeds`; the difference between the two is the campaign's
+//! per-run overhead.
+//!
 //! `cargo bench -p hybrid-benches --bench batch`
 
 #![allow(clippy::expect_used)] // a benchmark with a bad scenario should stop loudly
@@ -57,6 +63,17 @@ fn batch(c: &mut Criterion) {
         .throughput(Throughput::Elements(jobs.len() as u64));
     g.bench_function(format!("yaw180_noise_{SEEDS}_seeds"), |b| {
         b.iter(|| run_batch(black_box(&jobs), options, threads, &go))
+    });
+    let (campaign, _) = quad_sim::Campaign::resolve("yaw180_seeds").expect("yaw180_seeds");
+    assert_eq!(campaign.len(), jobs.len() as u64);
+    let done = |_: &quad_sim::campaign::RunRow| ControlFlow::Continue(());
+    g.bench_function("campaign_yaw180_seeds", |b| {
+        b.iter(|| {
+            let rows = campaign
+                .run(0..campaign.len(), threads, &done)
+                .expect("campaign");
+            campaign.summarize(black_box(&rows))
+        })
     });
     g.finish();
 }
