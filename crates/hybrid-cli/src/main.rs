@@ -1,11 +1,14 @@
 //! The `hybrid` command: run scenario files, write Foxglove-ready MCAP logs, print metric
-//! tables, draw figures. A thin layer: scenarios and runs are `quad_sim`'s, logs are
-//! `hybrid_mcap`'s, figures are [`plot`]'s.
+//! tables, draw figures, run robustness campaigns. A thin layer: scenarios, runs and
+//! campaigns are `quad_sim`'s, logs are `hybrid_mcap`'s, figures are [`plot`]'s and
+//! [`campaign_plot`]'s, campaign outputs [`campaign`]'s.
 //!
 //! Exit codes: 0 success; 1 a run failed (the plant state diverged) or an output could not
 //! be written; 2 bad usage or bad input (nothing is written then); 130 interrupted (Ctrl-C;
 //! no partial output is left at the output paths).
 
+mod campaign;
+mod campaign_plot;
 mod plot;
 mod table;
 
@@ -38,10 +41,16 @@ enum Command {
         #[arg(required = true, value_name = "SCENARIO")]
         scenarios: Vec<String>,
     },
-    /// List the bundled scenarios.
+    /// List the bundled scenarios and campaigns.
     List,
     /// Run a scenario and draw its figures (PNG and SVG), controllers overlaid.
     Plot(PlotArgs),
+    /// Run a robustness campaign: statistics per controller and setting, tables, plots.
+    ///
+    /// A campaign runs a scenario over seeds, initial attitudes, initial rates, noise and
+    /// delta; it prints one row per group and writes the runs (CSV or Parquet), a summary,
+    /// the self-contained campaign, failed runs as scenario files and plots.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Which scenario, seed and controllers.
@@ -98,7 +107,7 @@ struct PlotArgs {
 
 /// Why the command stopped.
 #[derive(Debug)]
-enum Failure {
+pub(crate) enum Failure {
     /// Bad usage or input: exit 2.
     Input(String),
     /// A run or an output failed: exit 1.
@@ -119,7 +128,8 @@ impl Failure {
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-fn interrupted() -> bool {
+/// Whether Ctrl-C was pressed.
+pub(crate) fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::Relaxed)
 }
 
@@ -139,6 +149,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Plot(args) => plot_cmd(&args),
+        Command::Campaign(args) => campaign::command(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -153,12 +164,12 @@ fn main() -> ExitCode {
 }
 
 /// A scenario resolved from the command line.
-struct Loaded {
-    scenario: Scenario,
+pub(crate) struct Loaded {
+    pub(crate) scenario: Scenario,
     /// How the user named it (a path or `bundled:NAME`).
-    source: String,
+    pub(crate) source: String,
     /// Controllers a log asks to rerun (empty: all).
-    controllers: Vec<String>,
+    pub(crate) controllers: Vec<String>,
 }
 
 fn load(arg: &str) -> Result<Loaded, Failure> {
@@ -206,14 +217,24 @@ fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
 /// Delay before a progress bar appears (short runs stay quiet).
 const PROGRESS_DELAY: Duration = Duration::from_millis(300);
 
+/// The progress line of runs and logs.
+const PROGRESS_TEMPLATE: &str = "{spinner} {msg} [{bar:30}] {percent:>3}% {elapsed} (eta {eta})";
+
 fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    progress_bar_with(total, quiet, PROGRESS_TEMPLATE)
+}
+
+/// A hidden progress bar of `total` steps drawn with `template` (see [`reveal`]); besides
+/// indicatif's keys, `{rate}` is the steps per second, rounded.
+pub(crate) fn progress_bar_with(total: u64, quiet: bool, template: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
-    if let (false, Ok(style)) = (
-        quiet,
-        ProgressStyle::with_template(
-            "{spinner} {msg} [{bar:30}] {percent:>3}% {elapsed} (eta {eta})",
-        ),
-    ) {
+    if let (false, Ok(style)) = (quiet, ProgressStyle::with_template(template)) {
+        let style = style.with_key(
+            "rate",
+            |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.0}", state.per_sec());
+            },
+        );
         bar.set_style(style.progress_chars("=> "));
     }
     bar
@@ -221,14 +242,14 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 
 /// Show `bar` on stderr once the work has taken a moment (indicatif stays hidden when
 /// stderr is not a terminal).
-fn reveal(bar: &ProgressBar, started: Instant, quiet: bool) {
+pub(crate) fn reveal(bar: &ProgressBar, started: Instant, quiet: bool) {
     if !quiet && bar.is_hidden() && started.elapsed() > PROGRESS_DELAY {
         bar.set_draw_target(ProgressDrawTarget::stderr());
     }
 }
 
 /// The selected controllers in parallel (one per core), with progress and Ctrl-C.
-fn run_parallel(
+pub(crate) fn run_parallel(
     scenario: &Scenario,
     indices: &[usize],
     quiet: bool,
@@ -265,52 +286,95 @@ fn run_parallel(
 }
 
 fn run(args: &RunArgs) -> Result<(), Failure> {
-    if !(args.scene_hz.is_finite() && args.scene_hz > 0.0) {
-        return Err(Failure::Input(format!(
-            "--scene-hz: must be a positive number of Hz (got {})",
-            args.scene_hz
-        )));
-    }
-    let log_path = if args.no_log {
-        None
-    } else {
-        Some(args.output.clone().unwrap_or_else(|| PathBuf::from("runs")))
+    check_scene_hz(args.scene_hz)?;
+    check_log_path(args.output.as_deref(), "-o")?;
+    let (loaded, runs) = simulate(&args.selection)?;
+    let output = RunOutput {
+        log: log_path(&loaded.scenario, args.output.as_deref(), args.no_log),
+        log_every: args.log_every,
+        scene_hz: args.scene_hz,
+        json: args.json,
+        quiet: args.selection.quiet,
     };
-    if let Some(p) = args.output.as_ref().filter(|p| p.is_dir()) {
-        return Err(Failure::Input(format!(
-            "-o {}: is a directory; give a file path such as {}/run.mcap",
+    report_runs(&loaded, &runs, &output)
+}
+
+/// `--scene-hz` must be a positive rate.
+pub(crate) fn check_scene_hz(scene_hz: f64) -> Result<(), Failure> {
+    if scene_hz.is_finite() && scene_hz > 0.0 {
+        Ok(())
+    } else {
+        Err(Failure::Input(format!(
+            "--scene-hz: must be a positive number of Hz (got {scene_hz})"
+        )))
+    }
+}
+
+/// A log path given with `flag` must not be a directory.
+pub(crate) fn check_log_path(path: Option<&Path>, flag: &str) -> Result<(), Failure> {
+    match path.filter(|p| p.is_dir()) {
+        Some(p) => Err(Failure::Input(format!(
+            "{flag} {}: is a directory; give a file path such as {}/run.mcap",
             p.display(),
             p.display()
-        )));
+        ))),
+        None => Ok(()),
     }
-    let (loaded, runs) = simulate(&args.selection)?;
-    let log_path = log_path.map(|p| {
-        if args.output.is_some() {
-            p
-        } else {
-            p.join(format!("{}.mcap", loaded.scenario.file.name))
-        }
-    });
+}
+
+/// The log of `scenario`: `given`, else `runs/NAME.mcap`; `None` without a log.
+pub(crate) fn log_path(scenario: &Scenario, given: Option<&Path>, no_log: bool) -> Option<PathBuf> {
+    if no_log {
+        return None;
+    }
+    Some(given.map_or_else(
+        || Path::new("runs").join(format!("{}.mcap", scenario.file.name)),
+        Path::to_path_buf,
+    ))
+}
+
+/// What to do with finished runs: log, print.
+pub(crate) struct RunOutput {
+    /// The MCAP log (`None`: no log).
+    pub(crate) log: Option<PathBuf>,
+    /// Log the signal topics every this many plant steps.
+    pub(crate) log_every: u64,
+    /// Highest rate of the 3D topics \[Hz\].
+    pub(crate) scene_hz: f64,
+    /// Print JSON instead of the table.
+    pub(crate) json: bool,
+    /// No progress bar.
+    pub(crate) quiet: bool,
+}
+
+/// Write the log of `runs`, print their metrics (table or JSON); a diverged run fails
+/// (exit 1) after that.
+pub(crate) fn report_runs(
+    loaded: &Loaded,
+    runs: &[RunResult],
+    output: &RunOutput,
+) -> Result<(), Failure> {
+    let log_path = &output.log;
     let mut log_line = None;
-    if let Some(path) = &log_path {
+    if let Some(path) = log_path {
         let options = hybrid_mcap::LogOptions {
-            state_every: args.log_every,
-            scene_hz: args.scene_hz,
+            state_every: output.log_every,
+            scene_hz: output.scene_hz,
             ..hybrid_mcap::LogOptions::default()
         };
-        let bar = progress_bar(0, args.selection.quiet);
+        let bar = progress_bar(0, output.quiet);
         bar.set_message(format!("writing {}", path.display()));
         let started = Instant::now();
         let stats = hybrid_mcap::write_file(
             path,
             &loaded.scenario,
             &loaded.source,
-            &runs,
+            runs,
             &options,
             &mut |done, total| {
                 bar.set_length(total);
                 bar.set_position(done);
-                reveal(&bar, started, args.selection.quiet);
+                reveal(&bar, started, output.quiet);
                 if interrupted() {
                     ControlFlow::Break(())
                 } else {
@@ -332,9 +396,9 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
             stats.bytes as f64 / (1024.0 * 1024.0)
         ));
     }
-    let mut report = Report::new(&loaded.scenario, &loaded.source, &runs);
+    let mut report = Report::new(&loaded.scenario, &loaded.source, runs);
     report.log = log_path.as_ref().map(|p| p.display().to_string());
-    if args.json {
+    if output.json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| Failure::Run(format!("encoding the report: {e}")))?;
         println!("{text}");
@@ -343,12 +407,12 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         }
     } else {
         println!("{}", table::heading(&loaded.scenario, &loaded.source));
-        println!("{}", table::metrics(&runs));
+        println!("{}", table::metrics(runs));
         if let Some(line) = &log_line {
             println!("{line}");
         }
     }
-    failed_runs(&runs)
+    failed_runs(runs)
 }
 
 /// A diverged run is a failed run (exit 1), after its table and log are out.
@@ -401,15 +465,25 @@ fn check(scenarios: &[String]) -> Result<(), Failure> {
     }
 }
 
+/// The bundled scenarios, one line each; a blank line; the bundled campaigns.
 fn list() {
     let width = bundled::SCENARIOS
         .iter()
+        .chain(bundled::CAMPAIGNS)
         .map(|(n, _)| n.len())
         .max()
         .unwrap_or(0);
     for (name, text) in bundled::SCENARIOS {
         let description = Scenario::from_toml(text)
             .map(|s| s.file.description)
+            .unwrap_or_else(|e| format!("(invalid: {e})"));
+        println!("{name:<width$}  {description}");
+    }
+    println!();
+    println!("campaigns (hybrid campaign NAME):");
+    for (name, _) in bundled::CAMPAIGNS {
+        let description = quad_sim::Campaign::resolve(name)
+            .map(|(c, _)| format!("{} ({} runs)", c.file.description, c.len()))
             .unwrap_or_else(|e| format!("(invalid: {e})"));
         println!("{name:<width$}  {description}");
     }

@@ -85,7 +85,7 @@ pub fn draw_all(
     for figure in plot.figures() {
         for &format in &formats_once {
             let path = dir.join(format!("{stem}-{}.{}", figure.name(), format.extension()));
-            write_figure(&plot, figure, format, dir, &path)
+            write_image(&(&plot, figure), figure.size(), format, dir, &path)
                 .with_context(|| format!("cannot draw {}", path.display()))?;
             written.push(path);
         }
@@ -100,7 +100,7 @@ const FAMILY: &str = "sans-serif";
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Register the embedded font with plotters (once per process).
-fn ensure_font() -> Result<()> {
+pub(crate) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FAMILY, FontStyle::Normal, FONT_BYTES).is_ok()
@@ -112,12 +112,13 @@ fn ensure_font() -> Result<()> {
     }
 }
 
-fn font(size: f64) -> TextStyle<'static> {
+/// The embedded font at `size` px.
+pub(crate) fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FAMILY, size).into_font())
 }
 
 /// Map a plotters error (any backend) into anyhow.
-trait Drawn<T> {
+pub(crate) trait Drawn<T> {
     fn drawn(self) -> Result<T>;
 }
 
@@ -165,9 +166,23 @@ impl Figure {
     }
 }
 
-fn write_figure(
-    plot: &Plot<'_>,
-    figure: Figure,
+/// Something drawn on a whole figure, whatever the backend.
+pub(crate) trait Render {
+    /// Draw on `root` (white background included).
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>;
+}
+
+impl Render for (&Plot<'_>, Figure) {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        self.0.render(root, self.1)
+    }
+}
+
+/// Draw `image` (`size` in pixels) into `path`, atomically: a temporary file in `dir`
+/// renamed into place once complete.
+pub(crate) fn write_image(
+    image: &impl Render,
+    size: (u32, u32),
     format: PlotFormat,
     dir: &Path,
     path: &Path,
@@ -187,15 +202,15 @@ fn write_figure(
         .into_temp_path();
     match format {
         PlotFormat::Png => {
-            let root = BitMapBackend::new(&temp, figure.size()).into_drawing_area();
-            plot.render(&root, figure)?;
+            let root = BitMapBackend::new(&temp, size).into_drawing_area();
+            image.render(&root)?;
             root.present().drawn()?;
         }
         PlotFormat::Svg => {
             let mut svg = String::new();
             {
-                let root = SVGBackend::with_string(&mut svg, figure.size()).into_drawing_area();
-                plot.render(&root, figure)?;
+                let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+                image.render(&root)?;
                 root.present().drawn()?;
             }
             std::fs::write(&temp, svg)
@@ -227,15 +242,16 @@ const PALETTE: [RGBColor; 10] = [
 /// The shared-setpoint colour.
 const SETPOINT: RGBColor = RGBColor(0, 0, 0);
 /// Legend keys that stand for a line style rather than a controller.
-const KEY: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const KEY: RGBColor = RGBColor(90, 90, 90);
 
-fn colour(index: usize) -> RGBColor {
+/// The `index`-th colour of the palette (it repeats after 10).
+pub(crate) fn colour(index: usize) -> RGBColor {
     PALETTE[index % PALETTE.len()]
 }
 
 /// How a series is stroked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Line {
+pub(crate) enum Line {
     /// The signal: solid (2 px on top; runs drawn earlier are 3 px, so identical curves of
     /// several controllers stay visible).
     Solid,
@@ -243,6 +259,8 @@ enum Line {
     Faint,
     /// A setpoint: dashed, 2 px, drawn on top.
     Dashed,
+    /// A second style of signal: dotted, 2 px, drawn with the solid lines.
+    Dotted,
     /// A noisy setpoint (dashes would hide the signals, and make huge SVGs): solid, 1 px,
     /// translucent, drawn under the signals.
     Thin,
@@ -254,18 +272,19 @@ enum Line {
 
 impl Line {
     /// Drawing order: lowest first.
-    const ORDER: [Line; 6] = [
+    const ORDER: [Line; 7] = [
         Line::Guide,
         Line::Faint,
         Line::Thin,
         Line::Solid,
+        Line::Dotted,
         Line::Dashed,
         Line::Marker,
     ];
 }
 
 /// A polyline in data coordinates, possibly broken into several segments.
-struct Series {
+pub(crate) struct Series {
     segments: Vec<Vec<(f64, f64)>>,
     colour: RGBColor,
     line: Line,
@@ -274,7 +293,8 @@ struct Series {
 }
 
 impl Series {
-    fn new(points: Vec<(f64, f64)>, colour: RGBColor, line: Line) -> Self {
+    /// One polyline.
+    pub(crate) fn new(points: Vec<(f64, f64)>, colour: RGBColor, line: Line) -> Self {
         Self::segmented(vec![points], colour, line)
     }
 
@@ -287,7 +307,8 @@ impl Series {
         }
     }
 
-    fn width(mut self, width: u32) -> Self {
+    /// With solid lines `width` px wide.
+    pub(crate) fn width(mut self, width: u32) -> Self {
         self.width = width;
         self
     }
@@ -297,14 +318,16 @@ impl Series {
     }
 }
 
-struct LegendEntry {
+/// A legend entry: a line sample and its label.
+pub(crate) struct LegendEntry {
     label: String,
     colour: RGBColor,
     line: Line,
 }
 
 impl LegendEntry {
-    fn new(label: impl Into<String>, colour: RGBColor, line: Line) -> Self {
+    /// An entry drawn like `line` in `colour`.
+    pub(crate) fn new(label: impl Into<String>, colour: RGBColor, line: Line) -> Self {
         Self {
             label: label.into(),
             colour,
@@ -322,19 +345,20 @@ enum YTicks {
     PlusMinusOne,
 }
 
-/// One stacked panel against time.
-struct Panel {
-    y_desc: String,
-    series: Vec<Series>,
+/// One stacked panel (against time, or the `x` of [`draw_panel`]).
+pub(crate) struct Panel {
+    pub(crate) y_desc: String,
+    pub(crate) series: Vec<Series>,
     /// Fixed y range; `None`: fitted to the data.
-    y_range: Option<Range<f64>>,
+    pub(crate) y_range: Option<Range<f64>>,
     /// With a fitted range, keep 0 as its lower end (error angles).
-    from_zero: bool,
+    pub(crate) from_zero: bool,
     ticks: YTicks,
 }
 
 impl Panel {
-    fn new(y_desc: impl Into<String>) -> Self {
+    /// An empty panel, y fitted to the data.
+    pub(crate) fn new(y_desc: impl Into<String>) -> Self {
         Self {
             y_desc: y_desc.into(),
             series: Vec::new(),
@@ -699,7 +723,7 @@ impl<'a> Plot<'a> {
 
 /// Width of the solid lines of the `k`-th of `n` runs: 2 px for the last ones (on top),
 /// 3 px for the first ones (underneath), so a curve identical to a later one still shows.
-fn solid_width(k: usize, n: usize) -> u32 {
+pub(crate) fn solid_width(k: usize, n: usize) -> u32 {
     if n > 1 && 2 * k < n - 1 { 3 } else { 2 }
 }
 
@@ -1057,13 +1081,20 @@ fn jump_markers(r: &Record, offset: f64) -> Vec<(f64, f64)> {
 // ---------------------------------------------------------------------------------------
 // Drawing
 
-/// Title and legend on top of the figure; returns the area left for the panels.
-fn frame<DB: DrawingBackend>(
+/// Title and legend on top of the figure; returns the area left for the panels. Lines of
+/// `caption` after the first are drawn smaller (a subtitle).
+pub(crate) fn frame<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     caption: &str,
     legend: &[LegendEntry],
 ) -> Result<DrawingArea<DB, Shift>> {
-    let area = root.titled(caption, font(26.0)).drawn()?;
+    let mut lines = caption.lines();
+    let mut area = root
+        .titled(lines.next().unwrap_or_default(), font(26.0))
+        .drawn()?;
+    for line in lines {
+        area = area.titled(line, font(18.0)).drawn()?;
+    }
     let style = font(17.0);
     let (width, _) = area.dim_in_pixel();
     let (sample, gap, pad, row_h) = (34_i32, 28_i32, 8_i32, 26_i32);
@@ -1121,6 +1152,7 @@ fn draw_key<DB: DrawingBackend>(
         Line::Faint => area.draw(&PathElement::new(ends, c.mix(0.45).stroke_width(1))),
         Line::Guide => area.draw(&PathElement::new(ends, c.mix(0.6).stroke_width(1))),
         Line::Dashed => area.draw(&DashedPathElement::new(ends, 7, 4, c.stroke_width(2))),
+        Line::Dotted => area.draw(&DashedPathElement::new(ends, 2, 4, c.stroke_width(2))),
         Line::Thin => area.draw(&PathElement::new(ends, c.mix(0.5).stroke_width(1))),
         Line::Marker => area.draw(&Circle::new((x + len / 2, y), 4, c.stroke_width(2))),
     }
@@ -1128,7 +1160,7 @@ fn draw_key<DB: DrawingBackend>(
 }
 
 /// The y range of a panel: fixed, or fitted to its data with a margin.
-fn fit_range(panel: &Panel) -> Range<f64> {
+pub(crate) fn fit_range(panel: &Panel) -> Range<f64> {
     if let Some(range) = &panel.y_range {
         return range.clone();
     }
@@ -1145,7 +1177,7 @@ fn fit_range(panel: &Panel) -> Range<f64> {
 }
 
 /// `lo..hi` with 5 % margins; a sensible range when empty or degenerate.
-fn pad_range(lo: f64, hi: f64) -> Range<f64> {
+pub(crate) fn pad_range(lo: f64, hi: f64) -> Range<f64> {
     if !(lo.is_finite() && hi.is_finite()) || hi < lo {
         return -1.0..1.0;
     }
@@ -1159,7 +1191,7 @@ fn pad_range(lo: f64, hi: f64) -> Range<f64> {
 }
 
 /// A tick label on an axis spanning `span`: the decimals the tick step needs, no `-0`.
-fn tick_label(v: f64, span: f64) -> String {
+pub(crate) fn tick_label(v: f64, span: f64) -> String {
     let step = (span / 8.0).abs();
     let decimals = if step.is_finite() && step > 0.0 {
         (1.0 - step.log10().floor()).clamp(0.0, 9.0) as usize
@@ -1197,8 +1229,19 @@ fn draw_time_panel<DB: DrawingBackend>(
     t: Range<f64>,
     bottom: bool,
 ) -> Result<()> {
+    draw_panel(area, panel, t, bottom.then_some("t [s]"))
+}
+
+/// One panel against `x`; `x_desc` (the bottom panel's) describes the x axis.
+pub(crate) fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    x: Range<f64>,
+    x_desc: Option<&str>,
+) -> Result<()> {
+    let bottom = x_desc.is_some();
     let y = fit_range(panel);
-    let (t_span, y_span) = (t.end - t.start, y.end - y.start);
+    let (x_span, y_span) = (x.end - x.start, y.end - y.start);
     let mut chart = ChartBuilder::on(area)
         .margin_left(12)
         .margin_right(28)
@@ -1206,9 +1249,9 @@ fn draw_time_panel<DB: DrawingBackend>(
         .margin_bottom(if bottom { 8 } else { 2 })
         .x_label_area_size(if bottom { 52 } else { 30 })
         .y_label_area_size(96)
-        .build_cartesian_2d(t, y)
+        .build_cartesian_2d(x, y)
         .drawn()?;
-    let x_label = |v: &f64| tick_label(*v, t_span);
+    let x_label = |v: &f64| tick_label(*v, x_span);
     let y_label = |v: &f64| match panel.ticks {
         YTicks::Auto => tick_label(*v, y_span),
         YTicks::PlusMinusOne if (v - 1.0).abs() < 1e-9 => "+1".to_string(),
@@ -1229,8 +1272,8 @@ fn draw_time_panel<DB: DrawingBackend>(
         })
         .x_label_formatter(&x_label)
         .y_label_formatter(&y_label);
-    if bottom {
-        mesh.x_desc("t [s]");
+    if let Some(desc) = x_desc {
+        mesh.x_desc(desc);
     }
     mesh.draw().drawn()?;
     draw_series(&mut chart, &panel.series)
@@ -1261,6 +1304,9 @@ fn draw_series<DB: DrawingBackend>(
                         .map(|_| ()),
                     Line::Dashed => chart
                         .draw_series(DashedLineSeries::new(points, 7, 4, c.stroke_width(2)))
+                        .map(|_| ()),
+                    Line::Dotted => chart
+                        .draw_series(DashedLineSeries::new(points, 2, 4, c.stroke_width(2)))
                         .map(|_| ()),
                     Line::Thin => chart
                         .draw_series(LineSeries::new(points, c.mix(0.5).stroke_width(1)))

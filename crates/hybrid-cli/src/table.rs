@@ -1,7 +1,9 @@
-//! The metrics table `hybrid run` prints: one row per metric, one column per controller,
-//! as a Markdown table (readable in a terminal, pastable into notes and issues).
+//! The metrics table `hybrid run` prints (one row per metric, one column per controller)
+//! and the summary `hybrid campaign` prints (one row per group), as Markdown tables
+//! (readable in a terminal, pastable into notes and issues).
 
 use comfy_table::{CellAlignment, Table, presets};
+use quad_sim::campaign::GroupSummary;
 use quad_sim::{Metrics, RunResult, Scenario};
 
 /// The line above the table.
@@ -108,6 +110,82 @@ pub fn metrics(runs: &[RunResult]) -> Table {
         add("input faults", &|r| r.metrics.input_faults.to_string());
     }
     for i in 1..=runs.len() {
+        if let Some(col) = table.column_mut(i) {
+            col.set_cell_alignment(CellAlignment::Right);
+        }
+    }
+    table
+}
+
+/// A settling time \[s\]: `> T` when it is infinite (runs that never settle within the
+/// `duration` T), `-` when undefined.
+fn settle_cell(x: f64, duration: f64) -> String {
+    if x.is_nan() {
+        "-".into()
+    } else if x.is_infinite() {
+        format!("> {duration}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+fn number(x: f64, digits: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+fn percent(share: f64) -> String {
+    number(100.0 * share, 1)
+}
+
+/// The summary `hybrid campaign` prints: one row per group (the setting column only when
+/// something is swept); `duration` \[s\] bounds the settling times.
+pub fn campaign(summaries: &[GroupSummary], duration: f64) -> Table {
+    let mut table = Table::new();
+    table.load_preset(presets::ASCII_MARKDOWN);
+    let with_setting = summaries.iter().any(|s| !s.describe.is_empty());
+    type Cell = (&'static str, fn(&GroupSummary, f64) -> String);
+    let cells: &[Cell] = &[
+        ("runs", |s, _| s.runs.to_string()),
+        ("success %", |s, _| percent(s.success_rate)),
+        ("settle median [s]", |s, d| {
+            settle_cell(s.settle_median_s, d)
+        }),
+        ("settle p95 [s]", |s, d| settle_cell(s.settle_p95_s, d)),
+        ("settle max [s]", |s, d| settle_cell(s.settle_max_s, d)),
+        ("jumps mean", |s, _| number(s.jumps_mean, 2)),
+        ("jumps max", |s, _| s.jumps_max.to_string()),
+        ("jumped %", |s, _| percent(s.jumped_share)),
+        ("sign changes median", |s, _| {
+            number(s.sign_changes_median, 0)
+        }),
+        ("effort median", |s, _| number(s.effort_median, 4)),
+        ("unwinding median [deg]", |s, _| {
+            number(s.unwinding_median_deg, 1)
+        }),
+        ("unwinding p95 [deg]", |s, _| number(s.unwinding_p95_deg, 1)),
+        ("long way %", |s, _| percent(s.long_way_share)),
+        ("failed", |s, _| s.failed.len().to_string()),
+    ];
+    let mut header = vec!["controller"];
+    if with_setting {
+        header.push("setting");
+    }
+    header.extend(cells.iter().map(|(name, _)| *name));
+    table.set_header(header);
+    for s in summaries {
+        let mut row = vec![s.controller.clone()];
+        if with_setting {
+            row.push(s.describe.clone());
+        }
+        row.extend(cells.iter().map(|(_, f)| f(s, duration)));
+        table.add_row(row);
+    }
+    let first_number = if with_setting { 2 } else { 1 };
+    for i in first_number..first_number + cells.len() {
         if let Some(col) = table.column_mut(i) {
             col.set_cell_alignment(CellAlignment::Right);
         }

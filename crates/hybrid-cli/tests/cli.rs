@@ -63,9 +63,11 @@ fn every_bundled_scenario_runs_prints_its_table_and_logs() {
     let _ = std::fs::remove_dir_all(&logs);
     let list = run(hybrid().arg("list"));
     assert_eq!(list.code, 0, "{}", list.stderr);
+    // the scenarios, then a blank line and the campaigns (tests/campaign.rs)
     let names: Vec<&str> = list
         .stdout
         .lines()
+        .take_while(|l| !l.is_empty())
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
     assert_eq!(names.len(), 10, "{}", list.stdout);

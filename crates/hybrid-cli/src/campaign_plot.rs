@@ -1,0 +1,628 @@
+//! The figures of `hybrid campaign` (in `DIR/plots/`), drawn with [`crate::plot`]'s fonts,
+//! colours and panels. Each title names the campaign, the seeds per group and the success
+//! criterion.
+//!
+//! - `success_vs_noise`: when the noise level is swept: success rate \[%\] against the level,
+//!   one line with markers per controller (and per other swept setting);
+//! - `settle_cdf`: always: the empirical CDF of the settling time into the criterion's band
+//!   (share of runs settled by `t`, from 0 to the duration; runs that never settle keep
+//!   a curve below 100 %), one curve per group when there are at most [`MAX_CDF_GROUPS`],
+//!   otherwise per controller at its first, middle and last setting (solid, dashed, dotted);
+//! - `delta_tradeoff`: when `delta` is swept: four panels against `delta`, chattering on top
+//!   (jumps, mean; sign changes of the command, median) and unwinding below (95th percentile
+//!   \[deg\]; share of runs that went the long way round \[%\]); controllers without a `delta`
+//!   are dashed horizontal reference lines;
+//! - `error_vs_initial`: when the initial attitude varies: success rate per 10 deg bin of
+//!   the initial error (physical angle, `min(a, 360 - a)`), curves chosen as for the CDF,
+//!   their markers spread within the bin so equal rates all show, and the runs per bin
+//!   below (every group draws the same initial attitudes).
+
+use crate::plot::{
+    Drawn, KEY, LegendEntry, Line, Panel, PlotFormat, Render, Series, colour, draw_panel,
+    ensure_font, frame, pad_range, solid_width, write_image,
+};
+use anyhow::{Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use quad_sim::Campaign;
+use quad_sim::campaign::{Axes, GroupSummary, RunRow, Setting};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// Up to this many groups the CDF and the error bins draw one curve per group.
+pub const MAX_CDF_GROUPS: usize = 8;
+/// Width of the initial-error bins \[deg\].
+pub const ERROR_BIN_DEG: f64 = 10.0;
+
+/// The colour of the success deadline.
+const DEADLINE: RGBColor = RGBColor(0, 0, 0);
+
+/// The y range of percentages, with room for markers at 0 and 100.
+const PERCENT: Range<f64> = -3.0..103.0;
+
+/// A curve to draw.
+struct Curve {
+    label: String,
+    colour: RGBColor,
+    line: Line,
+    points: Vec<(f64, f64)>,
+    markers: bool,
+}
+
+impl Curve {
+    /// Its series; the `k`-th of `n` curves (earlier ones wider, so identical curves show).
+    fn series(&self, into: &mut Vec<Series>, k: usize, n: usize) {
+        into.push(
+            Series::new(self.points.clone(), self.colour, self.line).width(solid_width(k, n)),
+        );
+        if self.markers {
+            into.push(Series::new(self.points.clone(), self.colour, Line::Marker));
+        }
+    }
+
+    fn entry(&self) -> LegendEntry {
+        LegendEntry::new(self.label.clone(), self.colour, self.line)
+    }
+}
+
+/// A horizontal reference line (a controller without the swept parameter).
+struct Reference {
+    label: String,
+    colour: RGBColor,
+    /// One value per quantity of the figure.
+    values: Vec<f64>,
+}
+
+/// The `delta_tradeoff` data: four quantities against `delta`.
+struct Tradeoff {
+    curves: [Vec<Curve>; 4],
+    references: Vec<Reference>,
+    x: Range<f64>,
+}
+
+/// The `error_vs_initial` data.
+struct ErrorBins {
+    curves: Vec<Curve>,
+    /// Runs per bin as a histogram outline (every group draws the same initial attitudes).
+    counts: Vec<(f64, f64)>,
+    /// From the first non-empty bin to the last \[deg\].
+    x: Range<f64>,
+}
+
+/// Every figure's data, ready to draw.
+pub struct Figures {
+    name: String,
+    subtitle: String,
+    duration: f64,
+    by_s: f64,
+    noise: Option<(Vec<Curve>, Range<f64>, String)>,
+    cdf: Vec<Curve>,
+    tradeoff: Option<Tradeoff>,
+    error_bins: Option<ErrorBins>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Figure {
+    SuccessVsNoise,
+    SettleCdf,
+    DeltaTradeoff,
+    ErrorVsInitial,
+}
+
+impl Figure {
+    fn name(self) -> &'static str {
+        match self {
+            Self::SuccessVsNoise => "success_vs_noise",
+            Self::SettleCdf => "settle_cdf",
+            Self::DeltaTradeoff => "delta_tradeoff",
+            Self::ErrorVsInitial => "error_vs_initial",
+        }
+    }
+
+    fn size(self) -> (u32, u32) {
+        match self {
+            Self::SuccessVsNoise | Self::SettleCdf => (1200, 800),
+            Self::DeltaTradeoff => (1200, 1350),
+            Self::ErrorVsInitial => (1200, 950),
+        }
+    }
+}
+
+/// Curves keyed by controller and the setting less one swept parameter, in group order.
+struct Keyed {
+    /// `(controller, reduced setting, label, colour index)`.
+    keys: Vec<(String, Setting, String)>,
+}
+
+impl Keyed {
+    fn new() -> Self {
+        Self { keys: Vec::new() }
+    }
+
+    /// The index of the key, added when new.
+    fn index(
+        &mut self,
+        controller: &str,
+        setting: Setting,
+        label: impl FnOnce() -> String,
+    ) -> usize {
+        if let Some(i) = self
+            .keys
+            .iter()
+            .position(|(c, s, _)| c == controller && *s == setting)
+        {
+            return i;
+        }
+        self.keys.push((controller.to_string(), setting, label()));
+        self.keys.len() - 1
+    }
+}
+
+/// `controller` or `controller, setting` from a group's description under `axes`.
+fn label(controller: &str, describe: String) -> String {
+    if describe.is_empty() {
+        controller.to_string()
+    } else {
+        format!("{controller}, {describe}")
+    }
+}
+
+/// The groups the CDF and the error bins draw: `(group, colour, line)`: every group when
+/// few, else each controller's first, middle and last.
+fn chosen_groups(campaign: &Campaign) -> Vec<(usize, RGBColor, Line)> {
+    let groups = &campaign.groups;
+    if groups.len() <= MAX_CDF_GROUPS {
+        return (0..groups.len())
+            .map(|g| (g, colour(g), Line::Solid))
+            .collect();
+    }
+    let mut controllers: Vec<&str> = Vec::new();
+    for g in groups {
+        if !controllers.contains(&g.controller.as_str()) {
+            controllers.push(&g.controller);
+        }
+    }
+    let mut chosen = Vec::new();
+    for (c, name) in controllers.iter().enumerate() {
+        let mine: Vec<usize> = (0..groups.len())
+            .filter(|&g| groups[g].controller == *name)
+            .collect();
+        let mut picks = vec![0, mine.len() / 2, mine.len() - 1];
+        picks.dedup();
+        for (k, &p) in picks.iter().enumerate() {
+            let line = [Line::Solid, Line::Dashed, Line::Dotted][k.min(2)];
+            chosen.push((mine[p], colour(c), line));
+        }
+    }
+    chosen
+}
+
+impl Figures {
+    /// The data of every figure that applies to this campaign.
+    pub fn new(campaign: &Campaign, rows: &[RunRow], summaries: &[GroupSummary]) -> Self {
+        let duration = campaign.base.file.duration_s;
+        let seeds = campaign.seeds();
+        let subtitle = format!(
+            "{seeds} seed{} per group; success: {}",
+            if seeds == 1 { "" } else { "s" },
+            campaign.success.describe()
+        );
+        let mut by_group: Vec<Vec<&RunRow>> = vec![Vec::new(); campaign.groups.len()];
+        for r in rows {
+            if let Some(v) = by_group.get_mut(r.group as usize) {
+                v.push(r);
+            }
+        }
+        let describe = |g: usize, axes: &Axes| {
+            let group = &campaign.groups[g];
+            label(&group.controller, group.describe(axes))
+        };
+
+        let noise = campaign.axes.noise_level.then(|| {
+            let axes = Axes {
+                noise_level: false,
+                ..campaign.axes
+            };
+            let mut keyed = Keyed::new();
+            let mut curves: Vec<Curve> = Vec::new();
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for s in summaries {
+                let Some(level) = s.setting.noise_level else {
+                    continue;
+                };
+                let key = Setting {
+                    noise_level: None,
+                    ..s.setting
+                };
+                let i = keyed.index(&s.controller, key, || describe(s.group, &axes));
+                if i == curves.len() {
+                    curves.push(Curve {
+                        label: keyed.keys[i].2.clone(),
+                        colour: colour(i),
+                        line: Line::Solid,
+                        points: Vec::new(),
+                        markers: true,
+                    });
+                }
+                curves[i].points.push((level, 100.0 * s.success_rate));
+                lo = lo.min(level);
+                hi = hi.max(level);
+            }
+            let mut kinds: Vec<_> = summaries
+                .iter()
+                .filter_map(|s| s.setting.noise_kind)
+                .collect();
+            kinds.dedup();
+            let x_desc = match kinds.as_slice() {
+                [k] if *k == quad_sim::scenario::AttitudeNoiseKind::Adversarial => {
+                    "adversarial noise level α".to_string()
+                }
+                [k] => format!("{} noise level σ", k.name()),
+                _ => "noise level (σ; α for adversarial noise)".to_string(),
+            };
+            (curves, pad_range(lo, hi), x_desc)
+        });
+
+        let settle_times = |g: usize| -> Vec<f64> {
+            let mut t: Vec<f64> = by_group[g]
+                .iter()
+                .filter_map(|r| campaign.success.settle_time(&r.metrics))
+                .filter(|t| t.is_finite())
+                .collect();
+            t.sort_by(f64::total_cmp);
+            t
+        };
+        let chosen = chosen_groups(campaign);
+        let cdf = chosen
+            .iter()
+            .map(|&(g, colour, line)| {
+                let n = by_group[g].len().max(1) as f64;
+                let times = settle_times(g);
+                let mut points = vec![(0.0, 0.0)];
+                let mut share = 0.0;
+                for (i, &t) in times.iter().enumerate() {
+                    points.push((t, share));
+                    share = 100.0 * (i + 1) as f64 / n;
+                    points.push((t, share));
+                }
+                points.push((duration, share));
+                Curve {
+                    label: describe(g, &campaign.axes),
+                    colour,
+                    line,
+                    points,
+                    markers: false,
+                }
+            })
+            .collect();
+
+        let tradeoff = campaign.axes.delta.then(|| {
+            let axes = Axes {
+                delta: false,
+                ..campaign.axes
+            };
+            let quantity = |s: &GroupSummary| -> [f64; 4] {
+                [
+                    s.jumps_mean,
+                    s.sign_changes_median,
+                    s.unwinding_p95_deg,
+                    100.0 * s.long_way_share,
+                ]
+            };
+            let mut keyed = Keyed::new();
+            let mut curves: [Vec<Curve>; 4] = Default::default();
+            let mut slots: Vec<Option<usize>> = Vec::new(); // key -> curve index
+            let mut references = Vec::new();
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for s in summaries {
+                let key = Setting {
+                    delta: None,
+                    ..s.setting
+                };
+                let i = keyed.index(&s.controller, key, || describe(s.group, &axes));
+                let values = quantity(s);
+                match s.setting.delta {
+                    Some(d) => {
+                        lo = lo.min(d);
+                        hi = hi.max(d);
+                        if i >= slots.len() {
+                            slots.resize(i + 1, None);
+                        }
+                        let slot = *slots[i].get_or_insert_with(|| {
+                            for c in curves.iter_mut() {
+                                c.push(Curve {
+                                    label: keyed.keys[i].2.clone(),
+                                    colour: colour(i),
+                                    line: Line::Solid,
+                                    points: Vec::new(),
+                                    markers: true,
+                                });
+                            }
+                            curves[0].len() - 1
+                        });
+                        for (q, v) in values.iter().enumerate() {
+                            if v.is_finite() {
+                                curves[q][slot].points.push((d, *v));
+                            }
+                        }
+                    }
+                    None => {
+                        if i >= slots.len() {
+                            slots.resize(i + 1, None);
+                        }
+                        references.push(Reference {
+                            label: format!("{} (no delta)", keyed.keys[i].2),
+                            colour: colour(i),
+                            values: values.to_vec(),
+                        });
+                    }
+                }
+            }
+            Tradeoff {
+                curves,
+                references,
+                x: pad_range(lo, hi),
+            }
+        });
+
+        let physical = |a: f64| a.min(360.0 - a);
+        let varies = rows.windows(2).any(|w| {
+            (physical(w[0].initial_error_deg) - physical(w[1].initial_error_deg)).abs() > 1e-9
+        });
+        let n_bins = (180.0 / ERROR_BIN_DEG).ceil() as usize;
+        let bin = |a: f64| ((physical(a) / ERROR_BIN_DEG).floor() as usize).min(n_bins - 1);
+        let centre = |b: usize| (b as f64 + 0.5) * ERROR_BIN_DEG;
+        let error_bins = varies.then(|| {
+            let n_curves = chosen.len();
+            let curves = chosen
+                .iter()
+                .enumerate()
+                .map(|(k, &(g, colour, line))| {
+                    // dodged within the bin, so equal rates of several curves all show
+                    let dodge = (k as f64 - (n_curves as f64 - 1.0) / 2.0)
+                        * (0.5 * ERROR_BIN_DEG / n_curves.max(1) as f64);
+                    let mut runs = vec![0_u64; n_bins];
+                    let mut ok = vec![0_u64; n_bins];
+                    for r in &by_group[g] {
+                        let b = bin(r.initial_error_deg);
+                        runs[b] += 1;
+                        ok[b] += u64::from(r.success);
+                    }
+                    let points = (0..n_bins)
+                        .filter(|&b| runs[b] > 0)
+                        .map(|b| (centre(b) + dodge, 100.0 * ok[b] as f64 / runs[b] as f64))
+                        .collect();
+                    Curve {
+                        label: describe(g, &campaign.axes),
+                        colour,
+                        line,
+                        points,
+                        markers: true,
+                    }
+                })
+                .collect();
+            let mut counts = vec![0_u64; n_bins];
+            for r in by_group.first().into_iter().flatten() {
+                counts[bin(r.initial_error_deg)] += 1;
+            }
+            let used: Vec<usize> = (0..n_bins).filter(|&b| counts[b] > 0).collect();
+            let (first, last) = (
+                used.first().copied().unwrap_or(0),
+                used.last().copied().unwrap_or(n_bins - 1),
+            );
+            let edge = |b: usize| b as f64 * ERROR_BIN_DEG;
+            let mut outline = vec![(edge(first), 0.0)];
+            for (b, &count) in counts.iter().enumerate().take(last + 1).skip(first) {
+                outline.push((edge(b), count as f64));
+                outline.push((edge(b + 1), count as f64));
+            }
+            outline.push((edge(last + 1), 0.0));
+            ErrorBins {
+                curves,
+                counts: outline,
+                x: edge(first)..edge(last + 1).min(180.0),
+            }
+        });
+
+        Self {
+            name: campaign.name().to_string(),
+            subtitle,
+            duration,
+            by_s: campaign.success.by_s,
+            noise,
+            cdf,
+            tradeoff,
+            error_bins,
+        }
+    }
+
+    fn figures(&self) -> Vec<Figure> {
+        let mut v = Vec::new();
+        if self.noise.is_some() {
+            v.push(Figure::SuccessVsNoise);
+        }
+        v.push(Figure::SettleCdf);
+        if self.tradeoff.is_some() {
+            v.push(Figure::DeltaTradeoff);
+        }
+        if self.error_bins.is_some() {
+            v.push(Figure::ErrorVsInitial);
+        }
+        v
+    }
+
+    /// Draw every figure into `dir` (created when missing) as `NAME.EXT`; the paths written.
+    pub fn draw(&self, dir: &Path, format: PlotFormat) -> Result<Vec<PathBuf>> {
+        ensure_font()?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the plot directory {}", dir.display()))?;
+        let mut written = Vec::new();
+        for figure in self.figures() {
+            let path = dir.join(format!("{}.{}", figure.name(), format.extension()));
+            write_image(&(self, figure), figure.size(), format, dir, &path)
+                .with_context(|| format!("cannot draw {}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+
+    fn caption(&self, what: &str) -> String {
+        format!("{}: {what}\n{}", self.name, self.subtitle)
+    }
+
+    fn success_vs_noise<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let Some((curves, x, x_desc)) = &self.noise else {
+            return Ok(());
+        };
+        let mut panel = Panel::new("success [% of runs]");
+        panel.y_range = Some(PERCENT);
+        for (k, c) in curves.iter().enumerate() {
+            c.series(&mut panel.series, k, curves.len());
+        }
+        let legend: Vec<LegendEntry> = curves.iter().map(Curve::entry).collect();
+        let body = frame(
+            root,
+            &self.caption("success rate against noise level"),
+            &legend,
+        )?;
+        draw_panel(&body, &panel, x.clone(), Some(x_desc))
+    }
+
+    fn settle_cdf<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let mut panel = Panel::new("settled [% of runs]");
+        panel.y_range = Some(PERCENT);
+        for (k, c) in self.cdf.iter().enumerate() {
+            c.series(&mut panel.series, k, self.cdf.len());
+        }
+        let mut legend: Vec<LegendEntry> = self.cdf.iter().map(Curve::entry).collect();
+        if self.by_s < self.duration {
+            panel.series.push(Series::new(
+                vec![(self.by_s, PERCENT.start), (self.by_s, PERCENT.end)],
+                DEADLINE,
+                Line::Guide,
+            ));
+            legend.push(LegendEntry::new(
+                format!("success deadline ({} s)", self.by_s),
+                DEADLINE,
+                Line::Guide,
+            ));
+        }
+        let body = frame(
+            root,
+            &self.caption("settling time into the band (empirical CDF)"),
+            &legend,
+        )?;
+        draw_panel(
+            &body,
+            &panel,
+            0.0..self.duration,
+            Some("settling time t [s]"),
+        )
+    }
+
+    fn delta_tradeoff<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let Some(t) = &self.tradeoff else {
+            return Ok(());
+        };
+        let names = [
+            "jumps per run (mean)",
+            "sign changes (median)",
+            "unwinding p95 [deg]",
+            "long way round [%]",
+        ];
+        let mut panels: Vec<Panel> = names.iter().map(|n| Panel::new(*n)).collect();
+        for (q, panel) in panels.iter_mut().enumerate() {
+            // sign changes are mostly noise-driven: a range from zero would flatten them
+            panel.from_zero = q != 1;
+            for (k, c) in t.curves[q].iter().enumerate() {
+                c.series(&mut panel.series, k, t.curves[q].len());
+            }
+            for r in &t.references {
+                if r.values[q].is_finite() {
+                    panel.series.push(Series::new(
+                        vec![(t.x.start, r.values[q]), (t.x.end, r.values[q])],
+                        r.colour,
+                        Line::Dashed,
+                    ));
+                }
+            }
+        }
+        panels[3].y_range = Some(PERCENT);
+        let mut legend: Vec<LegendEntry> = t.curves[0].iter().map(Curve::entry).collect();
+        legend.extend(
+            t.references
+                .iter()
+                .map(|r| LegendEntry::new(r.label.clone(), r.colour, Line::Dashed)),
+        );
+        let body = frame(
+            root,
+            &self.caption("the delta trade-off: chattering (top) against unwinding (bottom)"),
+            &legend,
+        )?;
+        // two themes of two panels each, a gap between them
+        let (_, h) = body.dim_in_pixel();
+        let half = i32::try_from(h / 2).unwrap_or(0);
+        let (top, bottom) = body.split_vertically(half);
+        let (bottom_gap, bottom) = bottom.split_vertically(12);
+        bottom_gap.fill(&WHITE).drawn()?;
+        for (area, pair) in [(top, &panels[0..2]), (bottom, &panels[2..4])] {
+            let areas = area.split_evenly((2, 1));
+            draw_panel(&areas[0], &pair[0], t.x.clone(), None)?;
+            draw_panel(
+                &areas[1],
+                &pair[1],
+                t.x.clone(),
+                Some("hysteresis half-width δ"),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn error_vs_initial<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let Some(e) = &self.error_bins else {
+            return Ok(());
+        };
+        let mut panel = Panel::new("success [% of runs in the bin]");
+        panel.y_range = Some(PERCENT);
+        for (k, c) in e.curves.iter().enumerate() {
+            c.series(&mut panel.series, k, e.curves.len());
+        }
+        let mut counts = Panel::new("runs per bin");
+        counts.from_zero = true;
+        counts
+            .series
+            .push(Series::new(e.counts.clone(), KEY, Line::Solid));
+        let legend: Vec<LegendEntry> = e.curves.iter().map(Curve::entry).collect();
+        let body = frame(
+            root,
+            &self.caption(&format!(
+                "success rate per {ERROR_BIN_DEG} deg bin of the initial error"
+            )),
+            &legend,
+        )?;
+        let (_, h) = body.dim_in_pixel();
+        let split = i32::try_from(h * 7 / 10).unwrap_or(0);
+        let (top, bottom) = body.split_vertically(split);
+        let x = e.x.clone();
+        draw_panel(&top, &panel, x.clone(), None)?;
+        draw_panel(
+            &bottom,
+            &counts,
+            x,
+            Some("initial attitude error (physical angle) [deg]"),
+        )
+    }
+}
+
+impl Render for (&Figures, Figure) {
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (f, figure) = *self;
+        root.fill(&WHITE).drawn()?;
+        match figure {
+            Figure::SuccessVsNoise => f.success_vs_noise(root),
+            Figure::SettleCdf => f.settle_cdf(root),
+            Figure::DeltaTradeoff => f.delta_tradeoff(root),
+            Figure::ErrorVsInitial => f.error_vs_initial(root),
+        }
+    }
+}
