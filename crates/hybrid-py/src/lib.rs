@@ -5,6 +5,7 @@
 
 use pyo3::prelude::*;
 
+mod campaign;
 mod controllers;
 mod sim;
 
@@ -28,6 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(sim::bundled_scenarios, m)?)?;
+    campaign::register(m)?;
     controllers::register(m)?;
     Ok(())
 }

@@ -8,7 +8,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use quad_sim::{Report, bundled};
 use std::ops::ControlFlow;
 
-fn scenario_error(e: quad_sim::ScenarioError) -> PyErr {
+pub(crate) fn scenario_error(e: quad_sim::ScenarioError) -> PyErr {
     ScenarioError::new_err(e.to_string())
 }
 
@@ -21,7 +21,7 @@ fn to_python<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<B
 // ------------------------------------------------------------------ Python -> TOML
 
 /// A Python value as a TOML value; `path` names it in errors.
-fn toml_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+pub(crate) fn toml_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     if obj.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(obj.extract()?));
     }
@@ -673,9 +673,32 @@ pub fn run_batch<'py>(
     let mut table = BatchTable::default();
     for (job, outcome) in jobs.iter().zip(outcomes) {
         let r = outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?;
-        table.push(job, &r).map_err(PyRuntimeError::new_err)?;
+        table.push(job, &r);
     }
     table.into_dict(py)
+}
+
+/// A metric column of a batch: counts or values (NaN where undefined).
+enum MetricColumn {
+    Int(Vec<i64>),
+    Float(Vec<f64>),
+}
+
+/// The name a scalar metric has in the metrics' `--json` document: per-axis scalars
+/// (`NAME_roll`, `NAME_pitch`, `NAME_yaw`) are the entries of the list `NAME`.
+fn json_key(name: &str) -> &str {
+    ["_roll", "_pitch", "_yaw"]
+        .iter()
+        .find_map(|axis| name.strip_suffix(axis))
+        .unwrap_or(name)
+}
+
+/// `Metrics::scalars` in the order `run_batch` has always given its columns: sorted by
+/// `--json` key, the axes of a per-axis metric together in roll, pitch, yaw order.
+fn batch_scalars(m: &quad_sim::Metrics) -> Vec<(String, quad_sim::metrics::MetricValue)> {
+    let mut s = m.scalars();
+    s.sort_by(|a, b| json_key(&a.0).cmp(json_key(&b.0))); // stable: axes keep their order
+    s
 }
 
 /// Column-wise batch results.
@@ -686,46 +709,42 @@ struct BatchTable {
     controller: Vec<String>,
     kind: Vec<String>,
     status: Vec<String>,
-    /// Metric columns in first-seen order: name -> (all integer so far, values).
-    metrics: Vec<(String, bool, Vec<f64>)>,
+    /// Metric columns (those of `Metrics::scalars`, see [`batch_scalars`]); none without
+    /// rows.
+    metrics: Vec<(String, MetricColumn)>,
 }
 
 impl BatchTable {
-    fn push(&mut self, job: &Job, r: &quad_sim::RunResult) -> Result<(), String> {
+    fn push(&mut self, job: &Job, r: &quad_sim::RunResult) {
+        use quad_sim::metrics::MetricValue;
         self.param_set.push(job.set as i64);
         self.seed.push(job.seed);
         self.controller.push(r.label.clone());
         self.kind.push(r.kind.name().into());
         self.status.push(r.status.name().into());
-        let value = serde_json::to_value(&r.metrics).map_err(|e| e.to_string())?;
-        let obj = value.as_object().ok_or("metrics are not an object")?;
-        let row = self.param_set.len() - 1;
-        let mut cells: Vec<(String, Option<f64>, bool)> = Vec::new();
-        for (k, v) in obj {
-            match v {
-                serde_json::Value::Array(items) if items.len() == 3 && k != "jump_times_s" => {
-                    for (axis, item) in ["roll", "pitch", "yaw"].iter().zip(items) {
-                        cells.push((format!("{k}_{axis}"), item.as_f64(), item.is_u64()));
-                    }
+        let scalars = batch_scalars(&r.metrics);
+        if self.metrics.is_empty() {
+            self.metrics = scalars
+                .iter()
+                .map(|(name, v)| {
+                    let col = match v {
+                        MetricValue::Int(_) => MetricColumn::Int(Vec::new()),
+                        MetricValue::Float(_) => MetricColumn::Float(Vec::new()),
+                    };
+                    (name.clone(), col)
+                })
+                .collect();
+        }
+        for ((_, col), (_, v)) in self.metrics.iter_mut().zip(scalars) {
+            match (col, v) {
+                (MetricColumn::Int(c), MetricValue::Int(i)) => {
+                    c.push(i64::try_from(i).unwrap_or(i64::MAX));
                 }
-                serde_json::Value::Array(_) => {} // variable-length: not a column
-                serde_json::Value::Null => cells.push((k.clone(), None, false)),
-                other => cells.push((k.clone(), other.as_f64(), other.is_u64())),
+                (MetricColumn::Int(c), MetricValue::Float(x)) => c.push(x as i64),
+                (MetricColumn::Float(c), MetricValue::Int(i)) => c.push(i as f64),
+                (MetricColumn::Float(c), MetricValue::Float(x)) => c.push(x),
             }
         }
-        for (name, x, int) in cells {
-            let idx = match self.metrics.iter().position(|(n, _, _)| *n == name) {
-                Some(i) => i,
-                None => {
-                    self.metrics.push((name, true, vec![f64::NAN; row]));
-                    self.metrics.len() - 1
-                }
-            };
-            let col = &mut self.metrics[idx];
-            col.1 &= int && x.is_some();
-            col.2.push(x.unwrap_or(f64::NAN));
-        }
-        Ok(())
     }
 
     fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -740,12 +759,10 @@ impl BatchTable {
         ] {
             d.set_item(name, np.call_method1("array", (col,))?)?;
         }
-        for (name, int, values) in self.metrics {
-            if int {
-                let v: Vec<i64> = values.iter().map(|x| *x as i64).collect();
-                d.set_item(name, PyArray1::from_vec(py, v))?;
-            } else {
-                d.set_item(name, PyArray1::from_vec(py, values))?;
+        for (name, col) in self.metrics {
+            match col {
+                MetricColumn::Int(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
+                MetricColumn::Float(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
             }
         }
         Ok(d)

@@ -9,14 +9,28 @@ The same Rust engine as the ``hybrid`` command, not a re-implementation:
 >>> runs["baseline"].q.shape                 # (N, 4), [w, x, y, z], body -> NED
 (3000, 4)
 
+Robustness campaigns (``scenarios/campaigns/``: one scenario over seeds, initial attitudes,
+initial rates, noise and ``delta``) run in Rust on every core, or as picklable shards on any
+executor (Dask, Ray, ``concurrent.futures``)::
+
+    result = ha.run_campaign("yaw180_seeds", seeds=100)     # every core of this machine
+    result.summary[["controller", "success_rate", "settle_median_s", "jumps_mean"]]
+    shards = ha.Campaign("delta_sweep").shards(8)
+    result = ha.merge(executor.map(ha.run_shard, shards))   # any executor, then one table
+
 Conventions: NED inertial frame, FRD body frame, quaternions ``[w, x, y, z]`` (Hamilton)
 rotating body vectors into NED, attitude error ``q_e = q_d^-1 q``; SI units (rad, rad/s,
 m, s); arrays are float64.
 """
 
+import os as _os
+import typing as _t
+
 from ._core import (
     SIGNALS,
     AntxHybridPid,
+    Campaign,
+    CampaignResult,
     Cascade,
     HybridPidLike,
     HybridTorque,
@@ -25,15 +39,21 @@ from ._core import (
     Runs,
     Scenario,
     ScenarioError,
+    Shard,
     __version__,
+    bundled_campaigns,
     bundled_scenarios,
+    merge,
     run,
     run_batch,
+    run_shard,
 )
 
 __all__ = [
     "SIGNALS",
     "AntxHybridPid",
+    "Campaign",
+    "CampaignResult",
     "Cascade",
     "HybridPidLike",
     "HybridTorque",
@@ -42,8 +62,32 @@ __all__ = [
     "Runs",
     "Scenario",
     "ScenarioError",
+    "Shard",
     "__version__",
+    "bundled_campaigns",
     "bundled_scenarios",
+    "merge",
     "run",
     "run_batch",
+    "run_campaign",
+    "run_shard",
 ]
+
+
+def run_campaign(
+    campaign: _t.Union[Campaign, str, "_os.PathLike[str]", _t.Mapping[str, _t.Any]],
+    *,
+    seeds: _t.Optional[int] = None,
+    threads: _t.Optional[int] = None,
+    progress: bool = False,
+) -> CampaignResult:
+    """Run a whole campaign on this machine: ``Campaign(campaign, seeds=seeds).run(...)``.
+
+    ``campaign``: a ``Campaign``, a path, a bundled campaign name (``bundled_campaigns()``),
+    TOML text or a dict of the TOML structure. ``seeds`` replaces the seed count per group;
+    ``threads`` defaults to one per core (the rows do not depend on it); ``progress`` shows
+    a progress bar (tqdm if installed). The GIL is released while the runs go; Ctrl-C stops
+    them and raises ``KeyboardInterrupt``.
+    """
+    return Campaign(campaign, seeds=seeds).run(threads=threads, progress=progress)
+

@@ -13,6 +13,8 @@ import numpy.typing as npt
 __version__: str
 __all__ = [
     "AntxHybridPid",
+    "Campaign",
+    "CampaignResult",
     "Cascade",
     "HybridPidLike",
     "HybridTorque",
@@ -22,10 +24,16 @@ __all__ = [
     "SIGNALS",
     "Scenario",
     "ScenarioError",
+    "Shard",
     "__version__",
+    "_restore_campaign",
+    "_restore_result",
+    "bundled_campaigns",
     "bundled_scenarios",
+    "merge",
     "run",
     "run_batch",
+    "run_shard",
 ]
 SIGNALS: list[str]
 """Names of the recorded signals, the keys of `RunResult.signals`."""
@@ -190,6 +198,186 @@ def run_batch(
 
 def bundled_scenarios() -> list[tuple[str, str]]:
     """(name, description) of every bundled scenario."""
+
+# ---------------------------------------------------------------- campaigns
+
+_CampaignLike = Union["Campaign", str, os.PathLike[str], Mapping[str, Any]]
+"""A `Campaign`, a path, a bundled campaign name, TOML text, or a dict of the TOML
+structure."""
+
+_Table = Any
+"""A pandas DataFrame when pandas is importable, else a dict of numpy arrays (column name ->
+1-D array, all the same length)."""
+
+@final
+class Campaign:
+    """A validated robustness campaign (`scenarios/campaigns/`): one scenario run over
+    seeds, initial attitudes, initial rates, noise levels and delta. Each (controller,
+    setting) is a group; each group runs every seed; run id = group * seeds + k for seed
+    first_seed + k. `seeds` replaces the file's seed count. Bad input raises
+    `ScenarioError` with the `hybrid` command's one-line message (file, field, problem)."""
+
+    def __new__(cls, campaign: _CampaignLike, *, seeds: Optional[int] = None) -> "Campaign":
+        """A path, a bundled campaign name, TOML text (contains a newline or `=`), a dict
+        or a `Campaign`."""
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]], *, seeds: Optional[int] = None) -> "Campaign":
+        """A campaign file; a named scenario is looked up beside it, then among the bundled
+        ones."""
+    @staticmethod
+    def bundled(name: str, *, seeds: Optional[int] = None) -> "Campaign": ...
+    @staticmethod
+    def from_toml(text: str, *, seeds: Optional[int] = None) -> "Campaign":
+        """Campaign TOML; a named scenario must be a bundled one (or inline `[scenario]`)."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any], *, seeds: Optional[int] = None) -> "Campaign":
+        """The TOML structure as dicts and lists (`None`: not given)."""
+    def with_seeds(self, seeds: int) -> "Campaign": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def source(self) -> str:
+        """A path, `bundled:NAME`, `<string>`, `<dict>` or `<shard>`."""
+    @property
+    def seeds(self) -> int:
+        """Seeds per group."""
+    @property
+    def first_seed(self) -> int: ...
+    @property
+    def scenario_source(self) -> str:
+        """Where the scenario came from: a path, `bundled:NAME` or `inline`."""
+    @property
+    def base_scenario(self) -> Scenario:
+        """The scenario after the overrides, all its controllers."""
+    @property
+    def groups(self) -> list[dict[str, Any]]:
+        """One dict per group, in run order: group, controller, kind, noise_kind,
+        noise_level (sigma or alpha), delta, yaw_error_deg [deg], rate_norm_rad_s [rad/s]
+        (None where not applicable or not varied), describe (str), runs (range of ids)."""
+    @property
+    def swept(self) -> list[str]:
+        """The parameters with more than one value."""
+    @property
+    def criterion(self) -> dict[str, Any]:
+        """within_deg [deg] (5 or 10), by_s [s], describe: a run succeeds when it completes
+        and its true attitude error stays within within_deg from by_s to the end."""
+    def __len__(self) -> int:
+        """Runs: groups x seeds."""
+    def run_key(self, run: int) -> tuple[int, int]:
+        """(group, seed) of run `run`."""
+    def to_toml(self) -> str:
+        """Self-contained TOML: the scenario inline, the overrides applied."""
+    def scenario(self, run: int) -> Scenario:
+        """Run `run` as a one-controller scenario; `run(c.scenario(i))` replays it with the
+        same metrics and all the signals."""
+    def shards(self, n: int) -> list["Shard"]:
+        """`n` contiguous shards of nearly equal size (fewer if there are fewer runs)."""
+    def run(self, *, threads: Optional[int] = None, progress: bool = False) -> "CampaignResult":
+        """Every run, on `threads` threads (default one per core; the rows do not depend on
+        it), GIL released; `progress`: tqdm if installed, else a line on stderr. Ctrl-C
+        raises KeyboardInterrupt."""
+    def __eq__(self, other: object, /) -> bool:
+        """Same `to_toml()`."""
+    def __hash__(self) -> int: ...
+
+@final
+class Shard:
+    """Runs start..stop of a campaign, self-contained (the campaign's `to_toml()` text) and
+    picklable by value: `executor.submit(run_shard, shard)` on concurrent.futures or Dask
+    (`Client.get_executor()`); on Ray `ray.util.multiprocessing.Pool().map(run_shard,
+    shards)` or a `@ray.remote` function calling `run_shard`; `merge` the results. Give
+    `threads=1` to `run_shard` when the executor runs one task per core."""
+
+    def __new__(
+        cls,
+        campaign_toml: str,
+        start: int,
+        stop: int,
+        index: Optional[int] = None,
+        count: Optional[int] = None,
+    ) -> "Shard": ...
+    @property
+    def campaign_toml(self) -> str: ...
+    @property
+    def campaign(self) -> Campaign: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def start(self) -> int:
+        """First run id."""
+    @property
+    def stop(self) -> int:
+        """One past the last run id."""
+    @property
+    def index(self) -> int:
+        """Position among the shards of one `Campaign.shards(n)` call."""
+    @property
+    def count(self) -> int:
+        """Number of shards that call made."""
+    @property
+    def runs(self) -> range: ...
+    def __len__(self) -> int: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+
+@final
+class CampaignResult:
+    """Rows of a campaign, a shard or merged shards (metrics only) and per-group statistics.
+    `runs` and `summary` are pandas DataFrames when pandas is importable, else dicts of
+    numpy arrays (`runs_dict()`, `summary_dict()`: always dicts); a new table per call.
+    dtypes: counts and ids int64, values float64 (NaN: undefined), flags bool, text str.
+    Picklable (the campaign TOML and the rows; NaN and inf kept)."""
+
+    @property
+    def campaign(self) -> Campaign: ...
+    @property
+    def runs(self) -> _Table:
+        """One row per run in id order: run, group, seed, controller, kind, noise_kind,
+        noise_level, delta, yaw_error_deg [deg], rate_norm_rad_s [rad/s],
+        initial_q_e_w/x/y/z, initial_error_deg [deg] (0-360; > 180: eta_e(0) < 0),
+        initial_rate_x/y/z_rad_s [rad/s], status, success, then every scalar metric by its
+        `hybrid run --json` name (per-axis: _roll, _pitch, _yaw; settle times NaN if
+        unsettled)."""
+    def runs_dict(self) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def summary(self) -> _Table:
+        """One row per group: group, controller, kind, the setting, describe, runs,
+        successes, success_rate, settle_median_s / settle_p95_s / settle_max_s [s] (inf
+        for unsettled runs; numpy's linear quantiles), final_err_max_deg [deg], worst_run,
+        worst_seed, jumps_mean / _median / _max, jumped_share, sign_changes_median,
+        total_variation_median, effort_median, unwinding_median_deg / _p95_deg / _max_deg,
+        error_rise_median_deg / _p95_deg, long_way_share, failed_runs (count), failed
+        (object: the list of (run, seed) per group)."""
+    def summary_dict(self) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def failed(self) -> list[tuple[int, int]]:
+        """(run, seed) of every run that failed the criterion, in id order."""
+    @property
+    def is_complete(self) -> bool:
+        """Every run of the campaign is here."""
+    @property
+    def run_ids(self) -> npt.NDArray[np.int64]: ...
+    def __len__(self) -> int: ...
+    def __eq__(self, other: object, /) -> bool:
+        """Same campaign and the same rows (NaN equal to NaN)."""
+
+def run_shard(shard: Shard, *, threads: Optional[int] = None) -> CampaignResult:
+    """Run one shard (default one thread per core, GIL released)."""
+
+def merge(results: Iterable[CampaignResult]) -> CampaignResult:
+    """Join shards' results: every run of one campaign exactly once, else ValueError naming
+    the missing or duplicated run, or the result from another campaign."""
+
+def bundled_campaigns() -> list[tuple[str, str]]:
+    """(name, description) of every bundled campaign."""
+
+def _restore_campaign(text: str, source: str) -> Campaign:
+    """Unpickle a Campaign."""
+
+def _restore_result(campaign_toml: str, source: str, rows: str) -> CampaignResult:
+    """Unpickle a CampaignResult."""
 
 # ---------------------------------------------------------------- the controllers
 
