@@ -24,7 +24,7 @@ use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Ty
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
-use quad_sim::campaign::{Column, ColumnValues, GroupSummary, RunRow, columns};
+use quad_sim::campaign::{Column, ColumnValues, GroupSummary, RunRow, columns, summary_columns};
 use quad_sim::{Campaign, ScenarioError, campaign::CampaignError};
 use std::io::Write;
 use std::ops::ControlFlow;
@@ -36,8 +36,6 @@ use std::time::Instant;
 pub const FAILED_FILES_PER_GROUP: usize = 10;
 /// Failed runs named on the terminal, per group.
 const FAILED_SHOWN_PER_GROUP: usize = 3;
-/// Seeds listed in `summary.csv`'s `failed_seeds`, per group.
-const FAILED_SEEDS_LISTED: usize = 20;
 /// Rows per Parquet row group.
 const PARQUET_ROW_GROUP: usize = 65_536;
 
@@ -102,17 +100,7 @@ pub fn load(arg: &str, seeds: Option<u64>) -> Result<(Campaign, String), Failure
     let Some(seeds) = seeds else {
         return Ok((campaign, source));
     };
-    // validate again with the new count, named as `Campaign::resolve` names the file
-    let (file, dir) = match source.strip_prefix("bundled:") {
-        Some(name) => (format!("scenarios/campaigns/{name}.toml (bundled)"), None),
-        None => (
-            Path::new(arg).display().to_string(),
-            Path::new(arg).parent(),
-        ),
-    };
-    let mut model = campaign.file.clone();
-    model.seeds = seeds;
-    let campaign = Campaign::from_model(model, &file, dir).map_err(|e| match e {
+    let campaign = campaign.with_seeds(seeds).map_err(|e| match e {
         ScenarioError::Invalid {
             file,
             field,
@@ -578,97 +566,9 @@ pub fn runs_parquet(cols: &[Column], campaign_toml: &str) -> parquet::errors::Re
     writer.into_inner()
 }
 
-/// The columns of `summary.csv`, in order.
-pub const SUMMARY_COLUMNS: &[&str] = &[
-    "group",
-    "controller",
-    "kind",
-    "noise_kind",
-    "noise_level",
-    "delta",
-    "yaw_error_deg",
-    "rate_norm_rad_s",
-    "describe",
-    "runs",
-    "successes",
-    "success_rate",
-    "settle_median_s",
-    "settle_p95_s",
-    "settle_max_s",
-    "final_err_max_deg",
-    "worst_run",
-    "worst_seed",
-    "jumps_mean",
-    "jumps_median",
-    "jumps_max",
-    "jumped_share",
-    "sign_changes_median",
-    "total_variation_median",
-    "effort_median",
-    "unwinding_median_deg",
-    "unwinding_p95_deg",
-    "unwinding_max_deg",
-    "error_rise_median_deg",
-    "error_rise_p95_deg",
-    "long_way_share",
-    "failed_runs",
-    "failed_seeds",
-];
-
-/// One row per group: every [`GroupSummary`] field, the setting flattened, the failed runs
-/// as a count and the first seeds.
+/// One row per group: [`quad_sim::campaign::summary_columns`].
 pub fn summary_csv(summaries: &[GroupSummary]) -> Result<Vec<u8>, csv::Error> {
-    let mut out = csv::Writer::from_writer(Vec::new());
-    out.write_record(SUMMARY_COLUMNS)?;
-    let opt = |x: Option<f64>| x.map_or_else(String::new, float_cell);
-    for s in summaries {
-        let seeds: Vec<String> = s
-            .failed
-            .iter()
-            .take(FAILED_SEEDS_LISTED)
-            .map(|(_, seed)| seed.to_string())
-            .collect();
-        let row: Vec<String> = vec![
-            s.group.to_string(),
-            s.controller.clone(),
-            s.kind.name().to_string(),
-            s.setting
-                .noise_kind
-                .map_or("none", |k| k.name())
-                .to_string(),
-            opt(s.setting.noise_level),
-            opt(s.setting.delta),
-            opt(s.setting.yaw_error_deg),
-            opt(s.setting.rate_norm_rad_s),
-            s.describe.clone(),
-            s.runs.to_string(),
-            s.successes.to_string(),
-            float_cell(s.success_rate),
-            float_cell(s.settle_median_s),
-            float_cell(s.settle_p95_s),
-            float_cell(s.settle_max_s),
-            float_cell(s.final_err_max_deg),
-            s.worst_run.to_string(),
-            s.worst_seed.to_string(),
-            float_cell(s.jumps_mean),
-            float_cell(s.jumps_median),
-            s.jumps_max.to_string(),
-            float_cell(s.jumped_share),
-            float_cell(s.sign_changes_median),
-            float_cell(s.total_variation_median),
-            float_cell(s.effort_median),
-            float_cell(s.unwinding_median_deg),
-            float_cell(s.unwinding_p95_deg),
-            float_cell(s.unwinding_max_deg),
-            float_cell(s.error_rise_median_deg),
-            float_cell(s.error_rise_p95_deg),
-            float_cell(s.long_way_share),
-            s.failed.len().to_string(),
-            seeds.join(" "),
-        ];
-        out.write_record(&row)?;
-    }
-    out.into_inner().map_err(|e| e.into_error().into())
+    runs_csv(&summary_columns(summaries))
 }
 
 #[cfg(test)]
@@ -694,7 +594,10 @@ mod tests {
                 _ => expected.push(k.clone()),
             }
         }
-        let mut got: Vec<String> = SUMMARY_COLUMNS.iter().map(|s| s.to_string()).collect();
+        let mut got: Vec<String> = summary_columns(&summaries)
+            .into_iter()
+            .map(|c| c.name)
+            .collect();
         expected.sort();
         got.sort();
         assert_eq!(got, expected);

@@ -15,7 +15,7 @@ use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString, PyTuple};
 use quad_sim::bundled;
-use quad_sim::campaign::{self as qc, CampaignError, Column, ColumnValues, GroupSummary, RunRow};
+use quad_sim::campaign::{self as qc, CampaignError, ColumnValues, RunRow};
 use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -149,10 +149,7 @@ impl Campaign {
         if seeds == self.inner.seeds() {
             return Ok(self);
         }
-        let mut model = self.inner.file.clone();
-        model.seeds = seeds;
-        let inner = qc::Campaign::from_model(model, &self.file, self.dir.as_deref())
-            .map_err(scenario_error)?;
+        let inner = self.inner.with_seeds(seeds).map_err(scenario_error)?;
         Ok(Self::wrap(inner, self.source, self.file, self.dir))
     }
 
@@ -900,63 +897,6 @@ fn same_rows(a: &[RunRow], b: &[RunRow]) -> bool {
         })
 }
 
-/// The summary table's columns: every `GroupSummary` field in declaration order, the
-/// setting flattened as in the runs table (`noise_kind` "none", NaN where not applicable),
-/// `failed` left out (a list per group, added separately).
-pub(crate) fn summary_columns(s: &[GroupSummary]) -> Vec<Column> {
-    let mut out = Vec::new();
-    let mut push = |name: &str, values: ColumnValues| {
-        out.push(Column {
-            name: name.to_string(),
-            values,
-        });
-    };
-    let u = |f: &dyn Fn(&GroupSummary) -> u64| ColumnValues::U64(s.iter().map(f).collect());
-    let x = |f: &dyn Fn(&GroupSummary) -> f64| ColumnValues::F64(s.iter().map(f).collect());
-    let t = |f: &dyn Fn(&GroupSummary) -> String| ColumnValues::Str(s.iter().map(f).collect());
-    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    push("group", u(&|g| g.group as u64));
-    push("controller", t(&|g| g.controller.clone()));
-    push("kind", t(&|g| g.kind.name().to_string()));
-    push(
-        "noise_kind",
-        t(&|g| {
-            g.setting
-                .noise_kind
-                .map_or("none", |k| k.name())
-                .to_string()
-        }),
-    );
-    push("noise_level", x(&|g| opt(g.setting.noise_level)));
-    push("delta", x(&|g| opt(g.setting.delta)));
-    push("yaw_error_deg", x(&|g| opt(g.setting.yaw_error_deg)));
-    push("rate_norm_rad_s", x(&|g| opt(g.setting.rate_norm_rad_s)));
-    push("describe", t(&|g| g.describe.clone()));
-    push("runs", u(&|g| g.runs));
-    push("successes", u(&|g| g.successes));
-    push("success_rate", x(&|g| g.success_rate));
-    push("settle_median_s", x(&|g| g.settle_median_s));
-    push("settle_p95_s", x(&|g| g.settle_p95_s));
-    push("settle_max_s", x(&|g| g.settle_max_s));
-    push("final_err_max_deg", x(&|g| g.final_err_max_deg));
-    push("worst_run", u(&|g| g.worst_run));
-    push("worst_seed", u(&|g| g.worst_seed));
-    push("jumps_mean", x(&|g| g.jumps_mean));
-    push("jumps_median", x(&|g| g.jumps_median));
-    push("jumps_max", u(&|g| u64::from(g.jumps_max)));
-    push("jumped_share", x(&|g| g.jumped_share));
-    push("sign_changes_median", x(&|g| g.sign_changes_median));
-    push("total_variation_median", x(&|g| g.total_variation_median));
-    push("effort_median", x(&|g| g.effort_median));
-    push("unwinding_median_deg", x(&|g| g.unwinding_median_deg));
-    push("unwinding_p95_deg", x(&|g| g.unwinding_p95_deg));
-    push("unwinding_max_deg", x(&|g| g.unwinding_max_deg));
-    push("error_rise_median_deg", x(&|g| g.error_rise_median_deg));
-    push("error_rise_p95_deg", x(&|g| g.error_rise_p95_deg));
-    push("long_way_share", x(&|g| g.long_way_share));
-    out
-}
-
 /// A numpy array of a column: `U64` as int64 (uint64 only if a value does not fit), `F64`
 /// float64, `Bool` bool, `Str` numpy unicode.
 fn column_array<'py>(py: Python<'py>, values: ColumnValues) -> PyResult<Bound<'py, PyAny>> {
@@ -1029,7 +969,7 @@ impl CampaignResult {
 
     fn summary_table<'py>(&self, py: Python<'py>, dict: bool) -> PyResult<Bound<'py, PyAny>> {
         let s = self.campaign.inner.summarize(&self.rows);
-        let mut cols = summary_columns(&s)
+        let mut cols = qc::summary_columns(&s)
             .into_iter()
             .map(|c| Ok((c.name, column_array(py, c.values)?)))
             .collect::<PyResult<Vec<_>>>()?;
@@ -1038,14 +978,6 @@ impl CampaignResult {
         for (i, g) in s.iter().enumerate() {
             failed.set_item(i, PyList::new(py, &g.failed)?)?;
         }
-        let counts: Vec<i64> = s
-            .iter()
-            .map(|g| i64::try_from(g.failed.len()).unwrap_or(i64::MAX))
-            .collect();
-        cols.push((
-            "failed_runs".to_string(),
-            PyArray1::from_vec(py, counts).into_any(),
-        ));
         cols.push(("failed".to_string(), failed));
         table(py, cols, dict)
     }
@@ -1090,9 +1022,10 @@ impl CampaignResult {
     /// `total_variation_median`, `effort_median` [(command unit)^2 s],
     /// `unwinding_median_deg`, `unwinding_p95_deg`, `unwinding_max_deg`,
     /// `error_rise_median_deg`, `error_rise_p95_deg` [deg], `long_way_share`,
-    /// `failed_runs` (how many failed the criterion: `runs - successes`, as in the CLI's
-    /// `summary.csv`) and `failed` (object column: per group the list of `(run, seed)` that
-    /// failed, in id order; the CLI's `failed_seeds` lists the first 20 seeds).
+    /// `failed_runs` (how many failed the criterion: `runs - successes`), `failed_seeds`
+    /// (the first 20, space-separated; these two as in the CLI's `summary.csv`) and
+    /// `failed` (object column: per group the list of `(run, seed)` that failed, in id
+    /// order).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.summary_table(py, false)
@@ -1260,27 +1193,6 @@ mod tests {
         let mut model = c.file.clone();
         model.seeds = 2;
         qc::Campaign::from_model(model, "small", None).unwrap()
-    }
-
-    #[test]
-    fn the_summary_has_every_field_of_group_summary() {
-        let c = small();
-        let rows = c.run(0..4, 1, &|_| ControlFlow::Continue(())).unwrap();
-        let s = c.summarize(&rows);
-        let names: Vec<String> = summary_columns(&s).into_iter().map(|c| c.name).collect();
-        let value = serde_json::to_value(&s[0]).unwrap();
-        for (key, v) in value.as_object().unwrap() {
-            if key == "setting" {
-                for k in v.as_object().unwrap().keys() {
-                    assert!(names.contains(k), "setting.{k} missing");
-                }
-            } else if key != "failed" {
-                assert!(names.contains(key), "{key} missing");
-            }
-        }
-        // and nothing else: the setting's fields plus the summary's
-        let settings = value["setting"].as_object().unwrap().len();
-        assert_eq!(names.len(), value.as_object().unwrap().len() - 2 + settings);
     }
 
     #[test]

@@ -457,7 +457,8 @@ def test_the_cli_gives_the_same_errors_and_tables(tmp_path):
     for name, mine in (("runs", result.runs), ("summary", result.summary)):
         theirs = pd.read_csv(out_dir / f"{name}.csv", keep_default_na=False,
                              na_values={c: [""] for c in mine.columns if c not in
-                                        ("describe", "noise_kind", "controller", "kind")})
+                                        ("describe", "noise_kind", "controller", "kind",
+                                                          "failed_seeds")})
         common = [c for c in mine.columns if c != "failed"]
         assert list(theirs.columns[: len(common)]) == common, name
         for c in common:

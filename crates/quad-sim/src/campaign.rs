@@ -338,10 +338,14 @@ impl Group {
         {
             parts.push(format!("delta {d}"));
         }
-        if let Some(y) = s.yaw_error_deg {
+        if axes.yaw_error
+            && let Some(y) = s.yaw_error_deg
+        {
             parts.push(format!("yaw error {y} deg"));
         }
-        if let Some(r) = s.rate_norm_rad_s {
+        if axes.rate_norm
+            && let Some(r) = s.rate_norm_rad_s
+        {
             parts.push(format!("|omega0| {r} rad/s"));
         }
         parts.join(", ")
@@ -422,6 +426,9 @@ pub struct Campaign {
     pub axes: Axes,
     /// The success criterion.
     pub success: SuccessCriterion,
+    /// The name errors give the file (a path, `scenarios/campaigns/NAME.toml (bundled)`,
+    /// `<string>`).
+    pub origin: String,
     attitude: AttitudeDraw,
 }
 
@@ -777,7 +784,6 @@ impl Campaign {
                 format!("{runs} runs is too many (at most 1e8)"),
             ));
         }
-        let _ = file;
         Ok(Self {
             file: model,
             base,
@@ -785,6 +791,7 @@ impl Campaign {
             groups,
             axes,
             success,
+            origin: file.to_string(),
             attitude,
         })
     }
@@ -812,6 +819,20 @@ impl Campaign {
                     .into()
             },
         })
+    }
+
+    /// The same campaign with `seeds` seeds per group, validated again (errors name the
+    /// campaign's file and `seeds`). Run ids depend on the seed count.
+    pub fn with_seeds(&self, seeds: u64) -> Result<Self, ScenarioError> {
+        let mut model = self.file.clone();
+        model.seeds = seeds;
+        Self::build(
+            model,
+            self.base.clone(),
+            self.scenario_source.clone(),
+            &self.origin,
+        )
+        .map_err(invalid(&self.origin))
     }
 
     /// The campaign's name.
@@ -1482,3 +1503,77 @@ pub fn columns(rows: &[RunRow]) -> Vec<Column> {
 }
 
 pub use crate::metrics::MetricValue;
+
+/// How many failed seeds [`summary_columns`] lists per group.
+pub const FAILED_SEEDS_LISTED: usize = 20;
+
+/// The one-row-per-group table of `summaries`: every [`GroupSummary`] field in declaration
+/// order, the setting flattened, `failed` as `failed_runs` (a count) and `failed_seeds` (the
+/// first [`FAILED_SEEDS_LISTED`] seeds, space-separated). What the CLI writes to
+/// `summary.csv` and Python returns.
+pub fn summary_columns(summaries: &[GroupSummary]) -> Vec<Column> {
+    let mut out = Vec::new();
+    let mut push = |name: &str, values: ColumnValues| {
+        out.push(Column {
+            name: name.to_string(),
+            values,
+        });
+    };
+    let s = summaries;
+    let u = |f: &dyn Fn(&GroupSummary) -> u64| ColumnValues::U64(s.iter().map(f).collect());
+    let x = |f: &dyn Fn(&GroupSummary) -> f64| ColumnValues::F64(s.iter().map(f).collect());
+    let t = |f: &dyn Fn(&GroupSummary) -> String| ColumnValues::Str(s.iter().map(f).collect());
+    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    push("group", u(&|g| g.group as u64));
+    push("controller", t(&|g| g.controller.clone()));
+    push("kind", t(&|g| g.kind.name().to_string()));
+    push(
+        "noise_kind",
+        t(&|g| {
+            g.setting
+                .noise_kind
+                .map_or("none", |k| k.name())
+                .to_string()
+        }),
+    );
+    push("noise_level", x(&|g| opt(g.setting.noise_level)));
+    push("delta", x(&|g| opt(g.setting.delta)));
+    push("yaw_error_deg", x(&|g| opt(g.setting.yaw_error_deg)));
+    push("rate_norm_rad_s", x(&|g| opt(g.setting.rate_norm_rad_s)));
+    push("describe", t(&|g| g.describe.clone()));
+    push("runs", u(&|g| g.runs));
+    push("successes", u(&|g| g.successes));
+    push("success_rate", x(&|g| g.success_rate));
+    push("settle_median_s", x(&|g| g.settle_median_s));
+    push("settle_p95_s", x(&|g| g.settle_p95_s));
+    push("settle_max_s", x(&|g| g.settle_max_s));
+    push("final_err_max_deg", x(&|g| g.final_err_max_deg));
+    push("worst_run", u(&|g| g.worst_run));
+    push("worst_seed", u(&|g| g.worst_seed));
+    push("jumps_mean", x(&|g| g.jumps_mean));
+    push("jumps_median", x(&|g| g.jumps_median));
+    push("jumps_max", u(&|g| u64::from(g.jumps_max)));
+    push("jumped_share", x(&|g| g.jumped_share));
+    push("sign_changes_median", x(&|g| g.sign_changes_median));
+    push("total_variation_median", x(&|g| g.total_variation_median));
+    push("effort_median", x(&|g| g.effort_median));
+    push("unwinding_median_deg", x(&|g| g.unwinding_median_deg));
+    push("unwinding_p95_deg", x(&|g| g.unwinding_p95_deg));
+    push("unwinding_max_deg", x(&|g| g.unwinding_max_deg));
+    push("error_rise_median_deg", x(&|g| g.error_rise_median_deg));
+    push("error_rise_p95_deg", x(&|g| g.error_rise_p95_deg));
+    push("long_way_share", x(&|g| g.long_way_share));
+    push("failed_runs", u(&|g| g.failed.len() as u64));
+    push(
+        "failed_seeds",
+        t(&|g| {
+            g.failed
+                .iter()
+                .take(FAILED_SEEDS_LISTED)
+                .map(|(_, seed)| seed.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        }),
+    );
+    out
+}

@@ -348,7 +348,8 @@ class CampaignResult:
         for unsettled runs; numpy's linear quantiles), final_err_max_deg [deg], worst_run,
         worst_seed, jumps_mean / _median / _max, jumped_share, sign_changes_median,
         total_variation_median, effort_median, unwinding_median_deg / _p95_deg / _max_deg,
-        error_rise_median_deg / _p95_deg, long_way_share, failed_runs (count), failed
+        error_rise_median_deg / _p95_deg, long_way_share, failed_runs (count), failed_seeds
+        (the first 20, space-separated), failed
         (object: the list of (run, seed) per group)."""
     def summary_dict(self) -> dict[str, npt.NDArray[Any]]: ...
     @property
