@@ -30,7 +30,7 @@ fi
 "$python" scripts/check_mcap.py --hybrid target/debug/hybrid \
   --layout foxglove/hybrid-attitude-layout.json "${logs[@]}"
 
-step "Python package: build the wheel, install it in a fresh venv, pytest, the example"
+step "Python package: build the wheel, install it in a fresh venv, pytest, the examples"
 fresh=target/py-fresh
 python3 -m venv --clear "$fresh"
 "$fresh/bin/python" -m pip install --quiet --disable-pip-version-check \
@@ -38,6 +38,7 @@ python3 -m venv --clear "$fresh"
 HYBRID_BIN=target/debug/hybrid "$fresh/bin/python" -m pytest -q crates/hybrid-py/tests
 (cd target && "../$fresh/bin/python" -m mypy.stubtest hybrid_attitude)  # the .pyi stubs match
 (cd target && MPLBACKEND=Agg "../$fresh/bin/python" ../examples/python/yaw180_compare.py yaw180_compare.png)
+"$fresh/bin/python" examples/python/campaign_dask.py delta_sweep --seeds 10 --shards 4 --workers 2
 
 step "hybrid-core feature matrix: std, serde"
 cargo test -p hybrid-core --locked --no-default-features --features std --lib

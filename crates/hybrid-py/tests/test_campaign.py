@@ -458,7 +458,7 @@ def test_the_cli_gives_the_same_errors_and_tables(tmp_path):
         theirs = pd.read_csv(out_dir / f"{name}.csv", keep_default_na=False,
                              na_values={c: [""] for c in mine.columns if c not in
                                         ("describe", "noise_kind", "controller", "kind",
-                                                          "failed_seeds")})
+                                         "failed_seeds")})
         common = [c for c in mine.columns if c != "failed"]
         assert list(theirs.columns[: len(common)]) == common, name
         for c in common:
@@ -467,6 +467,31 @@ def test_the_cli_gives_the_same_errors_and_tables(tmp_path):
                 np.testing.assert_array_equal(a, b.astype(float), err_msg=f"{name}.{c}")
             else:
                 assert [str(x).lower() for x in a] == [str(x).lower() for x in b], f"{name}.{c}"
+
+
+def test_the_cli_parquet_reads_in_pandas_as_the_runs_table(tmp_path):
+    """An independent Parquet reader (pyarrow, through pandas) sees the CLI's runs.parquet
+    as the same table: names, values, NaN as null, integer and boolean types."""
+    pytest.importorskip("pyarrow")
+    hybrid = campaign_cli()
+    (tmp_path / "band5.toml").write_text(ha.Campaign.from_dict(BAND5).to_toml())
+    out = subprocess.run([hybrid, "campaign", str(tmp_path / "band5.toml"), "-o",
+                          str(tmp_path / "out"), "--format", "parquet", "--no-plots", "-q"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    theirs = pd.read_parquet(tmp_path / "out" / "runs.parquet")
+    mine = ha.Campaign.from_dict(BAND5).run().runs
+    assert list(theirs.columns) == list(mine.columns)
+    assert len(theirs) == len(mine) == 3 * 2 * 20
+    for c in mine.columns:
+        a, b = mine[c].to_numpy(), theirs[c].to_numpy()
+        if a.dtype.kind == "f":
+            np.testing.assert_array_equal(a, b.astype(float), err_msg=c)  # null -> NaN
+        else:
+            # integers (Parquet: unsigned 64-bit; Python: int64), booleans, text
+            kinds = {a.dtype.kind, b.dtype.kind}
+            assert kinds <= set("iu") or kinds == {"b"} or kinds <= set("OUT"), (c, kinds)
+            assert [str(x) for x in a] == [str(x) for x in b], c
 
 
 def test_bad_arguments_name_the_argument(yaw180):
