@@ -62,20 +62,31 @@ fn noise_sweep_the_hybrid_stays_robust_while_the_baseline_switches_more() {
     };
     for i in 0..=10 {
         let sigma = 0.01 * f64::from(i);
-        let hyb = at("hybrid", sigma);
-        // success 100 % up to sigma 0.08 (the model: 199/200 at 0.09 and 0.1)
-        if sigma <= 0.08 + 1e-9 {
+        let (hyb, base) = (at("hybrid", sigma), at("baseline", sigma));
+        // settled within 10 deg by 1.6 s (0.1 s after the noise-free 1.517 s): the hybrid
+        // in every run while the noise bound sqrt(3) sigma stays below delta = 0.11
+        // (model: 100 % up to 0.06, then 84.5, 58, 29.5, 16.5 %)
+        if sigma <= 0.06 + 1e-9 {
             assert_eq!(hyb.success_rate, 1.0, "sigma {sigma}");
         }
-        // no jump while the noise bound sqrt(3) sigma stays below delta = 0.11
         if sigma <= 0.05 + 1e-9 {
             assert_eq!(hyb.jumps_max, 0, "sigma {sigma}");
         }
-        // the baseline switches more as the noise grows (mean 18 at 0.01 .. 54 at 0.1)
+        // the baseline lags from the smallest noise on (model: 40.5 % at 0.01, 0 from 0.05)
+        if i >= 1 {
+            assert!(
+                base.success_rate <= 0.5,
+                "sigma {sigma}: {}",
+                base.success_rate
+            );
+            assert!(hyb.success_rate > base.success_rate, "sigma {sigma}");
+            assert!(hyb.settle_median_s < base.settle_median_s, "sigma {sigma}");
+        }
+        // and switches more as the noise grows (mean 18 at 0.01 .. 54 at 0.1)
         if i >= 2 {
-            let (prev, now) = (at("baseline", sigma - 0.01), at("baseline", sigma));
-            assert!(now.jumps_mean > prev.jumps_mean, "sigma {sigma}");
-            assert!(hyb.jumps_mean < 0.25 * now.jumps_mean, "sigma {sigma}");
+            let prev = at("baseline", sigma - 0.01);
+            assert!(base.jumps_mean > prev.jumps_mean, "sigma {sigma}");
+            assert!(hyb.jumps_mean < 0.25 * base.jumps_mean, "sigma {sigma}");
         }
     }
 }
