@@ -168,16 +168,19 @@ fn adversarial_noise_traps_the_baseline_from_near_180_deg_but_not_the_hybrid() {
     assert_eq!(hyb.success_rate, 1.0, "{:?}", hyb.failed);
     assert_eq!(hyb.jumps_max, 0);
     // baseline: trapped in 40.2 % of runs (model); the adversary acts for errors above
-    // 2 acos(0.1) = 168.5 deg, 38 % of a uniform 150-180 deg band
+    // 2 acos(alpha) = 168.5 deg, 38 % of a uniform 150-180 deg band, and the baseline is
+    // trapped exactly when it starts there (model: every one of the 201, none below)
     let trapped = 1.0 - base.success_rate;
     assert!((0.30..0.50).contains(&trapped), "{trapped}");
+    let edge = 2.0 * 0.1_f64.acos().to_degrees();
     for r in rows.iter().filter(|r| r.controller == "baseline") {
         if r.success {
+            assert!(r.initial_error_deg < edge + 0.5, "run {} escaped", r.run);
             continue;
         }
-        assert!(r.initial_error_deg > 160.0, "run {}", r.run);
+        assert!(r.initial_error_deg > edge - 0.5, "run {}", r.run);
         assert!(
-            r.metrics.final_att_err_deg > 150.0,
+            r.metrics.final_att_err_deg > 170.0,
             "run {}: held near 180",
             r.run
         );
