@@ -1,8 +1,8 @@
 """A bundled robustness campaign as shards on a Dask cluster, merged into one result.
 
 Each shard is self-contained (the campaign's TOML and a range of run ids), so a worker
-process anywhere rebuilds the campaign and computes its runs bit for bit as one machine
-would; `merge` checks that every run came back exactly once.
+process rebuilds the campaign and computes its runs bit for bit as one machine would (same
+build and platform); `merge` checks that every run came back exactly once.
 
     pip install ./crates/hybrid-py pandas dask distributed
     python examples/python/campaign_dask.py [CAMPAIGN] [--seeds N] [--shards K] [--workers W]

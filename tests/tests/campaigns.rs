@@ -143,8 +143,9 @@ fn uniform_initial_attitudes_only_the_continuous_cascade_unwinds() {
     }
     assert_eq!(hyb.long_way_share, 0.0);
     assert_eq!(base.long_way_share, 0.0);
-    // about half of uniform quaternions have eta_e(0) < 0 (model: 42.6 %; those near
-    // 180 deg rise by less than 10 deg)
+    // half of uniform quaternions have eta_e(0) < 0, less the 5.5 % within 10 deg of
+    // 180 deg (those rise by less than 10 deg): 44.5 % expected (model: 42.6 %, 500 runs,
+    // standard error 2.2 %)
     assert!(
         (0.35..0.55).contains(&cont.long_way_share),
         "{}",

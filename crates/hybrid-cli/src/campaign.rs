@@ -378,7 +378,16 @@ impl Outputs {
                 what
             });
         }
-        // failed runs of an earlier campaign run into the same directory would mislead
+        // results of an earlier campaign run into the same directory would mislead
+        for name in ["runs.csv", "runs.parquet"] {
+            let path = Path::new(name);
+            if !self.files.iter().any(|(n, _)| n == path) && dir.join(path).is_file() {
+                let _ = std::fs::remove_file(dir.join(path));
+            }
+        }
+        if self.plots.is_none() {
+            crate::campaign_plot::remove_stale(&dir.join("plots"), &[]);
+        }
         let failed_dir = dir.join("failed");
         let keep: Vec<&PathBuf> = self.files.iter().map(|(n, _)| n).collect();
         if let Ok(entries) = std::fs::read_dir(&failed_dir) {

@@ -110,6 +110,13 @@ enum Figure {
 }
 
 impl Figure {
+    const ALL: [Self; 4] = [
+        Self::SuccessVsNoise,
+        Self::SettleCdf,
+        Self::DeltaTradeoff,
+        Self::ErrorVsInitial,
+    ];
+
     fn name(self) -> &'static str {
         match self {
             Self::SuccessVsNoise => "success_vs_noise",
@@ -370,7 +377,9 @@ impl Figures {
             (physical(w[0].initial_error_deg) - physical(w[1].initial_error_deg)).abs() > 1e-9
         });
         let n_bins = (180.0 / ERROR_BIN_DEG).ceil() as usize;
-        let bin = |a: f64| ((physical(a) / ERROR_BIN_DEG).floor() as usize).min(n_bins - 1);
+        // a hair above the edge: a grid value of 30 deg (29.999999... after the simulation's
+        // rounding) belongs to the 30-40 deg bin
+        let bin = |a: f64| ((physical(a) / ERROR_BIN_DEG + 1e-6).floor() as usize).min(n_bins - 1);
         let centre = |b: usize| (b as f64 + 0.5) * ERROR_BIN_DEG;
         let error_bins = varies.then(|| {
             let n_curves = chosen.len();
@@ -401,9 +410,12 @@ impl Figures {
                     }
                 })
                 .collect();
+            // every run of the plotted groups (a yaw grid puts each group in its own bin)
             let mut counts = vec![0_u64; n_bins];
-            for r in by_group.first().into_iter().flatten() {
-                counts[bin(r.initial_error_deg)] += 1;
+            for &(g, _, _) in &chosen {
+                for r in &by_group[g] {
+                    counts[bin(r.initial_error_deg)] += 1;
+                }
             }
             let used: Vec<usize> = (0..n_bins).filter(|&b| counts[b] > 0).collect();
             let (first, last) = (
@@ -463,6 +475,7 @@ impl Figures {
                 .with_context(|| format!("cannot draw {}", path.display()))?;
             written.push(path);
         }
+        remove_stale(dir, &written);
         Ok(written)
     }
 
@@ -587,7 +600,7 @@ impl Figures {
         for (k, c) in e.curves.iter().enumerate() {
             c.series(&mut panel.series, k, e.curves.len());
         }
-        let mut counts = Panel::new("runs per bin");
+        let mut counts = Panel::new("runs per bin (plotted groups)");
         counts.from_zero = true;
         counts
             .series
@@ -623,6 +636,19 @@ impl Render for (&Figures, Figure) {
             Figure::SettleCdf => f.settle_cdf(root),
             Figure::DeltaTradeoff => f.delta_tradeoff(root),
             Figure::ErrorVsInitial => f.error_vs_initial(root),
+        }
+    }
+}
+
+/// Remove the figures an earlier campaign left in `dir` that are not in `keep` (a campaign
+/// draws only the figures its sweeps call for; old ones beside them would mislead).
+pub fn remove_stale(dir: &Path, keep: &[PathBuf]) {
+    for figure in Figure::ALL {
+        for format in [PlotFormat::Png, PlotFormat::Svg] {
+            let path = dir.join(format!("{}.{}", figure.name(), format.extension()));
+            if !keep.contains(&path) && path.is_file() {
+                let _ = std::fs::remove_file(&path);
+            }
         }
     }
 }

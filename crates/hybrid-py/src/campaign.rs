@@ -4,8 +4,9 @@
 //!
 //! Distribution is by value: a `Shard` carries the campaign's self-contained TOML
 //! (`Campaign::to_toml`: the scenario inline, overrides applied) and a range of run ids, so a
-//! process anywhere rebuilds the same campaign and computes the same rows, bit for bit (the
-//! random draws depend on the seed only). Results pickle as the campaign TOML plus their rows
+//! worker process rebuilds the same campaign and computes the same rows, bit for bit on the
+//! same build and platform (the random draws depend on the seed only; the platform's `sin`,
+//! `cos`, `exp` and `ln` may differ in the last bit elsewhere). Results pickle as the campaign TOML plus their rows
 //! in TOML (not JSON: TOML keeps NaN and infinities, which diverged runs may have).
 
 use crate::ScenarioError;
@@ -337,12 +338,12 @@ impl Campaign {
 
     /// The groups in run order, one dict each: `group` (index), `controller` (label),
     /// `kind` (law), the setting (`noise_kind`, `noise_level` (sigma or alpha), `delta`,
-    /// `yaw_error_deg` [deg], `rate_norm_rad_s` [rad/s]; `None` where not applicable or not
-    /// varied), `describe` (the swept values as text) and `runs` (`range` of its run ids).
+    /// `yaw_error_deg` [deg], `rate_norm_rad_s` [rad/s]; the noise and `delta` in force,
+    /// `None` where the kind has no level or the law no delta; yaw error and rate norm
+    /// `None` unless swept), `describe` (the swept values as text) and `runs` (`range` of its run ids).
     #[getter]
     fn groups<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let list = PyList::empty(py);
-        let n = self.inner.seeds();
         let range = py.import("builtins")?.getattr("range")?;
         for (i, g) in self.inner.groups.iter().enumerate() {
             let d = PyDict::new(py);
@@ -351,8 +352,8 @@ impl Campaign {
             d.set_item("kind", g.kind.name())?;
             setting_dict(&g.setting, &d)?;
             d.set_item("describe", g.describe(&self.inner.axes))?;
-            let start = i as u64 * n;
-            d.set_item("runs", range.call1((start, start + n))?)?;
+            let runs = self.inner.group_runs(i);
+            d.set_item("runs", range.call1((runs.start, runs.end))?)?;
             list.append(d)?;
         }
         Ok(list)

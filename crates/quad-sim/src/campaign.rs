@@ -52,16 +52,17 @@
 //!
 //! **Runs.** Run `id` is `group * seeds + k` for seed `first_seed + k`. [`Campaign::scenario`]
 //! gives run `id` as a plain one-controller scenario: run alone (`hybrid run`), it gives the
-//! same metrics, bit for bit, which is how a failed run is replayed.
+//! same metrics, bit for bit (same build, same platform: the draws and the simulation use
+//! the platform's `sin`, `cos`, `exp` and `ln`), which is how a failed run is replayed.
 
 use crate::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};
 use crate::metrics::Metrics;
 use crate::scenario::{
     AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, Scenario, ScenarioError, ScenarioFile,
 };
+use crate::sensors::AttitudeNoise;
 use crate::{ExitStatus, bundled};
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use hybrid_core::quat::rotation_angle;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
@@ -71,8 +72,18 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A run "went the long way round" when its attitude error rose by more than this above
-/// the initial error \[deg\] (noise alone moves it by a few degrees).
+/// the initial error \[deg\] (noise alone moves it by a few degrees). From an initial error
+/// `e`, the long way is `360 - 2 e` deg more rotation than the short one and raises the
+/// error by `180 - e`: a rise above 10 deg means at least 20 deg of extra rotation, and
+/// starts within 10 deg of 180 deg, where both ways are within 20 deg of each other, never
+/// count.
 pub const LONG_WAY_RISE_DEG: f64 = 10.0;
+
+/// At most this many (controller, setting) groups per campaign.
+pub const MAX_GROUPS: u64 = 100_000;
+
+/// At most this many runs per campaign (their rows are kept in memory).
+pub const MAX_RUNS: u64 = 10_000_000;
 
 /// The ChaCha8 stream of a seed the initial attitude is drawn from.
 pub const ATTITUDE_STREAM: u64 = 1;
@@ -246,8 +257,7 @@ pub struct CampaignFile {
     #[serde(default)]
     pub first_seed: u64,
     /// The controllers (labels) to run, default all of the scenario's.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub controllers: Vec<String>,
+    pub controllers: Option<Vec<String>>,
     /// Sweep of `delta` for the laws that have one.
     pub delta: Option<ValuesSpec>,
     /// The success criterion.
@@ -282,8 +292,10 @@ fn problem(field: impl Into<String>, reason: impl std::fmt::Display) -> Problem 
     }
 }
 
-/// The values of one group's varied parameters, as applied to its controller (`None`: not
-/// applicable or not varied).
+/// The parameters of one group as applied to its controller: the attitude noise kind and
+/// level and the `delta` in force (swept or the scenario's; `None`: no noise level for this
+/// kind, no `delta` for this law), and the swept yaw error and rate norm (`None`: not
+/// swept).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Setting {
     /// Attitude noise kind in force.
@@ -311,6 +323,19 @@ pub struct Group {
     template: ScenarioFile,
 }
 
+impl Setting {
+    /// A hashable identity (bit patterns of the values).
+    fn key(&self) -> [Option<u64>; 5] {
+        [
+            self.noise_kind.map(|k| k as u64),
+            self.noise_level.map(f64::to_bits),
+            self.delta.map(f64::to_bits),
+            self.yaw_error_deg.map(f64::to_bits),
+            self.rate_norm_rad_s.map(f64::to_bits),
+        ]
+    }
+}
+
 impl Group {
     /// The swept values of this group, e.g. `sigma 0.05, delta 0.3` (`axes` says which are
     /// swept; empty when nothing is).
@@ -320,7 +345,7 @@ impl Group {
         if axes.noise_kind {
             parts.push(
                 s.noise_kind
-                    .map_or("noise none".to_string(), |k| k.name().to_string()),
+                    .map_or("none".to_string(), |k| k.name().to_string()),
             );
         }
         if axes.noise_level
@@ -543,23 +568,56 @@ impl Campaign {
         scenario_source: String,
         file: &str,
     ) -> Result<Self, Problem> {
+        let name_ok = !model.name.is_empty()
+            && !model.name.starts_with('.')
+            && model
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        if !name_ok {
+            return Err(problem(
+                "name",
+                format!(
+                    "must be letters, digits, `_`, `-` or `.`, not starting with `.` (it names \
+                     the results directory; got {:?})",
+                    model.name
+                ),
+            ));
+        }
         if model.seeds == 0 {
             return Err(problem("seeds", "must be >= 1"));
         }
         if model.seeds > 10_000_000 {
             return Err(problem("seeds", "must be <= 10000000"));
         }
-        if model.first_seed.checked_add(model.seeds).is_none() {
-            return Err(problem("first_seed", "first_seed + seeds overflows"));
+        if model.first_seed.checked_add(model.seeds - 1).is_none() {
+            return Err(problem(
+                "first_seed",
+                "the last seed, first_seed + seeds - 1, does not fit in 64 bits",
+            ));
         }
-        let controllers =
-            crate::engine::select_controllers(&base, &model.controllers).map_err(|e| {
-                problem(
-                    "controllers",
-                    e.replace("--controller ", "")
-                        .replace(&format!("{}: ", base.file.name), ""),
-                )
-            })?;
+        let listed: &[String] = model.controllers.as_deref().unwrap_or(&[]);
+        if model.controllers.as_ref().is_some_and(Vec::is_empty) {
+            return Err(problem(
+                "controllers",
+                "must not be empty (leave it out to run every controller)",
+            ));
+        }
+        for (i, name) in listed.iter().enumerate() {
+            if listed[..i].contains(name) {
+                return Err(problem(
+                    format!("controllers[{i}]"),
+                    format!("`{name}` is listed twice"),
+                ));
+            }
+        }
+        let controllers = crate::engine::select_controllers(&base, listed).map_err(|e| {
+            problem(
+                "controllers",
+                e.replace("--controller ", "")
+                    .replace(&format!("{}: ", base.file.name), ""),
+            )
+        })?;
         let duration = base.timing.time(base.timing.steps);
         let within = model.success.within_deg.unwrap_or(10.0);
         if within != 5.0 && within != 10.0 {
@@ -720,8 +778,33 @@ impl Campaign {
             rate_norm: rates.len() > 1,
         };
 
+        if levels.iter().any(Option::is_some) && kinds.iter().all(|k| *k == AttitudeNoiseKind::None)
+        {
+            return Err(problem("noise.level", "noise kind \"none\" takes no level"));
+        }
+        let product = [
+            kinds.len(),
+            levels.len(),
+            deltas.len(),
+            yaws.len(),
+            rates.len(),
+            controllers.len(),
+        ]
+        .iter()
+        .try_fold(1_u64, |acc, &n| acc.checked_mul(n as u64));
+        match product {
+            Some(n) if n <= MAX_GROUPS => {}
+            _ => {
+                return Err(problem(
+                    "noise, delta, initial_attitude, initial_rate",
+                    format!("the sweeps make more than {MAX_GROUPS} (controller, setting) groups"),
+                ));
+            }
+        }
+
         // Groups: the product, applied per controller, each (controller, setting) once.
         let mut groups: Vec<Group> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         for &kind in &kinds {
             for &level in &levels {
                 for &delta in &deltas {
@@ -746,26 +829,29 @@ impl Campaign {
                                     .map_err(|e| {
                                         problem("scenario", format!("a setting is invalid: {}", e))
                                     })?;
+                                // the values in force, as the validated scenario has them
+                                let (noise_kind, noise_level) = match validated.sensors.attitude {
+                                    AttitudeNoise::None => (noise.map(|n| n.kind), None),
+                                    AttitudeNoise::Uniform { sigma } => {
+                                        (Some(AttitudeNoiseKind::Uniform), Some(sigma))
+                                    }
+                                    AttitudeNoise::Gaussian { sigma } => {
+                                        (Some(AttitudeNoiseKind::Gaussian), Some(sigma))
+                                    }
+                                    AttitudeNoise::Adversarial { alpha, .. } => {
+                                        (Some(AttitudeNoiseKind::Adversarial), Some(alpha))
+                                    }
+                                };
                                 let applied = Setting {
-                                    noise_kind: noise.map(|n| n.kind),
-                                    noise_level: noise.and_then(|n| match n.kind {
-                                        AttitudeNoiseKind::None => None,
-                                        AttitudeNoiseKind::Adversarial => {
-                                            Some(n.alpha.unwrap_or(0.1))
-                                        }
-                                        _ => n.sigma,
-                                    }),
+                                    noise_kind,
+                                    noise_level,
                                     delta: validated.controllers[0].delta(),
                                     yaw_error_deg: yaw,
                                     rate_norm_rad_s: rate,
                                 };
-                                let label = setup.label.clone();
-                                if !groups
-                                    .iter()
-                                    .any(|g| g.controller == label && g.setting == applied)
-                                {
+                                if seen.insert((c, applied.key())) {
                                     groups.push(Group {
-                                        controller: label,
+                                        controller: setup.label.clone(),
                                         kind: setup.kind,
                                         setting: applied,
                                         template,
@@ -778,10 +864,15 @@ impl Campaign {
             }
         }
         let runs = (groups.len() as u64).saturating_mul(model.seeds);
-        if runs > 100_000_000 {
+        if runs > MAX_RUNS {
             return Err(problem(
                 "seeds",
-                format!("{runs} runs is too many (at most 1e8)"),
+                format!(
+                    "{} groups x {} seeds = {runs} runs: at most {MAX_RUNS} per campaign (their \
+                     rows are kept in memory, about 0.5 kB each); split it with first_seed",
+                    groups.len(),
+                    model.seeds
+                ),
             ));
         }
         Ok(Self {
@@ -855,6 +946,15 @@ impl Campaign {
         self.len() == 0
     }
 
+    /// The run ids of group `g` (empty if there is no such group).
+    pub fn group_runs(&self, g: usize) -> Range<u64> {
+        if g >= self.groups.len() {
+            return 0..0;
+        }
+        let n = self.file.seeds;
+        g as u64 * n..(g as u64 + 1) * n
+    }
+
     /// Group and seed of run `id`.
     pub fn run_key(&self, id: u64) -> Option<(usize, u64)> {
         (id < self.len()).then(|| {
@@ -864,7 +964,8 @@ impl Campaign {
     }
 
     /// The campaign as a self-contained file: the scenario inline (overrides applied), so
-    /// the text alone reproduces every run anywhere (what shards carry).
+    /// the text alone reproduces every run on any machine with the same build and platform
+    /// (what shards carry).
     pub fn to_toml(&self) -> String {
         let mut f = self.file.clone();
         f.scenario = ScenarioRef::Inline(Box::new(self.base.file.clone()));
@@ -1030,7 +1131,7 @@ impl Campaign {
             kind: g.kind,
             setting: g.setting,
             initial_q_e: [q_e0.w, q_e0.i, q_e0.j, q_e0.k],
-            initial_error_deg: rotation_angle(&q_e0).to_degrees(),
+            initial_error_deg: representative_angle(&q_e0).to_degrees(),
             initial_rate_rad_s: scenario.initial.omega.into(),
             status: r.status.name().to_string(),
             success: self.success.holds(completed, &metrics),
@@ -1125,6 +1226,12 @@ fn unit_vector(rng: &mut rand_chacha::ChaCha8Rng) -> Vector3<f64> {
             return v / n;
         }
     }
+}
+
+/// The angle of `q` as a quaternion, `2 atan2(|eps|, eta)` in `[0, 2 pi]` \[rad\]: above pi
+/// when `eta < 0` (the physical rotation angle is `min(a, 2 pi - a)`).
+pub fn representative_angle(q: &UnitQuaternion<f64>) -> f64 {
+    2.0 * q.imag().norm().atan2(q.w)
 }
 
 /// `[cos(angle/2), sin(angle/2) axis]`: angles above pi give `eta < 0` (kept, not
@@ -1257,9 +1364,9 @@ pub struct GroupSummary {
     pub settle_max_s: f64,
     /// Largest final attitude error \[deg\].
     pub final_err_max_deg: f64,
-    /// The run with the largest final error.
+    /// The run with the largest final error (0 for a group with no rows, e.g. in a shard).
     pub worst_run: u64,
-    /// Its seed.
+    /// Its seed (0 for a group with no rows).
     pub worst_seed: u64,
     /// Jumps (sign switches for the baseline): mean.
     pub jumps_mean: f64,
@@ -1281,7 +1388,8 @@ pub struct GroupSummary {
     pub unwinding_p95_deg: f64,
     /// Worst \[deg\].
     pub unwinding_max_deg: f64,
-    /// Error rise (`error_rise_deg`: how far the body first turned away): median \[deg\].
+    /// Error rise (`error_rise_deg`: the largest attitude error above the initial one):
+    /// median \[deg\].
     pub error_rise_median_deg: f64,
     /// 95th percentile \[deg\].
     pub error_rise_p95_deg: f64,

@@ -745,7 +745,17 @@ impl Scenario {
             })?;
         }
         let text = toml::to_string(&tree).map_err(|e| internal(e.to_string()))?;
-        Self::from_toml_named(&text, file)
+        Self::from_toml_named(&text, file).map_err(|e| match e {
+            // positions in the generated text would point nowhere the user wrote
+            ScenarioError::Parse { file, message } => ScenarioError::Parse {
+                file,
+                message: match message.find(" (line ") {
+                    Some(at) => message[..at].to_string(),
+                    None => message,
+                },
+            },
+            other => other,
+        })
     }
 
     /// The seed.
@@ -1493,8 +1503,7 @@ fn controller(
             ));
         }
     }
-    if spec.delta.is_some() && matches!(kind, ControllerKind::Baseline | ControllerKind::Continuous)
-    {
+    if spec.delta.is_some() && !kind.has_delta() {
         return Err(problem(
             at("delta"),
             format!("`{}` has no hysteresis", kind.name()),

@@ -168,6 +168,22 @@ fn the_draws_follow_their_distributions() {
         }
     }
     assert!((above_180 - 0.4).abs() < 0.04, "{above_180}"); // 20 of 50 deg
+    // a row's initial_error_deg is that representative angle (above 180: eta_e(0) < 0)
+    let stop = AtomicBool::new(false);
+    let one = Campaign::from_toml_named(
+        &text("kind = \"error_band\"\nmin_error_deg = 200\nmax_error_deg = 200")
+            .replace("seeds = 4000", "seeds = 1"),
+        "one",
+        None,
+    )
+    .unwrap();
+    let row = one.run_one(0, &stop).unwrap();
+    assert!(
+        (row.initial_error_deg - 200.0).abs() < 1e-9,
+        "{}",
+        row.initial_error_deg
+    );
+    assert!(row.initial_q_e[0] < 0.0);
     // yaw grid: exactly a rotation about body z, one group per angle
     let c = Campaign::from_toml_named(
         &text("kind = \"yaw_grid\"\nyaw_error_deg = { from = 90, to = 270, count = 3 }"),
@@ -318,11 +334,43 @@ fn bad_campaigns_name_the_field() {
             with("seeds = 0").replace("seeds = 4\n", ""),
             "seeds: must be >= 1",
         ),
+        (with("controllers = []"), "controllers: must not be empty"),
+        (
+            with("controllers = [\"hybrid\", \"hybrid\"]"),
+            "controllers[1]: `hybrid` is listed twice",
+        ),
+        (
+            with("[noise]\nkind = \"none\"\nlevel = [0.1, 0.2]"),
+            "noise.level: noise kind \"none\" takes no level",
+        ),
+        (
+            base.replace("\"c\"", "\"../up\""),
+            "name: must be letters, digits",
+        ),
+        (
+            base.replace("\"c\"", "\"\""),
+            "name: must be letters, digits",
+        ),
+        (
+            with(
+                "delta = { from = 0, to = 1, count = 100000 }\n[noise]\nlevel = { from = 0, to = 0.1, count = 100000 }",
+            ),
+            "the sweeps make more than 100000",
+        ),
+        (
+            with("delta = { from = 0, to = 1, count = 5000 }")
+                .replace("seeds = 4", "seeds = 10000"),
+            "runs: at most 10000000 per campaign",
+        ),
     ] {
         let e = err(&text);
         assert!(e.contains(expect), "{e}\n  expected: {expect}");
         assert!(!e.contains('\n'), "one line: {e}");
     }
+    // the last seed may be u64::MAX
+    let last = format!("{base}first_seed = {}\n", u64::MAX).replace("seeds = 4", "seeds = 1");
+    let c = Campaign::from_toml_named(&last, "c.toml", None).unwrap();
+    assert_eq!(c.run_key(c.len() - 1).unwrap().1, u64::MAX);
     let e = err("name = \"c\"\nscenario = \"yaw180_noise\"\nseeds = 4\nseeds = 5");
     assert!(e.contains("line 4"), "{e}");
     assert!(matches!(
