@@ -5,6 +5,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use quad_sim::campaign::ColumnValues;
 use quad_sim::{Report, bundled};
 use std::ops::ControlFlow;
 
@@ -670,101 +671,53 @@ pub fn run_batch<'py>(
     let outcomes = py.detach(|| {
         quad_sim::batch::run_batch(&batch, options, threads, &|_| ControlFlow::Continue(()))
     });
-    let mut table = BatchTable::default();
-    for (job, outcome) in jobs.iter().zip(outcomes) {
-        let r = outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?;
-        table.push(job, &r);
+    let mut results = Vec::with_capacity(jobs.len());
+    for outcome in outcomes {
+        results.push(outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?);
     }
-    table.into_dict(py)
+    batch_dict(py, &jobs, &results)
 }
 
-/// A metric column of a batch: counts or values (NaN where undefined).
-enum MetricColumn {
-    Int(Vec<i64>),
-    Float(Vec<f64>),
-}
-
-/// The name a scalar metric has in the metrics' `--json` document: per-axis scalars
-/// (`NAME_roll`, `NAME_pitch`, `NAME_yaw`) are the entries of the list `NAME`.
-fn json_key(name: &str) -> &str {
-    ["_roll", "_pitch", "_yaw"]
-        .iter()
-        .find_map(|axis| name.strip_suffix(axis))
-        .unwrap_or(name)
-}
-
-/// `Metrics::scalars` in the order `run_batch` has always given its columns: sorted by
-/// `--json` key, the axes of a per-axis metric together in roll, pitch, yaw order.
-fn batch_scalars(m: &quad_sim::Metrics) -> Vec<(String, quad_sim::metrics::MetricValue)> {
-    let mut s = m.scalars();
-    s.sort_by(|a, b| json_key(&a.0).cmp(json_key(&b.0))); // stable: axes keep their order
-    s
-}
-
-/// Column-wise batch results.
-#[derive(Default)]
-struct BatchTable {
-    param_set: Vec<i64>,
-    seed: Vec<u64>,
-    controller: Vec<String>,
-    kind: Vec<String>,
-    status: Vec<String>,
-    /// Metric columns (those of `Metrics::scalars`, see [`batch_scalars`]); none without
-    /// rows.
-    metrics: Vec<(String, MetricColumn)>,
-}
-
-impl BatchTable {
-    fn push(&mut self, job: &Job, r: &quad_sim::RunResult) {
-        use quad_sim::metrics::MetricValue;
-        self.param_set.push(job.set as i64);
-        self.seed.push(job.seed);
-        self.controller.push(r.label.clone());
-        self.kind.push(r.kind.name().into());
-        self.status.push(r.status.name().into());
-        let scalars = batch_scalars(&r.metrics);
-        if self.metrics.is_empty() {
-            self.metrics = scalars
-                .iter()
-                .map(|(name, v)| {
-                    let col = match v {
-                        MetricValue::Int(_) => MetricColumn::Int(Vec::new()),
-                        MetricValue::Float(_) => MetricColumn::Float(Vec::new()),
-                    };
-                    (name.clone(), col)
-                })
-                .collect();
-        }
-        for ((_, col), (_, v)) in self.metrics.iter_mut().zip(scalars) {
-            match (col, v) {
-                (MetricColumn::Int(c), MetricValue::Int(i)) => {
-                    c.push(i64::try_from(i).unwrap_or(i64::MAX));
-                }
-                (MetricColumn::Int(c), MetricValue::Float(x)) => c.push(x as i64),
-                (MetricColumn::Float(c), MetricValue::Int(i)) => c.push(i as f64),
-                (MetricColumn::Float(c), MetricValue::Float(x)) => c.push(x),
+/// The batch as a dict of numpy columns: `param_set`, `seed`, `controller`, `kind`,
+/// `status`, then `quad_sim::campaign::metric_columns` (none without rows).
+fn batch_dict<'py>(
+    py: Python<'py>,
+    jobs: &[Job],
+    results: &[quad_sim::RunResult],
+) -> PyResult<Bound<'py, PyDict>> {
+    let np = py.import("numpy")?;
+    let d = PyDict::new(py);
+    let param_set: Vec<i64> = jobs.iter().map(|j| j.set as i64).collect();
+    let seed: Vec<u64> = jobs.iter().map(|j| j.seed).collect();
+    d.set_item("param_set", PyArray1::from_vec(py, param_set))?;
+    d.set_item("seed", PyArray1::from_vec(py, seed))?;
+    let text = |f: &dyn Fn(&quad_sim::RunResult) -> String| -> Vec<String> {
+        results.iter().map(f).collect()
+    };
+    for (name, col) in [
+        ("controller", text(&|r| r.label.clone())),
+        ("kind", text(&|r| r.kind.name().to_string())),
+        ("status", text(&|r| r.status.name().to_string())),
+    ] {
+        d.set_item(name, np.call_method1("array", (col,))?)?;
+    }
+    if results.is_empty() {
+        return Ok(d);
+    }
+    let metrics: Vec<&quad_sim::Metrics> = results.iter().map(|r| &r.metrics).collect();
+    for c in quad_sim::campaign::metric_columns(&metrics) {
+        match c.values {
+            ColumnValues::U64(v) => {
+                let v: Vec<i64> = v
+                    .iter()
+                    .map(|&x| i64::try_from(x).unwrap_or(i64::MAX))
+                    .collect();
+                d.set_item(c.name, PyArray1::from_vec(py, v))?;
             }
+            ColumnValues::F64(v) => d.set_item(c.name, PyArray1::from_vec(py, v))?,
+            ColumnValues::Bool(v) => d.set_item(c.name, PyArray1::from_vec(py, v))?,
+            ColumnValues::Str(v) => d.set_item(c.name, np.call_method1("array", (v,))?)?,
         }
     }
-
-    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let np = py.import("numpy")?;
-        let d = PyDict::new(py);
-        d.set_item("param_set", PyArray1::from_vec(py, self.param_set))?;
-        d.set_item("seed", PyArray1::from_vec(py, self.seed))?;
-        for (name, col) in [
-            ("controller", self.controller),
-            ("kind", self.kind),
-            ("status", self.status),
-        ] {
-            d.set_item(name, np.call_method1("array", (col,))?)?;
-        }
-        for (name, col) in self.metrics {
-            match col {
-                MetricColumn::Int(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
-                MetricColumn::Float(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
-            }
-        }
-        Ok(d)
-    }
+    Ok(d)
 }

@@ -1569,11 +1569,28 @@ pub fn columns(rows: &[RunRow]) -> Vec<Column> {
         name: "success".into(),
         values: ColumnValues::Bool(rows.iter().map(|r| r.success).collect()),
     });
-    // Metrics: their serde names, in declaration order.
-    let flat: Vec<Vec<(String, MetricValue)>> = rows.iter().map(|r| r.metrics.scalars()).collect();
-    if let Some(first) = flat.first() {
-        for (j, (name, v0)) in first.iter().enumerate() {
-            let values = match v0 {
+    out.extend(metric_columns(
+        &rows.iter().map(|r| &r.metrics).collect::<Vec<_>>(),
+    ));
+    out
+}
+
+pub use crate::metrics::MetricValue;
+
+/// The metric columns of many runs: [`Metrics::scalars`] in declaration order, counts as
+/// `U64`, values as `F64` (NaN: undefined); with no runs, the names and types of an empty
+/// run's. The metric part of [`columns`] and of Python's `run_batch`.
+pub fn metric_columns(metrics: &[&Metrics]) -> Vec<Column> {
+    let flat: Vec<Vec<(String, MetricValue)>> = metrics.iter().map(|m| m.scalars()).collect();
+    let names = flat
+        .first()
+        .cloned()
+        .unwrap_or_else(Metrics::default_scalars);
+    names
+        .into_iter()
+        .enumerate()
+        .map(|(j, (name, first))| {
+            let values = match first {
                 MetricValue::Int(_) => ColumnValues::U64(
                     flat.iter()
                         .map(|f| match f[j].1 {
@@ -1591,26 +1608,10 @@ pub fn columns(rows: &[RunRow]) -> Vec<Column> {
                         .collect(),
                 ),
             };
-            out.push(Column {
-                name: name.clone(),
-                values,
-            });
-        }
-    } else {
-        for (name, v) in Metrics::default_scalars() {
-            out.push(Column {
-                name,
-                values: match v {
-                    MetricValue::Int(_) => ColumnValues::U64(Vec::new()),
-                    MetricValue::Float(_) => ColumnValues::F64(Vec::new()),
-                },
-            });
-        }
-    }
-    out
+            Column { name, values }
+        })
+        .collect()
 }
-
-pub use crate::metrics::MetricValue;
 
 /// How many failed seeds [`summary_columns`] lists per group.
 pub const FAILED_SEEDS_LISTED: usize = 20;
