@@ -102,23 +102,16 @@ pub struct Campaign {
     /// Where it came from: a path, `bundled:NAME`, `<string>`, `<dict>` or `<shard>`.
     #[pyo3(get)]
     source: String,
-    /// The name errors give the file (a path, `scenarios/campaigns/NAME.toml (bundled)`,
-    /// `<string>`, ...).
-    file: String,
-    /// Where named scenarios are looked up first.
-    dir: Option<PathBuf>,
     /// `inner.to_toml()`: what shards carry and what identifies the campaign in `merge`.
     toml: Arc<str>,
 }
 
 impl Campaign {
-    fn wrap(inner: qc::Campaign, source: String, file: String, dir: Option<PathBuf>) -> Self {
+    fn wrap(inner: qc::Campaign, source: String) -> Self {
         let toml = inner.to_toml();
         Self {
             inner: Arc::new(inner),
             source,
-            file,
-            dir,
             toml: toml.into(),
         }
     }
@@ -132,13 +125,12 @@ impl Campaign {
     ) -> PyResult<Self> {
         let inner =
             qc::Campaign::from_toml_named(text, &file, dir.as_deref()).map_err(scenario_error)?;
-        Self::wrap(inner, source, file, dir).with_seed_count(seeds)
+        Self::wrap(inner, source).with_seed_count(seeds)
     }
 
     fn load_path(path: &Path, source: String, seeds: Option<u64>) -> PyResult<Self> {
         let inner = qc::Campaign::load(path).map_err(scenario_error)?;
-        let dir = path.parent().map(Path::to_path_buf);
-        Self::wrap(inner, source, path.display().to_string(), dir).with_seed_count(seeds)
+        Self::wrap(inner, source).with_seed_count(seeds)
     }
 
     /// The same campaign with `seeds` seeds per group (validated again, as the file would
@@ -151,18 +143,13 @@ impl Campaign {
             return Ok(self);
         }
         let inner = self.inner.with_seeds(seeds).map_err(scenario_error)?;
-        Ok(Self::wrap(inner, self.source, self.file, self.dir))
+        Ok(Self::wrap(inner, self.source))
     }
 
     /// A campaign rebuilt from `to_toml()` text (shards, pickles).
     pub(crate) fn from_self_contained(text: &str, source: &str) -> PyResult<Self> {
         let inner = qc::Campaign::from_toml_named(text, source, None).map_err(scenario_error)?;
-        Ok(Self::wrap(
-            inner,
-            source.to_string(),
-            source.to_string(),
-            None,
-        ))
+        Ok(Self::wrap(inner, source.to_string()))
     }
 
     /// Anything a user may pass as a campaign.
@@ -179,14 +166,7 @@ impl Campaign {
                 return Self::from_text(&text, "<string>".into(), None, "<string>".into(), seeds);
             }
             let (inner, source) = qc::Campaign::resolve(&text).map_err(scenario_error)?;
-            let (file, dir) = match source.strip_prefix("bundled:") {
-                Some(name) => (format!("scenarios/campaigns/{name}.toml (bundled)"), None),
-                None => (
-                    text.clone(),
-                    Path::new(&text).parent().map(Path::to_path_buf),
-                ),
-            };
-            return Self::wrap(inner, source, file, dir).with_seed_count(seeds);
+            return Self::wrap(inner, source).with_seed_count(seeds);
         }
         if let Ok(path) = obj.extract::<PathBuf>() {
             return Self::load_path(&path, path.display().to_string(), seeds);

@@ -455,6 +455,8 @@ pub struct Campaign {
     /// `<string>`).
     pub origin: String,
     attitude: AttitudeDraw,
+    /// The self-contained text ([`Campaign::to_toml`]), written at validation.
+    text: String,
 }
 
 fn invalid(file: &str) -> impl Fn(Problem) -> ScenarioError + '_ {
@@ -875,6 +877,11 @@ impl Campaign {
                 ),
             ));
         }
+        let mut inline = model.clone();
+        inline.scenario = ScenarioRef::Inline(Box::new(base.file.clone()));
+        inline.overrides = toml::Table::new();
+        let text = toml::to_string(&inline)
+            .map_err(|e| problem("scenario", format!("cannot be written back as TOML: {e}")))?;
         Ok(Self {
             file: model,
             base,
@@ -884,6 +891,7 @@ impl Campaign {
             success,
             origin: file.to_string(),
             attitude,
+            text,
         })
     }
 
@@ -967,10 +975,7 @@ impl Campaign {
     /// the text alone reproduces every run on any machine with the same build and platform
     /// (what shards carry).
     pub fn to_toml(&self) -> String {
-        let mut f = self.file.clone();
-        f.scenario = ScenarioRef::Inline(Box::new(self.base.file.clone()));
-        f.overrides = toml::Table::new();
-        toml::to_string(&f).unwrap_or_default()
+        self.text.clone()
     }
 
     /// The runs split into `n` contiguous shards of nearly equal size (fewer when there
