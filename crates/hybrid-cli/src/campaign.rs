@@ -15,8 +15,8 @@
 
 use crate::plot::PlotFormat;
 use crate::{
-    Failure, Loaded, RunOutput, check_log_path, interrupted, progress_bar_with, report_runs,
-    reveal, run_parallel, table,
+    Failure, Loaded, RunOutput, check_log_path, interrupted, keep_going, progress_bar_with,
+    report_runs, run_parallel, table,
 };
 use clap::Args;
 use parquet::basic::Compression;
@@ -27,7 +27,6 @@ use parquet::file::writer::SerializedFileWriter;
 use quad_sim::campaign::{Column, ColumnValues, GroupSummary, RunRow, columns, summary_columns};
 use quad_sim::{Campaign, ScenarioError, campaign::CampaignError};
 use std::io::Write;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -192,12 +191,7 @@ fn run_all(campaign: &Campaign, threads: usize, quiet: bool) -> Result<Vec<RunRo
     let started = Instant::now();
     let rows = campaign.run(0..campaign.len(), threads, &|_| {
         bar.inc(1);
-        reveal(&bar, started, quiet);
-        if interrupted() {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
+        keep_going(&bar, started, quiet)
     });
     bar.finish_and_clear();
     match rows {
@@ -591,7 +585,9 @@ mod tests {
     fn summary_columns_cover_every_group_summary_field() {
         let (campaign, _) = load("yaw180_seeds", Some(2)).unwrap();
         let rows = campaign
-            .run(0..campaign.len(), 1, &|_| ControlFlow::Continue(()))
+            .run(0..campaign.len(), 1, &|_| {
+                std::ops::ControlFlow::Continue(())
+            })
             .unwrap();
         let summaries = campaign.summarize(&rows);
         let value = serde_json::to_value(&summaries[0]).unwrap();

@@ -240,11 +240,17 @@ pub(crate) fn progress_bar_with(total: u64, quiet: bool, template: &str) -> Prog
     bar
 }
 
-/// Show `bar` on stderr once the work has taken a moment (indicatif stays hidden when
-/// stderr is not a terminal).
-pub(crate) fn reveal(bar: &ProgressBar, started: Instant, quiet: bool) {
+/// Called from a progress callback: shows `bar` on stderr once the work has taken a moment
+/// (unless quiet; indicatif stays hidden when stderr is not a terminal), and asks to stop
+/// on Ctrl-C.
+pub(crate) fn keep_going(bar: &ProgressBar, started: Instant, quiet: bool) -> ControlFlow<()> {
     if !quiet && bar.is_hidden() && started.elapsed() > PROGRESS_DELAY {
         bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    if interrupted() {
+        ControlFlow::Break(())
+    } else {
+        ControlFlow::Continue(())
     }
 }
 
@@ -268,12 +274,7 @@ pub(crate) fn run_parallel(
         .collect();
     let results = run_batch(&jobs, RunOptions::default(), default_threads(), &|steps| {
         bar.inc(steps);
-        reveal(&bar, started, quiet);
-        if interrupted() {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
+        keep_going(&bar, started, quiet)
     });
     bar.finish_and_clear();
     if interrupted() {
@@ -374,12 +375,7 @@ pub(crate) fn report_runs(
             &mut |done, total| {
                 bar.set_length(total);
                 bar.set_position(done);
-                reveal(&bar, started, output.quiet);
-                if interrupted() {
-                    ControlFlow::Break(())
-                } else {
-                    ControlFlow::Continue(())
-                }
+                keep_going(&bar, started, output.quiet)
             },
         );
         bar.finish_and_clear();

@@ -233,24 +233,19 @@ impl Campaign {
     #[pyo3(signature = (name, *, seeds = None))]
     fn bundled(name: &str, seeds: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
         let seeds = optional_whole(seeds.as_ref(), "seeds", 1)?;
-        let text = bundled::find_campaign(name).ok_or_else(|| {
-            ScenarioError::new_err(format!(
-                "{name}: no bundled campaign of that name (have: {})",
-                bundled::CAMPAIGNS
-                    .iter()
-                    .map(|(n, _)| *n)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
-        let name = name.strip_suffix(".toml").unwrap_or(name);
-        Self::from_text(
-            text,
-            format!("scenarios/campaigns/{name}.toml (bundled)"),
-            None,
-            format!("bundled:{name}"),
-            seeds,
-        )
+        let (inner, source) = bundled::campaign(name)
+            .ok_or_else(|| {
+                ScenarioError::new_err(format!(
+                    "{name}: no bundled campaign of that name (have: {})",
+                    bundled::CAMPAIGNS
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?
+            .map_err(scenario_error)?;
+        Self::wrap(inner, source).with_seed_count(seeds)
     }
 
     /// Parse and validate campaign TOML; a named scenario must be a bundled one (or give

@@ -129,24 +129,19 @@ impl Scenario {
     /// A bundled scenario by name (`hybrid_attitude.bundled_scenarios()` lists them).
     #[staticmethod]
     fn bundled(name: &str) -> PyResult<Self> {
-        let text = bundled::find(name).ok_or_else(|| {
-            ScenarioError::new_err(format!(
-                "{name}: no bundled scenario of that name (have: {})",
-                bundled::SCENARIOS
-                    .iter()
-                    .map(|(n, _)| *n)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
-        let name = name.strip_suffix(".toml").unwrap_or(name);
-        let inner =
-            quad_sim::Scenario::from_toml_named(text, &format!("scenarios/{name}.toml (bundled)"))
-                .map_err(scenario_error)?;
-        Ok(Self {
-            inner,
-            source: format!("bundled:{name}"),
-        })
+        let (inner, source) = bundled::scenario(name)
+            .ok_or_else(|| {
+                ScenarioError::new_err(format!(
+                    "{name}: no bundled scenario of that name (have: {})",
+                    bundled::SCENARIOS
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?
+            .map_err(scenario_error)?;
+        Ok(Self { inner, source })
     }
 
     /// The scenario's `name`.

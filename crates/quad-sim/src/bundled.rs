@@ -2,7 +2,7 @@
 //! `hybrid_attitude.run("NAME")` work from any directory. A test checks this list against
 //! the directory.
 
-use crate::{Scenario, ScenarioError};
+use crate::{Campaign, Scenario, ScenarioError};
 use std::path::Path;
 
 /// `(name, TOML text)` of every bundled scenario, sorted by name.
@@ -73,65 +73,95 @@ pub const CAMPAIGNS: &[(&str, &str)] = &[
     ),
 ];
 
+/// `(canonical name, text)` of the entry `name` (with or without `.toml`) of `list`.
+fn lookup(
+    list: &'static [(&'static str, &'static str)],
+    name: &str,
+) -> Option<(&'static str, &'static str)> {
+    let name = name.strip_suffix(".toml").unwrap_or(name);
+    list.iter().find(|(n, _)| *n == name).copied()
+}
+
 /// The bundled campaign called `name` (with or without `.toml`).
 pub fn find_campaign(name: &str) -> Option<&'static str> {
-    let name = name.strip_suffix(".toml").unwrap_or(name);
-    CAMPAIGNS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, text)| *text)
+    lookup(CAMPAIGNS, name).map(|(_, text)| text)
 }
 
 /// The bundled scenario called `name` (with or without `.toml`).
 pub fn find(name: &str) -> Option<&'static str> {
-    let name = name.strip_suffix(".toml").unwrap_or(name);
-    SCENARIOS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, text)| *text)
+    lookup(SCENARIOS, name).map(|(_, text)| text)
 }
 
-/// A scenario named the way users name one: a path to a TOML file, or a bundled name.
-/// Returns it with its source (`the/path.toml` or `bundled:NAME`).
-pub fn resolve(arg: &str) -> Result<(Scenario, String), ScenarioError> {
+/// The bundled scenario `name`, validated (errors name it
+/// `scenarios/NAME.toml (bundled)`), with its source `bundled:NAME`; `None` if there is
+/// no such bundled scenario.
+pub fn scenario(name: &str) -> Option<Result<(Scenario, String), ScenarioError>> {
+    let (name, text) = lookup(SCENARIOS, name)?;
+    let file = format!("scenarios/{name}.toml (bundled)");
+    Some(Scenario::from_toml_named(text, &file).map(|s| (s, format!("bundled:{name}"))))
+}
+
+/// The bundled campaign `name`, validated (errors name it
+/// `scenarios/campaigns/NAME.toml (bundled)`), with its source `bundled:NAME`; `None` if
+/// there is no such bundled campaign.
+pub fn campaign(name: &str) -> Option<Result<(Campaign, String), ScenarioError>> {
+    let (name, text) = lookup(CAMPAIGNS, name)?;
+    let file = format!("scenarios/campaigns/{name}.toml (bundled)");
+    Some(Campaign::from_toml_named(text, &file, None).map(|c| (c, format!("bundled:{name}"))))
+}
+
+/// Something named the way users name one: a path to a file (`load`), else a bundled name
+/// (`bundled`); `what` ("scenario", "campaign") words the error.
+pub(crate) fn resolve_with<T>(
+    arg: &str,
+    what: &str,
+    load: impl Fn(&Path) -> Result<T, ScenarioError>,
+    bundled: impl Fn(&str) -> Option<Result<(T, String), ScenarioError>>,
+) -> Result<(T, String), ScenarioError> {
     let path = Path::new(arg);
     if path.is_file() {
-        return Ok((Scenario::load(path)?, arg.to_string()));
+        return Ok((load(path)?, arg.to_string()));
     }
-    if let Some(text) = find(arg) {
-        let name = arg.strip_suffix(".toml").unwrap_or(arg);
-        let file = format!("scenarios/{name}.toml (bundled)");
-        return Ok((
-            Scenario::from_toml_named(text, &file)?,
-            format!("bundled:{name}"),
-        ));
+    if let Some(found) = bundled(arg) {
+        return found;
     }
     Err(ScenarioError::NotFound {
         name: arg.to_string(),
         reason: if path.exists() {
             "not a file".into()
         } else {
-            "no such file, and no bundled scenario of that name (`hybrid list` shows them)".into()
+            format!("no such file, and no bundled {what} of that name (`hybrid list` shows them)")
         },
     })
+}
+
+/// A scenario named the way users name one: a path to a TOML file, or a bundled name.
+/// Returns it with its source (`the/path.toml` or `bundled:NAME`).
+pub fn resolve(arg: &str) -> Result<(Scenario, String), ScenarioError> {
+    resolve_with(arg, "scenario", |p| Scenario::load(p), scenario)
 }
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    #[test]
-    fn the_list_is_the_scenarios_directory() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
-        let mut on_disk: Vec<String> = std::fs::read_dir(dir)
+    /// The `.toml` files of `scenarios/DIR`, without the extension, sorted.
+    fn toml_names_in(dir: &str) -> Vec<String> {
+        let dir = format!("{}/../../scenarios/{dir}", env!("CARGO_MANIFEST_DIR"));
+        let mut names: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .filter_map(|e| {
                 let name = e.unwrap().file_name().into_string().unwrap();
                 name.strip_suffix(".toml").map(str::to_string)
             })
             .collect();
-        on_disk.sort();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn the_list_is_the_scenarios_directory() {
         let listed: Vec<&str> = super::SCENARIOS.iter().map(|(n, _)| *n).collect();
-        assert_eq!(on_disk, listed);
+        assert_eq!(toml_names_in(""), listed);
         for (name, text) in super::SCENARIOS {
             let s = crate::Scenario::from_toml(text).unwrap();
             assert_eq!(&s.file.name, name, "a scenario's `name` is its file name");
@@ -140,17 +170,8 @@ mod tests {
 
     #[test]
     fn the_campaign_list_is_the_campaigns_directory() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/campaigns");
-        let mut on_disk: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .filter_map(|e| {
-                let name = e.unwrap().file_name().into_string().unwrap();
-                name.strip_suffix(".toml").map(str::to_string)
-            })
-            .collect();
-        on_disk.sort();
         let listed: Vec<&str> = super::CAMPAIGNS.iter().map(|(n, _)| *n).collect();
-        assert_eq!(on_disk, listed);
+        assert_eq!(toml_names_in("campaigns"), listed);
         for (name, text) in super::CAMPAIGNS {
             let c = crate::campaign::Campaign::from_toml_named(text, name, None).unwrap();
             assert_eq!(c.name(), *name, "a campaign's `name` is its file name");

@@ -526,12 +526,8 @@ impl Campaign {
                 let local = dir.map(|d| d.join(name)).filter(|p| p.is_file());
                 if let Some(p) = local {
                     (Scenario::load(&p)?, p.display().to_string())
-                } else if let Some(text) = bundled::find(name) {
-                    let n = name.strip_suffix(".toml").unwrap_or(name);
-                    (
-                        Scenario::from_toml_named(text, &format!("scenarios/{n}.toml (bundled)"))?,
-                        format!("bundled:{n}"),
-                    )
+                } else if let Some(found) = bundled::scenario(name) {
+                    found?
                 } else {
                     return Err(err(problem(
                         "scenario",
@@ -897,27 +893,7 @@ impl Campaign {
 
     /// The bundled campaign or a campaign file, named the way users name one.
     pub fn resolve(arg: &str) -> Result<(Self, String), ScenarioError> {
-        let path = Path::new(arg);
-        if path.is_file() {
-            return Ok((Self::load(path)?, arg.to_string()));
-        }
-        if let Some(text) = bundled::find_campaign(arg) {
-            let name = arg.strip_suffix(".toml").unwrap_or(arg);
-            let file = format!("scenarios/campaigns/{name}.toml (bundled)");
-            return Ok((
-                Self::from_toml_named(text, &file, None)?,
-                format!("bundled:{name}"),
-            ));
-        }
-        Err(ScenarioError::NotFound {
-            name: arg.to_string(),
-            reason: if path.exists() {
-                "not a file".into()
-            } else {
-                "no such file, and no bundled campaign of that name (`hybrid list` shows them)"
-                    .into()
-            },
-        })
+        bundled::resolve_with(arg, "campaign", |p| Self::load(p), bundled::campaign)
     }
 
     /// The same campaign with `seeds` seeds per group, validated again (errors name the
