@@ -224,7 +224,7 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     progress_bar_with(total, quiet, PROGRESS_TEMPLATE)
 }
 
-/// A hidden progress bar of `total` steps drawn with `template` (see [`reveal`]); besides
+/// A hidden progress bar of `total` steps drawn with `template` (see [`keep_going`]); besides
 /// indicatif's keys, `{rate}` is the steps per second, rounded.
 pub(crate) fn progress_bar_with(total: u64, quiet: bool, template: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
