@@ -511,7 +511,7 @@ fn zero_command(kind: CommandKind) -> Command {
 }
 
 /// A torque law on the ANT-X plant commands `tau / tau_max` (the plant clamps to +-1).
-fn adapt(command: &Command, plant: &Plant) -> Command {
+pub(crate) fn adapt(command: &Command, plant: &Plant) -> Command {
     match (command, plant) {
         (Command::Torque(tau), Plant::AntxAttitude { torque_max, .. }) => {
             Command::Moments(tau.component_div(torque_max))

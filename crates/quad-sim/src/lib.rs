@@ -37,6 +37,7 @@ pub mod bundled;
 pub mod campaign;
 pub mod controllers;
 pub mod engine;
+pub mod loops;
 pub mod metrics;
 pub mod plant;
 pub mod quadrotor;
