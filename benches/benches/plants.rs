@@ -43,9 +43,10 @@ fn plants(c: &mut Criterion) {
     let (quad, mut quad_state) = plant_of("antx_circle");
     assert!(matches!(rigid, Plant::RigidBody { .. }), "rigid body plant");
     assert!(
-        matches!(antx, Plant::AntxAttitude { .. }),
-        "ANT-X attitude plant"
+        matches!(antx, Plant::AntxIdentified(_)),
+        "ANT-X identified attitude plant"
     );
+    let antx_physical = Plant::antx_physical();
     let Plant::Quadrotor(quadrotor) = &quad else {
         unreachable!("antx_circle flies the full quadrotor")
     };
@@ -59,6 +60,7 @@ fn plants(c: &mut Criterion) {
         ("kinematic", &kinematic, state, rate),
         ("rigid_body", &rigid, rigid_state, torque),
         ("antx_attitude", &antx, antx_state, moments),
+        ("antx_physical", &antx_physical, antx_state, moments),
         ("quadrotor", &quad, quad_state, thrusts),
     ];
     for (name, plant, state, command) in cases {

@@ -55,9 +55,86 @@ fn kinematic_plant_is_exact_for_a_held_rate() {
 }
 
 #[test]
-fn antx_actuator_lags_with_its_time_constant() {
-    // A unit yaw moment step: the produced moment is 1 - exp(-t / 0.02).
+fn antx_identified_axes_follow_the_first_order_rate_model() {
+    // A held moment u from rest: omega_i(t) = (B_i u_i / -M_i) (1 - exp(M_i t)) on every
+    // axis, the axes decoupled; the attitude follows the exact kinematics.
     let plant = Plant::antx();
+    let Plant::AntxIdentified(axes) = &plant else {
+        panic!("the default ANT-X plant is the identified model")
+    };
+    assert_eq!(axes.rate_damping, Vector3::repeat(-2.6478));
+    assert_eq!(
+        axes.moment_gain.xy(),
+        hybrid_core::nalgebra::Vector2::repeat(450.71)
+    );
+    let u = Vector3::new(0.2, -0.1, 0.5);
+    let mut s = PlantState::new(UnitQuaternion::identity(), Vector3::zeros());
+    for _ in 0..50 {
+        s = plant.step(&s, &Command::Moments(u), 1e-3);
+    }
+    let t = 0.05;
+    for i in 0..3 {
+        let (m, b) = (axes.rate_damping[i], axes.moment_gain[i]);
+        let exact = b * u[i] / -m * (1.0 - (m * t).exp());
+        assert!(
+            (s.omega[i] - exact).abs() < 1e-9 * exact.abs(),
+            "axis {i}: {} vs {exact}",
+            s.omega[i]
+        );
+    }
+    // Moments beyond +-1 are clamped by the plant.
+    let big = plant.step(&s, &Command::Moments(Vector3::new(0.0, 0.0, 50.0)), 1e-3);
+    let one = plant.step(&s, &Command::Moments(Vector3::new(0.0, 0.0, 1.0)), 1e-3);
+    assert_eq!(big, one);
+}
+
+#[test]
+fn antx_identified_yaw_gain_is_the_specs_derivation() {
+    // B_z = 450.71 (0.047 / 0.166) (0.00307 / 0.00239) = 163.9 (SPEC section 4, our
+    // assumption for yaw).
+    let b_z = quad_sim::plant::ANTX_MOMENT_GAIN[2];
+    assert!((b_z - 163.9).abs() < 0.05, "{b_z}");
+}
+
+#[test]
+fn antx_identified_input_is_delayed_by_d_rate_loop_samples() {
+    // A baseline cascade from a 10 deg roll error, noise off: the controller's first command
+    // (tick 0) reaches the plant at tick d, so the rate stays exactly zero for d plant steps
+    // (rate loop at the plant rate), then moves.
+    for d in [0u32, 1, 3] {
+        let toml = format!(
+            r#"
+            name = "delay"
+            duration_s = 0.02
+            [plant]
+            kind = "antx_attitude"
+            input_delay_samples = {d}
+            [initial]
+            attitude_euler_deg = [10, 0, 0]
+            [reference]
+            kind = "hold"
+            attitude_euler_deg = [0, 0, 0]
+            [[controllers]]
+            kind = "baseline"
+            "#
+        );
+        let s = Scenario::from_toml(&toml).unwrap();
+        let r = &run_all(&s).unwrap()[0].record;
+        let moved = r.omega.iter().position(|w| w[0] != 0.0).unwrap();
+        // Row k holds the state at t_k, before step k: the command of tick 0 acts during
+        // step d, so the rate first differs from zero in row d + 1.
+        assert_eq!(moved, d as usize + 1, "d = {d}");
+        assert!(
+            r.command[0][0] < 0.0,
+            "the first command already acts against the roll"
+        );
+    }
+}
+
+#[test]
+fn antx_physical_actuator_lags_with_its_time_constant() {
+    // A unit yaw moment step: the produced moment is 1 - exp(-t / 0.02).
+    let plant = Plant::antx_physical();
     let mut s = PlantState::new(UnitQuaternion::identity(), Vector3::zeros());
     for _ in 0..20 {
         s = plant.step(&s, &Command::Moments(Vector3::new(0.0, 0.0, 1.0)), 1e-3);

@@ -327,7 +327,8 @@ fn plant_steps_do_not_allocate() {
     let antx = bundled("yaw180_noise");
     let quad = bundled("antx_circle");
     assert!(matches!(rigid.plant, Plant::RigidBody { .. }));
-    assert!(matches!(antx.plant, Plant::AntxAttitude { .. }));
+    assert!(matches!(antx.plant, Plant::AntxIdentified(_)));
+    let antx_physical = Plant::antx_physical();
     let Plant::Quadrotor(quadrotor) = &quad.plant else {
         panic!("antx_circle flies the full quadrotor")
     };
@@ -335,14 +336,17 @@ fn plant_steps_do_not_allocate() {
     let mut quad_initial = quad.initial;
     quad_initial.rotor_speed = [quadrotor.params.rotor_speed_for(hover); 4];
 
-    let cases: [PlantCase<'_>; 4] = [
+    let cases: [PlantCase<'_>; 5] = [
         ("kinematic", &Plant::Kinematic, antx.initial, |s| {
             Command::Rate(Vector3::new(s, -0.5 * s, 2.0))
         }),
         ("rigid body", &rigid.plant, rigid.initial, |s| {
             Command::Torque(Vector3::new(0.01 * s, -0.02, 0.01))
         }),
-        ("ANT-X attitude", &antx.plant, antx.initial, |s| {
+        ("ANT-X identified", &antx.plant, antx.initial, |s| {
+            Command::Moments(Vector3::new(s, -0.3, 1.5 * s))
+        }),
+        ("ANT-X physical", &antx_physical, antx.initial, |s| {
             Command::Moments(Vector3::new(s, -0.3, 1.5 * s))
         }),
         ("quadrotor", &quad.plant, quad_initial, |s| {

@@ -11,6 +11,9 @@
 //! 4. on rate-loop ticks the gyro samples and the controller steps; its command is held
 //!    (zero-order hold) until the next tick; on the quadrotor the mixer turns collective
 //!    thrust and moments into motor thrusts and reports its saturation back to the cascade;
+//!    a plant with an input delay of `d` rate-loop samples (the identified ANT-X model) is
+//!    given the command of `d` ticks before (zero before the first `d` ticks), while the
+//!    record and the metrics keep the controller's own command;
 //! 5. the row is recorded;
 //! 6. `x_(k+1)` = one plant step (RK4 or the exact exponential map) with the held command.
 //!
@@ -291,6 +294,11 @@ pub fn run_with(
         fault: false,
     };
     // The quadrotor starts with its rotors at the hover speed: command hover thrust.
+    let mut input_delay = CommandDelay::new(
+        scenario.plant.input_delay_samples(),
+        zero_command(plant_input),
+    );
+    let mut applied = zero_command(plant_input);
     let mut motor_cmd = position_loop
         .as_mut()
         .map(|p| p.mixer.mix(scenario_hover(scenario), &zero).motor_thrust_n)
@@ -361,6 +369,7 @@ pub fn run_with(
                     metrics.fault();
                 }
             }
+            applied = input_delay.push(last.command);
             if let Some(pl) = position_loop.as_mut() {
                 let collective = pl.collective();
                 let mixed = pl.mixer.mix(collective, &last.command.vector());
@@ -410,7 +419,7 @@ pub fn run_with(
         let command = if position_loop.is_some() {
             Command::MotorThrusts(motor_cmd)
         } else {
-            last.command
+            applied
         };
         let next = scenario.plant.step(&state, &command, dt);
         if !next.is_finite() {
@@ -510,10 +519,34 @@ fn zero_command(kind: CommandKind) -> Command {
     }
 }
 
-/// A torque law on the ANT-X plant commands `tau / tau_max` (the plant clamps to +-1).
+/// The commands of the last `d` rate-loop ticks: the plant acts on the oldest (a plant input
+/// delay of `d` rate-loop samples; `d = 0` passes each command through).
+#[derive(Debug, Clone)]
+struct CommandDelay {
+    line: std::collections::VecDeque<Command>,
+}
+
+impl CommandDelay {
+    /// `samples` ticks of `initial` in the line.
+    fn new(samples: u32, initial: Command) -> Self {
+        let n = samples as usize;
+        let mut line = std::collections::VecDeque::with_capacity(n + 1);
+        line.extend(std::iter::repeat_n(initial, n));
+        Self { line }
+    }
+
+    /// Push this tick's command, get the one the plant acts on now.
+    fn push(&mut self, command: Command) -> Command {
+        self.line.push_back(command);
+        self.line.pop_front().unwrap_or(command)
+    }
+}
+
+/// A torque law on the physical ANT-X plant commands `tau / tau_max` (the plant clamps to
+/// +-1). (Validation refuses torque laws on the identified model, which has no torque scale.)
 fn adapt(command: &Command, plant: &Plant) -> Command {
     match (command, plant) {
-        (Command::Torque(tau), Plant::AntxAttitude { torque_max, .. }) => {
+        (Command::Torque(tau), Plant::AntxPhysical { torque_max, .. }) => {
             Command::Moments(tau.component_div(torque_max))
         }
         _ => *command,

@@ -4,10 +4,26 @@
 //! |---|---|---|
 //! | [`Plant::Kinematic`] | body rate [rad/s] | `q_dot = 1/2 q (x) [0, omega]` (1.18), the (2.14) case |
 //! | [`Plant::RigidBody`] | torque [N m] | (1.18)-(1.19) with any SPD `J` |
-//! | [`Plant::AntxAttitude`] | normalized moments in `[-1, 1]` | first-order actuator lag `tau_m`, then `tau = diag(tau_max) u`, then (1.19) |
+//! | [`Plant::AntxIdentified`] | normalized moments in `[-1, 1]` | the lab's identified axis model: per body axis `omega_dot = M omega + B u(t - d)`, exact kinematics |
+//! | [`Plant::AntxPhysical`] | normalized moments in `[-1, 1]` | our earlier stand-in: first-order actuator lag `tau_m`, then `tau = diag(tau_max) u`, then (1.19) |
+//! | [`Plant::Quadrotor`] | motor thrusts | the full 6-DOF quadrotor ([`crate::quadrotor`]) |
 //!
-//! The ANT-X attitude plant is our stand-in for the thesis' PBSID "identified dynamics",
-//! which the thesis does not publish.
+//! **The ANT-X attitude plant** (SPEC section 4). The thesis simulates the lab's PBSID
+//! "identified dynamics" (3.1.2, 3.2.2) without publishing them. Our default,
+//! [`Plant::AntxIdentified`], is the lab's own identified axis model from a public
+//! model-identification exercise of the same lab (single-axis ANT-X simulator, input the
+//! normalized pitching moment): `M = -2.6478 1/s`, `B = 450.71 rad/s^2` per unit moment for
+//! roll and pitch, and an input delay of one rate-loop sample (the exercise delays the mixer
+//! by one sample). **Yaw is not published**: `B_z = 450.71 (0.047 / 0.166)
+//! (0.00307 / 0.00239) = 163.9 rad/s^2` (the ratio of yaw to roll torque authority and of
+//! the (3.7) inertias) and `M_z = M` are *our assumption* ([`ANTX_IDENTIFIED_YAW_IS_ASSUMED`]).
+//! The axes are decoupled (no gyroscopic term: the identified model has none), and the
+//! moments saturate at `+-1` before the delay.
+//!
+//! [`Plant::AntxPhysical`] is the stand-in we used before: a first-order actuator lag into
+//! `tau = diag(tau_max) u` on the rigid body with `J` of (3.7). A unit moment gives it only
+//! `0.166 / 0.00307 = 54 rad/s^2`, 8.3 times less than the identified `B`: a fair model of a
+//! heavier airframe, kept so the two can be compared (`model = "physical"` in a scenario).
 //!
 //! Integration: the kinematic plant with its rate held over a step is integrated exactly by
 //! the exponential map; the others by classical RK4 on `(q, omega, actuator)` with the
@@ -24,8 +40,21 @@ pub const ANTX_INERTIA_DIAG: [f64; 3] = [0.00307, 0.00307, 0.00239];
 /// ANT-X torque for a normalized moment of 1 (half of `T_max` differential per motor)
 /// [N m] (SPEC section 4).
 pub const ANTX_TORQUE_MAX: [f64; 3] = [0.166, 0.166, 0.047];
-/// ANT-X attitude-plant actuator time constant \[s\] (SPEC section 4).
+/// ANT-X physical attitude plant: actuator time constant \[s\] (SPEC section 4).
 pub const ANTX_ACTUATOR_TIME_CONSTANT: f64 = 0.02;
+/// ANT-X identified axis model: rate damping `M` per axis (roll, pitch, yaw) [1/s] (SPEC
+/// section 4; yaw assumed equal to roll and pitch).
+pub const ANTX_RATE_DAMPING: [f64; 3] = [-2.6478, -2.6478, -2.6478];
+/// ANT-X identified axis model: moment effectiveness `B` per axis (roll, pitch, yaw)
+/// [rad/s^2 per unit normalized moment] (SPEC section 4; yaw
+/// `450.71 (0.047 / 0.166) (0.00307 / 0.00239)`, our assumption).
+pub const ANTX_MOMENT_GAIN: [f64; 3] = [450.71, 450.71, ANTX_YAW_MOMENT_GAIN];
+/// ANT-X identified axis model: input delay [rate-loop samples] (SPEC section 4).
+pub const ANTX_INPUT_DELAY_SAMPLES: u32 = 1;
+/// The yaw axis of the identified model is ours, not the lab's: `M_z` and `B_z` are
+/// assumptions (see the module docs). Shown wherever the yaw figures are.
+pub const ANTX_IDENTIFIED_YAW_IS_ASSUMED: &str = "yaw of the identified ANT-X model (B_z = 163.9 rad/s^2, M_z = -2.6478 1/s) is our assumption, not the lab's";
+const ANTX_YAW_MOMENT_GAIN: f64 = 450.71 * (0.047 / 0.166) * (0.00307 / 0.00239);
 
 /// What drives a plant for one step (held constant over it).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,7 +133,8 @@ pub struct PlantState {
     pub q: UnitQuaternion<f64>,
     /// Body rate [rad/s].
     pub omega: Vector3<f64>,
-    /// ANT-X attitude plant only: the lagged normalized moments the rotors actually produce.
+    /// ANT-X physical attitude plant only: the lagged normalized moments the rotors
+    /// actually produce.
     pub actuator: Vector3<f64>,
     /// Quadrotor only: position, NED \[m\].
     pub position: Vector3<f64>,
@@ -187,6 +217,37 @@ impl Inertia {
     }
 }
 
+/// The identified ANT-X axis model (SPEC section 4): per body axis `i`,
+/// `omega_dot_i = M_i omega_i + B_i u_i(t - d T_rate)`, `u` the normalized moments clamped to
+/// `+-1`, `T_rate` the rate-loop period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdentifiedAxes {
+    /// `M` per axis (roll, pitch, yaw) [1/s]: the rate's own dynamics (negative: damping).
+    pub rate_damping: Vector3<f64>,
+    /// `B` per axis (roll, pitch, yaw) [rad/s^2 per unit normalized moment], each > 0.
+    pub moment_gain: Vector3<f64>,
+    /// `d`: the command reaches the rotors this many rate-loop samples after the controller
+    /// computed it (the engine keeps the delay line; 0 is no delay).
+    pub input_delay_samples: u32,
+}
+
+impl IdentifiedAxes {
+    /// The lab's identified ANT-X model (yaw: our assumption; see the module docs).
+    pub fn antx() -> Self {
+        Self {
+            rate_damping: Vector3::from(ANTX_RATE_DAMPING),
+            moment_gain: Vector3::from(ANTX_MOMENT_GAIN),
+            input_delay_samples: ANTX_INPUT_DELAY_SAMPLES,
+        }
+    }
+
+    /// `omega_dot = M omega + B u` [rad/s^2] for moments `u` already clamped.
+    #[inline]
+    pub fn angular_acceleration(&self, omega: &Vector3<f64>, u: &Vector3<f64>) -> Vector3<f64> {
+        self.rate_damping.component_mul(omega) + self.moment_gain.component_mul(u)
+    }
+}
+
 /// A plant; see the module docs.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Plant {
@@ -197,8 +258,11 @@ pub enum Plant {
         /// Inertia.
         inertia: Inertia,
     },
-    /// ANT-X attitude plant driven by normalized moments.
-    AntxAttitude {
+    /// The ANT-X identified attitude dynamics driven by normalized moments (the default
+    /// `antx_attitude` plant).
+    AntxIdentified(IdentifiedAxes),
+    /// The ANT-X physical stand-in driven by normalized moments (`model = "physical"`).
+    AntxPhysical {
         /// Inertia.
         inertia: Inertia,
         /// Torque per unit normalized moment [N m].
@@ -212,9 +276,14 @@ pub enum Plant {
 }
 
 impl Plant {
-    /// The ANT-X attitude plant with the parameters of SPEC section 4.
+    /// The ANT-X attitude plant of SPEC section 4: the identified model.
     pub fn antx() -> Self {
-        Self::AntxAttitude {
+        Self::AntxIdentified(IdentifiedAxes::antx())
+    }
+
+    /// The ANT-X physical stand-in with the parameters of SPEC section 4.
+    pub fn antx_physical() -> Self {
+        Self::AntxPhysical {
             inertia: Inertia::new(Matrix3::from_diagonal(&Vector3::from(ANTX_INERTIA_DIAG)))
                 .unwrap_or_else(|| unreachable!("the ANT-X inertia is SPD")),
             torque_max: Vector3::from(ANTX_TORQUE_MAX),
@@ -228,15 +297,26 @@ impl Plant {
         match self {
             Self::Kinematic => CommandKind::Rate,
             Self::RigidBody { .. } => CommandKind::Torque,
-            Self::AntxAttitude { .. } | Self::Quadrotor(_) => CommandKind::Moments,
+            Self::AntxIdentified(_) | Self::AntxPhysical { .. } | Self::Quadrotor(_) => {
+                CommandKind::Moments
+            }
         }
     }
 
-    /// The inertia, when the plant has one.
+    /// Rate-loop samples between a command and the plant acting on it (the identified ANT-X
+    /// model's `d`; 0 for the others).
+    pub fn input_delay_samples(&self) -> u32 {
+        match self {
+            Self::AntxIdentified(axes) => axes.input_delay_samples,
+            _ => 0,
+        }
+    }
+
+    /// The inertia, when the plant has one (the identified ANT-X model has none).
     pub fn inertia(&self) -> Option<&Inertia> {
         match self {
-            Self::Kinematic => None,
-            Self::RigidBody { inertia } | Self::AntxAttitude { inertia, .. } => Some(inertia),
+            Self::Kinematic | Self::AntxIdentified(_) => None,
+            Self::RigidBody { inertia } | Self::AntxPhysical { inertia, .. } => Some(inertia),
             Self::Quadrotor(quad) => Some(&quad.params.inertia),
         }
     }
@@ -267,7 +347,15 @@ impl Plant {
                     });
                 PlantState::new(q, omega)
             }
-            Self::AntxAttitude {
+            Self::AntxIdentified(axes) => {
+                let u = u.map(|x| x.clamp(-1.0, 1.0));
+                let (q, omega, _) =
+                    rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
+                        (axes.angular_acceleration(w, &u), Vector3::zeros())
+                    });
+                PlantState::new(q, omega)
+            }
+            Self::AntxPhysical {
                 inertia,
                 torque_max,
                 actuator_time_constant,

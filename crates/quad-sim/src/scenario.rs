@@ -31,9 +31,13 @@
 //! gains, the thesis' (see [`ControllerSpec`]).
 
 use crate::plant::{
-    ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_TORQUE_MAX, CommandKind, Inertia, Plant,
-    PlantState,
+    ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_MOMENT_GAIN, ANTX_RATE_DAMPING,
+    ANTX_TORQUE_MAX, CommandKind, IdentifiedAxes, Inertia, Plant, PlantState,
 };
+
+/// The longest input delay a scenario may give the identified ANT-X model [rate-loop
+/// samples] (1 s at 1 kHz: far past any loop's delay margin).
+pub const MAX_INPUT_DELAY_SAMPLES: u32 = 1000;
 use crate::quadrotor::{Quadrotor, QuadrotorParams};
 use crate::reference::Reference;
 use crate::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
@@ -173,10 +177,22 @@ pub enum PlantKind {
     Kinematic,
     /// Rigid body driven by torque.
     RigidBody,
-    /// ANT-X attitude plant driven by normalized moments.
+    /// ANT-X attitude plant driven by normalized moments (its `model` says which).
     AntxAttitude,
     /// The full 6-DOF quadrotor with motors, mixer and PX4's position loop.
     Quadrotor,
+}
+
+/// Which model of the ANT-X attitude plant (`[plant] model`, SPEC section 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AntxModel {
+    /// The lab's identified axis model `omega_dot = M omega + B u(t - d)` (the default).
+    #[default]
+    Identified,
+    /// Our earlier stand-in: actuator lag, `tau = diag(tau_max) u`, rigid body with `J` of
+    /// (3.7).
+    Physical,
 }
 
 /// `[plant]`.
@@ -185,12 +201,23 @@ pub enum PlantKind {
 pub struct PlantSpec {
     /// Which plant.
     pub kind: PlantKind,
+    /// `antx_attitude`: `identified` (default) or `physical`.
+    pub model: Option<AntxModel>,
+    /// `antx_attitude`, identified: rate damping `M` per axis \[1/s\], default
+    /// (-2.6478, -2.6478, -2.6478) (yaw: our assumption).
+    pub rate_damping_1_s: Option<[f64; 3]>,
+    /// `antx_attitude`, identified: moment effectiveness `B` per axis [rad/s^2 per unit
+    /// normalized moment], default (450.71, 450.71, 163.9) (yaw: our assumption).
+    pub moment_gain_rad_s2: Option<[f64; 3]>,
+    /// `antx_attitude`, identified: input delay `d` [rate-loop samples], default 1.
+    pub input_delay_samples: Option<u32>,
     /// Inertia [kg m^2]: required for `rigid_body`; ANT-X's (3.7) by default for
-    /// `antx_attitude`.
+    /// `antx_attitude` with `model = "physical"`.
     pub inertia_kg_m2: Option<MatrixSpec>,
-    /// `antx_attitude`: torque for a unit normalized moment [N m], default (0.166, 0.166, 0.047).
+    /// `antx_attitude`, physical: torque for a unit normalized moment [N m], default
+    /// (0.166, 0.166, 0.047).
     pub torque_max_n_m: Option<[f64; 3]>,
-    /// `antx_attitude`: actuator time constant \[s\], default 0.02.
+    /// `antx_attitude`, physical: actuator time constant \[s\], default 0.02.
     pub actuator_time_constant_s: Option<f64>,
     /// `quadrotor`: mass \[kg\], default ANT-X's 0.24.
     pub mass_kg: Option<f64>,
@@ -1082,17 +1109,62 @@ fn timing(file: &ScenarioFile) -> Result<Timing, Problem> {
 }
 
 fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
-    let only_antx = |present: bool, key: &str| {
-        if present && spec.kind != PlantKind::AntxAttitude {
+    let antx = spec.kind == PlantKind::AntxAttitude;
+    let model = spec.model.unwrap_or_default();
+    let only_model = |present: bool, key: &str, wanted: AntxModel| {
+        if !present {
+            Ok(())
+        } else if !antx {
             Err(problem(
                 format!("plant.{key}"),
                 "only for kind = \"antx_attitude\"",
+            ))
+        } else if model != wanted {
+            let name = |m: AntxModel| match m {
+                AntxModel::Identified => "identified",
+                AntxModel::Physical => "physical",
+            };
+            Err(problem(
+                format!("plant.{key}"),
+                format!(
+                    "only for model = \"{}\" (this plant's model is \"{}\")",
+                    name(wanted),
+                    name(model)
+                ),
             ))
         } else {
             Ok(())
         }
     };
-    only_antx(spec.torque_max_n_m.is_some(), "torque_max_n_m")?;
+    if spec.model.is_some() && !antx {
+        return Err(problem("plant.model", "only for kind = \"antx_attitude\""));
+    }
+    only_model(
+        spec.rate_damping_1_s.is_some(),
+        "rate_damping_1_s",
+        AntxModel::Identified,
+    )?;
+    only_model(
+        spec.moment_gain_rad_s2.is_some(),
+        "moment_gain_rad_s2",
+        AntxModel::Identified,
+    )?;
+    only_model(
+        spec.input_delay_samples.is_some(),
+        "input_delay_samples",
+        AntxModel::Identified,
+    )?;
+    only_model(
+        spec.torque_max_n_m.is_some(),
+        "torque_max_n_m",
+        AntxModel::Physical,
+    )?;
+    if antx && model == AntxModel::Identified && spec.inertia_kg_m2.is_some() {
+        return Err(problem(
+            "plant.inertia_kg_m2",
+            "the identified ANT-X model has no inertia (only model = \"physical\" has one)",
+        ));
+    }
     for (key, present) in [
         ("mass_kg", spec.mass_kg.is_some()),
         ("arm_length_m", spec.arm_length_m.is_some()),
@@ -1115,9 +1187,10 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
             ));
         }
     }
-    only_antx(
+    only_model(
         spec.actuator_time_constant_s.is_some(),
         "actuator_time_constant_s",
+        AntxModel::Physical,
     )?;
     let inertia = |default: Option<[f64; 3]>| -> Result<Inertia, Problem> {
         let m = match (spec.inertia_kg_m2, default) {
@@ -1199,6 +1272,34 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
                 })?,
             )
         }
+        PlantKind::AntxAttitude if model == AntxModel::Identified => {
+            let d = IdentifiedAxes::antx();
+            let rate_damping = vector3(
+                "plant.rate_damping_1_s",
+                spec.rate_damping_1_s.unwrap_or(ANTX_RATE_DAMPING),
+            )?;
+            let moment_gain = vector3(
+                "plant.moment_gain_rad_s2",
+                spec.moment_gain_rad_s2.unwrap_or(ANTX_MOMENT_GAIN),
+            )?;
+            for i in 0..3 {
+                positive(&format!("plant.moment_gain_rad_s2[{i}]"), moment_gain[i])?;
+            }
+            let input_delay_samples = spec.input_delay_samples.unwrap_or(d.input_delay_samples);
+            if input_delay_samples > MAX_INPUT_DELAY_SAMPLES {
+                return Err(problem(
+                    "plant.input_delay_samples",
+                    format!(
+                        "at most {MAX_INPUT_DELAY_SAMPLES} rate-loop samples (got {input_delay_samples})"
+                    ),
+                ));
+            }
+            Plant::AntxIdentified(IdentifiedAxes {
+                rate_damping,
+                moment_gain,
+                input_delay_samples,
+            })
+        }
         PlantKind::AntxAttitude => {
             let torque_max = vector3(
                 "plant.torque_max_n_m",
@@ -1207,7 +1308,7 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
             for i in 0..3 {
                 positive(&format!("plant.torque_max_n_m[{i}]"), torque_max[i])?;
             }
-            Plant::AntxAttitude {
+            Plant::AntxPhysical {
                 inertia: inertia(Some(ANTX_INERTIA_DIAG))?,
                 torque_max,
                 actuator_time_constant: positive(
@@ -1628,13 +1729,21 @@ fn controller(
         }
     };
     let out = config.output(plant);
-    let fits = out == plant.input()
-        || (out == CommandKind::Torque && plant.input() == CommandKind::Moments);
-    if !fits {
+    // A torque law drives a moment plant through its torque per unit moment; the identified
+    // ANT-X model has none (it maps moments to angular acceleration directly).
+    let torque_on_moments = out == CommandKind::Torque
+        && plant.input() == CommandKind::Moments
+        && !matches!(plant, Plant::AntxIdentified(_));
+    if out != plant.input() && !torque_on_moments {
+        let hint = if matches!(plant, Plant::AntxIdentified(_)) {
+            " (the identified ANT-X model has no torque scale: use model = \"physical\" or a rigid_body plant)"
+        } else {
+            ""
+        };
         return Err(problem(
             format!("controllers[{i}].kind"),
             format!(
-                "`{}` gives {out}, but the plant takes {}",
+                "`{}` gives {out}, but the plant takes {}{hint}",
                 kind.name(),
                 plant.input()
             ),

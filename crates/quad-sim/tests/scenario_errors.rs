@@ -45,7 +45,7 @@ fn unknown_keys_are_rejected_with_their_path() {
     let e = err(&GOOD.replace("[plant]", "[plant]\ninertia = 3"));
     assert!(
         e.contains(
-            "plant.inertia: unknown field `inertia`, expected one of `kind`, `inertia_kg_m2`"
+            "plant.inertia: unknown field `inertia`, expected one of `kind`, `model`, `rate_damping_1_s`"
         ),
         "{e}"
     );
@@ -278,4 +278,79 @@ fn toml_syntax_errors_give_line_and_column_on_one_line() {
         "{e}"
     );
     assert!(!e.contains('\n'), "{e}");
+}
+
+#[test]
+fn antx_models_take_only_their_own_keys() {
+    let antx = |extra: &str| {
+        GOOD.replace(
+            "[plant]\nkind = \"antx_attitude\"",
+            &format!("[plant]\nkind = \"antx_attitude\"\n{extra}"),
+        )
+    };
+    // The default model is the identified one, with SPEC section 4's parameters.
+    let s = Scenario::from_toml(GOOD).unwrap();
+    assert_eq!(s.plant, quad_sim::Plant::antx());
+    let s = Scenario::from_toml(&antx(
+        "rate_damping_1_s = [-1, -2, -3]\nmoment_gain_rad_s2 = [400, 410, 150]\ninput_delay_samples = 2",
+    ))
+    .unwrap();
+    let quad_sim::Plant::AntxIdentified(axes) = s.plant else {
+        panic!("identified")
+    };
+    assert_eq!(axes.rate_damping.z, -3.0);
+    assert_eq!(axes.moment_gain.y, 410.0);
+    assert_eq!(axes.input_delay_samples, 2);
+    // ... and it round-trips through TOML.
+    assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
+    let physical = Scenario::from_toml(&antx("model = \"physical\"")).unwrap();
+    assert_eq!(physical.plant, quad_sim::Plant::antx_physical());
+
+    for (extra, expected) in [
+        (
+            "torque_max_n_m = [1, 1, 1]",
+            "plant.torque_max_n_m: only for model = \"physical\" (this plant's model is \"identified\")",
+        ),
+        (
+            "actuator_time_constant_s = 0.01",
+            "plant.actuator_time_constant_s: only for model = \"physical\"",
+        ),
+        (
+            "inertia_kg_m2 = 0.01",
+            "plant.inertia_kg_m2: the identified ANT-X model has no inertia",
+        ),
+        (
+            "model = \"physical\"\ninput_delay_samples = 1",
+            "plant.input_delay_samples: only for model = \"identified\" (this plant's model is \"physical\")",
+        ),
+        (
+            "moment_gain_rad_s2 = [450, 0, 160]",
+            "plant.moment_gain_rad_s2[1]: must be > 0 (got 0)",
+        ),
+        (
+            "input_delay_samples = 100000",
+            "plant.input_delay_samples: at most 1000 rate-loop samples (got 100000)",
+        ),
+        ("model = \"fancy\"", "unknown variant `fancy`"),
+    ] {
+        let e = err(&antx(extra));
+        assert!(e.contains(expected), "{extra}: {e}");
+    }
+    let e = err(&GOOD.replace(
+        "[plant]\nkind = \"antx_attitude\"",
+        "[plant]\nkind = \"kinematic\"\nmodel = \"identified\"",
+    ));
+    assert!(
+        e.contains("plant.model: only for kind = \"antx_attitude\""),
+        "{e}"
+    );
+    // A torque law cannot drive the identified model (it has no torque scale).
+    let e = err(&GOOD.replace(
+        "kind = \"hybrid\"\ndelta = 0.11",
+        "kind = \"mayhew\"\ndelta = 0.11",
+    ));
+    assert!(
+        e.contains("controllers[0].kind: `mayhew` gives torques, but the plant takes normalized moments (the identified ANT-X model has no torque scale"),
+        "{e}"
+    );
 }
