@@ -35,7 +35,8 @@
 //! | ANT-X hybrid PID (2.34) | `u = -((J C_i + c_p) eps + C_d omega + C_i C_d I_e)`, `I_e <- I_e + T_rate eps` |
 //!
 //! Plants (continuous, per axis unless `J` couples them): kinematic `theta_dot = u`; rigid
-//! body `J omega_dot = tau`; ANT-X physical `J omega_dot = diag(tau_max) a`,
+//! body `J omega_dot = tau`; ANT-X identified `omega_dot = M omega + B u(t - d T_rate)` (the
+//! delay as `d` shift registers of the held command, as the engine's delay line); ANT-X physical `J omega_dot = diag(tau_max) a`,
 //! `tau_m a_dot = u - a`; full quadrotor: the same with the mixer's `tau_max`
 //! ([`hybrid_core::mixer::QuadXMixer::torque_max`]) and the motor time constant (the motor
 //! lag `T_i = K_T Omega_i^2`, `tau_motor Omega_dot = Omega_cmd - Omega` linearized about
@@ -406,7 +407,23 @@ fn continuous_plant(plant: &Plant) -> ContinuousPlant {
             input_delay: 0,
         },
         Plant::RigidBody { inertia } => rigid(*inertia.inverse(), None),
-        Plant::AntxAttitude {
+        Plant::AntxIdentified(axes) => {
+            let mut a = DMatrix::zeros(6, 6);
+            let mut b = DMatrix::zeros(6, 3);
+            for i in 0..3 {
+                a[(i, 3 + i)] = 1.0;
+                a[(3 + i, 3 + i)] = axes.rate_damping[i];
+                b[(3 + i, i)] = axes.moment_gain[i];
+            }
+            ContinuousPlant {
+                a,
+                b,
+                has_omega: true,
+                has_act: false,
+                input_delay: axes.input_delay_samples as usize,
+            }
+        }
+        Plant::AntxPhysical {
             inertia,
             torque_max,
             actuator_time_constant,
