@@ -78,7 +78,7 @@
 use crate::engine::adapt;
 use crate::plant::{Command, Plant};
 use crate::scenario::{ControllerConfig, ControllerKind, Scenario};
-use hybrid_core::nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
+use hybrid_core::nalgebra::{Complex, DMatrix, DVector, Matrix3, Schur, Vector3};
 use std::f64::consts::PI;
 
 /// Why a loop cannot be analysed.
@@ -909,9 +909,40 @@ fn analyse_loop(lp: &Loop, kind: LoopKind, rate_period: f64, unstable: usize) ->
     }
 }
 
+/// The eigenvalues of `m` (nalgebra's real Schur form, its iteration bounded).
+///
+/// nalgebra's unbounded `complex_eigenvalues()` can stall on the lifted matrices (shift
+/// registers make them sparse and exactly structured); when the bounded iteration does not
+/// converge, the same decomposition is run on `P^-1 m P` with a fixed well-conditioned `P`
+/// (a similarity: the eigenvalues are the same), which breaks the structure.
+fn eigenvalues(m: &DMatrix<f64>) -> DVector<Complex<f64>> {
+    let n = m.nrows();
+    let limit = 1000 * n.max(1);
+    if let Some(schur) = Schur::try_new(m.clone(), f64::EPSILON, limit) {
+        return schur.complex_eigenvalues();
+    }
+    // P = I + 0.5 N, N a fixed pseudo-random matrix with entries in [-1/n, 1/n]
+    let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let p = DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.5 * next() / n as f64);
+    let similar = p
+        .clone()
+        .try_inverse()
+        .map(|p_inv| p_inv * m * &p)
+        .unwrap_or_else(|| m.clone());
+    match Schur::try_new(similar, f64::EPSILON, 100 * limit) {
+        Some(schur) => schur.complex_eigenvalues(),
+        None => DVector::from_element(n, Complex::new(f64::NAN, f64::NAN)),
+    }
+}
+
 fn eigen_poles(m: &DMatrix<f64>, period: f64) -> Vec<Pole> {
-    let mut poles: Vec<Pole> = m
-        .complex_eigenvalues()
+    let mut poles: Vec<Pole> = eigenvalues(m)
         .iter()
         .filter(|z| z.norm() > 1e-9)
         .map(|&z| Pole::new(z, period))
@@ -925,7 +956,7 @@ fn eigen_poles(m: &DMatrix<f64>, period: f64) -> Vec<Pole> {
 }
 
 fn unstable_count(m: &DMatrix<f64>) -> usize {
-    m.complex_eigenvalues()
+    eigenvalues(m)
         .iter()
         .filter(|z| z.norm() > 1.0 + 1e-7)
         .count()
