@@ -9,6 +9,7 @@
 
 mod campaign;
 mod campaign_plot;
+mod loops;
 mod plot;
 mod table;
 
@@ -51,6 +52,10 @@ enum Command {
     /// delta; it prints one row per group and writes the runs (CSV or Parquet), a summary,
     /// the self-contained campaign, failed runs as scenario files and plots.
     Campaign(campaign::CampaignArgs),
+    /// Linearize each controller's loop about its setpoint on the scenario's plant: rate-
+    /// and attitude-loop crossover, phase, gain and delay margins, closed-loop poles per
+    /// axis, and Bode plots (`--plot`).
+    Loops(loops::LoopsArgs),
 }
 
 /// Which scenario, seed and controllers.
@@ -150,6 +155,7 @@ fn main() -> ExitCode {
         }
         Command::Plot(args) => plot_cmd(&args),
         Command::Campaign(args) => campaign::command(&args),
+        Command::Loops(args) => loops::command(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -172,7 +178,7 @@ pub(crate) struct Loaded {
     pub(crate) controllers: Vec<String>,
 }
 
-fn load(arg: &str) -> Result<Loaded, Failure> {
+pub(crate) fn load(arg: &str) -> Result<Loaded, Failure> {
     let path = Path::new(arg);
     let input = |e: &dyn std::fmt::Display| Failure::Input(e.to_string());
     if path.is_file() && path.extension().is_some_and(|e| e == "mcap") {

@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 mod campaign;
 mod controllers;
+mod loops;
 mod sim;
 
 pyo3::create_exception!(
@@ -29,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(sim::bundled_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(loops::loops, m)?)?;
     campaign::register(m)?;
     controllers::register(m)?;
     Ok(())

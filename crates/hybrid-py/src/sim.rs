@@ -233,7 +233,10 @@ pub(crate) fn scenario_from(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
 }
 
 /// Indices of the named controllers (all when `names` is None).
-fn select(scenario: &quad_sim::Scenario, names: Option<Vec<String>>) -> PyResult<Vec<usize>> {
+pub(crate) fn select(
+    scenario: &quad_sim::Scenario,
+    names: Option<Vec<String>>,
+) -> PyResult<Vec<usize>> {
     quad_sim::engine::select_controllers(scenario, &names.unwrap_or_default())
         .map_err(ScenarioError::new_err)
 }

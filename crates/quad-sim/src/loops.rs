@@ -858,10 +858,7 @@ fn analyse_loop(lp: &Loop, kind: LoopKind, rate_period: f64, unstable: usize) ->
             crossings.push((wc, pm));
         }
     }
-    let best = crossings
-        .iter()
-        .copied()
-        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let best = crossings.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1));
     let delay = crossings
         .iter()
         .map(|&(wc, pm)| pm.max(0.0).to_radians() / wc)
@@ -976,17 +973,30 @@ pub fn analyze(scenario: &Scenario, index: usize) -> Result<ControllerLoops, Loo
     let axis_of = &model.layout.axis_of;
     let scale = phi_cl.amax().max(1.0);
     let coupled = (0..phi_cl.nrows()).any(|r| {
-        (0..phi_cl.ncols()).any(|c| axis_of[r] != axis_of[c] && phi_cl[(r, c)].abs() > 1e-12 * scale)
+        (0..phi_cl.ncols())
+            .any(|c| axis_of[r] != axis_of[c] && phi_cl[(r, c)].abs() > 1e-12 * scale)
     });
     let has_rate = !matches!(model.law, Law::AttitudeOnly { .. });
     let mut axes = Vec::with_capacity(3);
     for (a, name) in AXES.iter().enumerate() {
+        // decoupled axes: the loop of axis `a` is its own block (exact, and n^3 cheaper)
+        let restrict = |(phi, gamma, c): (DMatrix<f64>, DVector<f64>, DVector<f64>)| {
+            if coupled {
+                return (phi, gamma, c);
+            }
+            let ix: Vec<usize> = (0..axis_of.len()).filter(|&i| axis_of[i] == a).collect();
+            (
+                DMatrix::from_fn(ix.len(), ix.len(), |r, k| phi[(ix[r], ix[k])]),
+                DVector::from_fn(ix.len(), |r, _| gamma[ix[r]]),
+                DVector::from_fn(ix.len(), |r, _| c[ix[r]]),
+            )
+        };
         let rate = has_rate.then(|| {
-            let (phi, gamma, c) = model.lifted(model.rate_div, Break::Rate(a));
+            let (phi, gamma, c) = restrict(model.lifted(model.rate_div, Break::Rate(a)));
             let lp = Loop::new(&phi, &gamma, &c, rate_period);
             analyse_loop(&lp, LoopKind::Rate, rate_period, unstable_count(&phi))
         });
-        let (phi, gamma, c) = model.lifted(model.att_div, Break::Attitude(a));
+        let (phi, gamma, c) = restrict(model.lifted(model.att_div, Break::Attitude(a)));
         let lp = Loop::new(&phi, &gamma, &c, att_period);
         let attitude = analyse_loop(&lp, LoopKind::Attitude, rate_period, unstable_count(&phi));
         let axis_poles = if coupled {
@@ -1013,6 +1023,21 @@ pub fn analyze(scenario: &Scenario, index: usize) -> Result<ControllerLoops, Loo
         rate_period_s: rate_period,
         attitude_period_s: att_period,
     })
+}
+
+/// The closed-loop poles of controller `index` (slowest first) and whether all are inside
+/// the unit circle: [`analyze`]'s `poles` and `stable` without the loops and their Bode
+/// data.
+pub fn closed_loop_poles(
+    scenario: &Scenario,
+    index: usize,
+) -> Result<(Vec<Pole>, bool), LoopError> {
+    let model = Model::new(scenario, index)?;
+    let att_period = model.dt * model.att_div as f64;
+    let (phi_cl, _, _) = model.lifted(model.att_div, Break::None);
+    let poles = eigen_poles(&phi_cl, att_period);
+    let stable = !poles.iter().any(Pole::is_unstable);
+    Ok((poles, stable))
 }
 
 /// [`analyze`] for the controllers of `indices` (all, in scenario order, when empty).
@@ -1071,10 +1096,7 @@ pub fn step_figures(t: &[f64], e: &[f64]) -> StepFigures {
     let e0 = e.first().copied().unwrap_or(0.0);
     let sign = if e0 < 0.0 { -1.0 } else { 1.0 };
     let scale = e0.abs();
-    let overshoot = e
-        .iter()
-        .map(|&v| -sign * v / scale)
-        .fold(0.0_f64, f64::max);
+    let overshoot = e.iter().map(|&v| -sign * v / scale).fold(0.0_f64, f64::max);
     let settle = |band: f64| {
         let last_out = e.iter().rposition(|v| v.abs() > band * scale);
         match last_out {
@@ -1156,7 +1178,10 @@ k_omega = [2.0, 2.0, 2.0]
         let slow: Vec<f64> = p.iter().map(|p| p.s.re).collect();
         let expect = [-1.0 + 0.5f64.sqrt(), -1.0 - 0.5f64.sqrt()];
         for e in expect {
-            assert!(slow.iter().any(|&x| (x - e).abs() < 5e-3), "{slow:?} vs {e}");
+            assert!(
+                slow.iter().any(|&x| (x - e).abs() < 5e-3),
+                "{slow:?} vs {e}"
+            );
         }
     }
 

@@ -199,6 +199,15 @@ def run_batch(
 def bundled_scenarios() -> list[tuple[str, str]]:
     """(name, description) of every bundled scenario."""
 
+def loops(
+    scenario: _ScenarioLike,
+    controllers: Optional[Sequence[str]] = None,
+) -> dict[str, dict[str, Any]]:
+    """Each controller's loops linearized about its setpoint (the `hybrid loops` figures):
+    `{label: {kind, stable, coupled, rate_period_s, attitude_period_s, poles, axes}}`,
+    `axes[axis]["rate" | "attitude"]` with margins and Bode arrays, poles as complex
+    arrays `s`, `z` with `natural_frequency_rad_s`, `damping`."""
+
 # ---------------------------------------------------------------- campaigns
 
 _CampaignLike = Union["Campaign", str, os.PathLike[str], Mapping[str, Any]]
