@@ -342,6 +342,8 @@ fn draw_bode_panel<DB: DrawingBackend>(
         .drawn()?;
     for (k, (axis, l)) in loops.iter().enumerate() {
         let c = colour(k);
+        // earlier axes wider: identical curves (roll and pitch) stay visible
+        let width = 2 + u32::try_from(loops.len() - 1 - k).unwrap_or(0);
         let b = &l.bode;
         let ys = if phase { &b.phase_deg } else { &b.magnitude_db };
         let points: Vec<(f64, f64)> = b
@@ -359,7 +361,7 @@ fn draw_bode_panel<DB: DrawingBackend>(
             opt(m.gain_margin_db, 1)
         );
         chart
-            .draw_series(LineSeries::new(points, c.stroke_width(2)))
+            .draw_series(LineSeries::new(points, c.stroke_width(width)))
             .drawn()?
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
