@@ -312,11 +312,11 @@ fn draw_bode_panel<DB: DrawingBackend>(
         }
     }
     if phase {
-        y_lo = y_lo.max(-720.0).min(-180.0);
-        y_hi = y_hi.min(360.0).max(0.0);
+        y_lo = y_lo.clamp(-720.0, -180.0);
+        y_hi = y_hi.clamp(0.0, 360.0);
     } else {
-        y_lo = y_lo.max(-120.0).min(-20.0);
-        y_hi = y_hi.min(160.0).max(20.0);
+        y_lo = y_lo.clamp(-120.0, -20.0);
+        y_hi = y_hi.clamp(20.0, 160.0);
     }
     let y = crate::plot::pad_range(y_lo, y_hi);
     let mut chart = ChartBuilder::on(area)

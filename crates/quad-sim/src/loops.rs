@@ -174,7 +174,7 @@ pub struct Pole {
     pub s: Complex<f64>,
     /// `|s|` [rad/s].
     pub natural_frequency_rad_s: f64,
-    /// `-Re(s) / |s|` (1 for a pole at `s = 0`... reported as 0 there: marginal).
+    /// `-Re(s) / |s|` (0 for a pole at `s = 0`: marginal).
     pub damping: f64,
 }
 
@@ -591,7 +591,7 @@ impl Model {
             None => Vector3::from_fn(|a, _| x0[l.theta[a]]),
         };
         // 2. attitude tick: sample and hold
-        if k % self.att_div == 0 {
+        if k.is_multiple_of(self.att_div) {
             for a in 0..3 {
                 match brk {
                     Break::Rate(_) => {}
@@ -604,7 +604,7 @@ impl Model {
             }
         }
         // 3. rate tick: gyro, angular acceleration, controller, held and delayed command
-        if k % self.rate_div == 0 {
+        if k.is_multiple_of(self.rate_div) {
             let n = k / self.rate_div;
             let rdt = self.rate_dt();
             let truth = |a: usize| match l.omega {
@@ -640,7 +640,7 @@ impl Model {
                     divider,
                 } => {
                     let sp_ix = l.rate_sp.unwrap_or(l.u_app);
-                    if n % divider == 0 && !matches!(brk, Break::Rate(_)) {
+                    if n.is_multiple_of(*divider) && !matches!(brk, Break::Rate(_)) {
                         for a in 0..3 {
                             x[sp_ix[a]] = -kp[a] * theta_s[a];
                         }
@@ -657,9 +657,9 @@ impl Model {
                     }
                     Some(u)
                 }
-                Law::AttitudeOnly { kp } => {
-                    (k % self.att_div == 0).then(|| -kp.component_mul(&theta_s))
-                }
+                Law::AttitudeOnly { kp } => k
+                    .is_multiple_of(self.att_div)
+                    .then(|| -kp.component_mul(&theta_s)),
                 Law::Torque {
                     k_eps,
                     k_omega,
@@ -1204,6 +1204,54 @@ k_omega = [2.0, 2.0, 2.0]
             let wrapped = wrap180(dphi - expect);
             assert!(wrapped.abs() < 1e-6, "at {w}: {dphi} vs {expect}");
             assert!((ba.magnitude_db[i] - bb.magnitude_db[i]).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn kinematic_cascade_is_a_sampled_integrator_with_gain_k() {
+        // theta(k+1) = theta(k) - K T_a theta(k) at the attitude rate: z = 1 - K T_a
+        let s = scenario(
+            r#"
+name = "t"
+duration_s = 1.0
+[plant]
+kind = "kinematic"
+[reference]
+kind = "hold"
+[[controllers]]
+kind = "baseline"
+kp = [10, 10, 2.8]
+"#,
+        );
+        let r = analyze(&s, 0).unwrap();
+        assert!(r.axes[0].rate.is_none());
+        for (a, k) in [(0, 10.0), (2, 2.8)] {
+            let p = &r.axes[a].poles;
+            assert_eq!(p.len(), 1, "{p:?}"); // theta (the held sample and rate are z = 0)
+            let expected = (1.0 - k * 0.004_f64).ln() / 0.004;
+            assert!(
+                p.iter().any(|p| (p.s.re - expected).abs() < 1e-9),
+                "{p:?} vs {expected}"
+            );
+            // attitude loop: L = K T_a / (z - 1) z^-1 ... crossover near K
+            let wc = r.axes[a].attitude.margins.crossover_rad_s.unwrap();
+            assert!((wc - k).abs() < 0.05 * k, "{wc} vs {k}");
+        }
+    }
+
+    #[test]
+    fn closing_the_broken_attitude_loop_gives_the_closed_loop_poles() {
+        let s = scenario(RIGID_P);
+        let model = Model::new(&s, 0).unwrap();
+        let (phi, gamma, c) = model.lifted(model.att_div, Break::Attitude(1));
+        let closed = &phi + &gamma * c.transpose();
+        let (cl, _, _) = model.lifted(model.att_div, Break::None);
+        let mut a: Vec<f64> = eigenvalues(&closed).iter().map(|z| z.norm()).collect();
+        let mut b: Vec<f64> = eigenvalues(&cl).iter().map(|z| z.norm()).collect();
+        a.sort_by(f64::total_cmp);
+        b.sort_by(f64::total_cmp);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-9, "{a:?} vs {b:?}");
         }
     }
 

@@ -30,6 +30,7 @@ __all__ = [
     "_restore_result",
     "bundled_campaigns",
     "bundled_scenarios",
+    "loops",
     "merge",
     "run",
     "run_batch",
