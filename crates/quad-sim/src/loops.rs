@@ -1218,6 +1218,7 @@ duration_s = 1.0
 kind = "kinematic"
 [reference]
 kind = "hold"
+attitude_euler_deg = [0, 0, 0]
 [[controllers]]
 kind = "baseline"
 kp = [10, 10, 2.8]
