@@ -6,7 +6,7 @@
 //!
 //! About the setpoint (`q_e = 1`, `omega = 0`, `omega_d = 0`), small angles: the error
 //! quaternion is `q_e ~ [1, theta / 2]` with `theta` the rotation vector of the body from the
-//! setpoint [rad] (body FRD axes), `theta_dot = omega` (1.18), the gyroscopic term
+//! setpoint \[rad\] (body FRD axes), `theta_dot = omega` (1.18), the gyroscopic term
 //! `(J omega) x omega` of (1.19) and `Xi` of (2.30) vanish (quadratic), `h = +1` and every sign
 //! rule gives `+1` (baseline, hybrid and continuous cascades linearize alike), saturations
 //! (rate limit, the +-1 moment clamp, the mixer, the plant's input clamp) are inactive and the
@@ -62,9 +62,9 @@
 //!   (the product of the one-step maps), which also handles the multirate schedule exactly.
 //!
 //! Per loop: gain crossover `omega_c` [rad/s] (`|L| = 1`; when it crosses more than once,
-//! the one with the smallest phase margin), phase margin [deg], gain margin [dB] at the
+//! the one with the smallest phase margin), phase margin \[deg\], gain margin \[dB\] at the
 //! phase crossover where it is smallest (`-180 deg`, the Nyquist frequency included), delay
-//! margin `PM / omega_c` [s] (the smallest over the crossovers; also in rate-loop samples),
+//! margin `PM / omega_c` \[s\] (the smallest over the crossovers; also in rate-loop samples),
 //! the open-loop poles outside the unit circle (margins read from a Bode plot mean what they
 //! usually mean only when there are none), and Bode data up to the loop's Nyquist frequency.
 //! The closed-loop poles are the eigenvalues `z` of the lifted closed loop over one attitude
@@ -126,7 +126,7 @@ pub struct Bode {
     pub frequency_rad_s: Vec<f64>,
     /// `20 log10 |L|` \[dB\].
     pub magnitude_db: Vec<f64>,
-    /// `arg L` [deg], unwrapped along the frequency axis.
+    /// `arg L` \[deg\], unwrapped along the frequency axis.
     pub phase_deg: Vec<f64>,
 }
 
@@ -136,7 +136,7 @@ pub struct Bode {
 pub struct Margins {
     /// Gain crossover `|L| = 1` [rad/s].
     pub crossover_rad_s: Option<f64>,
-    /// Phase margin at that crossover [deg].
+    /// Phase margin at that crossover \[deg\].
     pub phase_margin_deg: Option<f64>,
     /// Gain margin \[dB\] (positive: the gain may grow by this much).
     pub gain_margin_db: Option<f64>,
@@ -250,9 +250,9 @@ pub fn dominant(poles: &[Pole], n: usize) -> Vec<Pole> {
 /// A step response of the linear closed loop (plant-step resolution).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepResponse {
-    /// Time [s].
+    /// Time \[s\].
     pub t: Vec<f64>,
-    /// Rotation vector of the body from the setpoint, per step [rad] (roll, pitch, yaw).
+    /// Rotation vector of the body from the setpoint, per step \[rad\] (roll, pitch, yaw).
     pub theta: Vec<Vector3<f64>>,
 }
 
@@ -1054,7 +1054,7 @@ pub fn analyze_selected(
     }
 }
 
-/// The linear closed loop of controller `index` from an initial rotation `theta0` [rad]
+/// The linear closed loop of controller `index` from an initial rotation `theta0` \[rad\]
 /// (body from setpoint, rotation vector; everything else at rest), simulated for `steps`
 /// plant steps: what [`crate::engine::run`] gives for a small error, noise off.
 pub fn step_response(
