@@ -74,6 +74,33 @@
 //!
 //! All numbers are about the setpoint: a 180 deg manoeuvre saturates the rate limit and the
 //! moments and goes through the hybrid logic, which none of this sees.
+//!
+//! # Choices and what the checks showed
+//!
+//! - The model is built by stepping unit vectors through one linear engine step
+//!   (`Model::step`, written in the engine's order), so the matrices are exactly that code;
+//!   the lifting is the product of the step matrices. Delay and hold states give
+//!   eigenvalues at `z = 0`, left out of the pole lists.
+//! - The rate loop opens the attitude path on **every** axis (the attitude samples are
+//!   frozen), so it is time-invariant at the rate-loop rate even when the axes couple.
+//! - The plant's input delay sits inside both loops. Swept in the simulator with the
+//!   attitude gains at zero (the rate loop alone), the first unstable delay is the rate
+//!   loop's delay margin (38 samples against `1 + 36.2` for the thesis' baseline on the
+//!   identified plant); with the attitude loop closed the same cascade tolerates more (43
+//!   samples, in the linear closed loop and in the simulator alike): the rate loop's margin
+//!   is then a conservative estimate. A delay of the attitude sample is exactly what the
+//!   attitude loop's delay margin measures (the simulator breaks at 136 ms against 133 ms
+//!   predicted). See `tests/tests/loops.rs`.
+//! - A loop broken at the plant input with every loop closed would be periodically
+//!   time-varying (the attitude law runs on one rate tick in `attitude_divider`): it has no
+//!   scalar frequency response, so it is not reported.
+//! - Eigenvalues come from nalgebra's real Schur form with a bounded iteration count
+//!   ([`Schur::try_new`]): with the matrix method `complex_eigenvalues()` (no bound) an
+//!   analysis of the identified plant ran for minutes without returning; the bounded
+//!   decomposition converges on the same matrices (and falls back to a fixed similarity
+//!   transform if it ever does not).
+//! - The CLI's JSON and Python's dicts carry the same numbers; the Bode arrays only in
+//!   Python and in the plots.
 
 use crate::engine::adapt;
 use crate::plant::{Command, Plant};
@@ -190,9 +217,10 @@ impl Pole {
         }
     }
 
-    /// `|z| > 1`.
+    /// `|z| > 1` (or not a number: an eigenvalue that could not be computed).
     pub fn is_unstable(&self) -> bool {
-        self.z.norm() > 1.0 + 1e-9
+        let r = self.z.norm();
+        r.is_nan() || r > 1.0 + 1e-9
     }
 }
 
@@ -908,10 +936,11 @@ fn analyse_loop(lp: &Loop, kind: LoopKind, rate_period: f64, unstable: usize) ->
 
 /// The eigenvalues of `m` (nalgebra's real Schur form, its iteration bounded).
 ///
-/// nalgebra's unbounded `complex_eigenvalues()` can stall on the lifted matrices (shift
-/// registers make them sparse and exactly structured); when the bounded iteration does not
-/// converge, the same decomposition is run on `P^-1 m P` with a fixed well-conditioned `P`
-/// (a similarity: the eigenvalues are the same), which breaks the structure.
+/// nalgebra's unbounded `complex_eigenvalues()` ran for minutes on a lifted matrix of the
+/// identified plant (see the module docs); when the bounded iteration does not converge,
+/// the same decomposition is run on `P^-1 m P` with a fixed well-conditioned `P` (a
+/// similarity: the eigenvalues are the same); if that fails too the eigenvalues are NaN,
+/// which [`Pole::is_unstable`] reports as unstable (undecided is not stable).
 fn eigenvalues(m: &DMatrix<f64>) -> DVector<Complex<f64>> {
     let n = m.nrows();
     let limit = 1000 * n.max(1);
@@ -941,7 +970,7 @@ fn eigenvalues(m: &DMatrix<f64>) -> DVector<Complex<f64>> {
 fn eigen_poles(m: &DMatrix<f64>, period: f64) -> Vec<Pole> {
     let mut poles: Vec<Pole> = eigenvalues(m)
         .iter()
-        .filter(|z| z.norm() > 1e-9)
+        .filter(|z| z.norm().is_nan() || z.norm() > 1e-9)
         .map(|&z| Pole::new(z, period))
         .collect();
     poles.sort_by(|a, b| {
