@@ -31,14 +31,29 @@ fn yaw180_over_1000_seeds_the_hybrid_never_jumps_and_settles_sooner() {
     // hybrid: 1000 of 1000 within 10 deg from 2.5 s on, no jump in any run
     assert_eq!(hyb.success_rate, 1.0, "{:?}", hyb.failed);
     assert_eq!(hyb.jumps_max, 0);
-    // baseline: switches in almost every run (model: 99.9 %, median 29 switches)
+    // baseline: switches in almost every run (identified model: 99.3 %, median 9 switches;
+    // the physical stand-in: 100 %, median 29: the faster yaw leaves the noise band sooner)
     assert!(base.jumped_share > 0.95, "{}", base.jumped_share);
-    assert!(base.jumps_median >= 10.0, "{}", base.jumps_median);
-    // settling: hybrid median 1.52 s vs baseline 1.70 s; its worst case beats the median
-    assert!(hyb.settle_median_s < base.settle_median_s - 0.1);
+    assert!(base.jumps_median >= 5.0, "{}", base.jumps_median);
+    // settling: hybrid median 1.117 s vs baseline 1.147 s (stand-in: 1.520 vs 1.701 s); the
+    // hybrid's worst case (1.140 s) still beats the baseline's median
+    assert!(hyb.settle_median_s < base.settle_median_s - 0.015);
     assert!(hyb.settle_max_s < base.settle_median_s);
-    // chattering: the command's total variation (yaw dominated) is much lower
-    assert!(hyb.total_variation_median < 0.7 * base.total_variation_median);
+    // chattering: the yaw moment's total variation, median 34.4 vs 49.5 (stand-in: 30.6 vs
+    // 85.6); over all three axes the two are close (165.5 vs 181.1: roll and pitch carry the
+    // same noise for both laws)
+    let yaw_tv = |controller: &str| {
+        hybrid_tests::median(
+            rows.iter()
+                .filter(|r| r.controller == controller)
+                .map(|r| r.metrics.moment_total_variation[2])
+                .collect(),
+        )
+    };
+    assert!(yaw_tv("hybrid") < 0.8 * yaw_tv("baseline"));
+    assert!(hyb.total_variation_median < base.total_variation_median);
+    // effort: the baseline spends twice the hybrid's (median 0.0889 vs 0.0438 u^2 s)
+    assert!(hyb.effort_median < 0.6 * base.effort_median);
     // and the paired comparison: same seed, same noise; the hybrid is faster in most runs
     let n = c.seeds() as usize;
     let faster = (0..n)
@@ -47,6 +62,7 @@ fn yaw180_over_1000_seeds_the_hybrid_never_jumps_and_settles_sooner() {
                 < rows[k].metrics.first_within_10deg_s.unwrap()
         })
         .count();
+    // (979 of 1000 on the identified model; 1000 on the stand-in)
     assert!(faster > n * 9 / 10, "{faster} of {n}");
 }
 
@@ -63,26 +79,36 @@ fn noise_sweep_the_hybrid_stays_robust_while_the_baseline_switches_more() {
     for i in 0..=10 {
         let sigma = 0.01 * f64::from(i);
         let (hyb, base) = (at("hybrid", sigma), at("baseline", sigma));
-        // settled within 10 deg by 1.6 s (0.1 s after the noise-free 1.517 s): the hybrid
-        // in every run while the noise bound sqrt(3) sigma stays below delta = 0.11
-        // (model: 100 % up to 0.06, then 84.5, 58, 29.5, 16.5 %)
-        if sigma <= 0.06 + 1e-9 {
+        // settled within 10 deg by 1.214 s (0.1 s after the noise-free 1.114 s): the hybrid
+        // in every run up to sigma 0.07 (then 98, 92.5, 84.5 %); no jump while the noise
+        // bound sqrt(3) sigma stays below delta = 0.11
+        if sigma <= 0.07 + 1e-9 {
             assert_eq!(hyb.success_rate, 1.0, "sigma {sigma}");
         }
         if sigma <= 0.05 + 1e-9 {
             assert_eq!(hyb.jumps_max, 0, "sigma {sigma}");
         }
-        // the baseline lags from the smallest noise on (model: 40.5 % at 0.01, 0 from 0.05)
+        // the baseline lags more as the noise grows (identified model: 100, 99, 94.5, 91,
+        // 89, 84, 80, 71, 64.5, 60 % from 0.01 to 0.1; median settling 11 to 92 ms behind
+        // the noise-free response. On the stand-in: 40.5 % at 0.01 and 0 from 0.05 with a
+        // 1.6 s criterion, 0.1 to 0.36 s behind)
         if i >= 1 {
+            assert!(hyb.success_rate >= base.success_rate, "sigma {sigma}");
+            assert!(hyb.settle_median_s < base.settle_median_s, "sigma {sigma}");
+        }
+        if i >= 3 {
             assert!(
-                base.success_rate <= 0.5,
+                base.success_rate < hyb.success_rate,
                 "sigma {sigma}: {}",
                 base.success_rate
             );
-            assert!(hyb.success_rate > base.success_rate, "sigma {sigma}");
-            assert!(hyb.settle_median_s < base.settle_median_s, "sigma {sigma}");
+            let prev = at("baseline", sigma - 0.01);
+            assert!(base.success_rate <= prev.success_rate, "sigma {sigma}");
         }
-        // and switches more as the noise grows (mean 18 at 0.01 .. 54 at 0.1)
+        if i == 10 {
+            assert!(base.success_rate < 0.75, "{}", base.success_rate);
+        }
+        // and switches more as the noise grows (mean 4.3 at 0.01 .. 20.8 at 0.1)
         if i >= 2 {
             let prev = at("baseline", sigma - 0.01);
             assert!(base.jumps_mean > prev.jumps_mean, "sigma {sigma}");
@@ -113,14 +139,17 @@ fn delta_sweep_trades_jumps_for_unwinding_as_delta_passes_one() {
     let small = hybrid[1]; // delta 0.1
     let large = hybrid[12]; // delta 1.2
     // delta >= 1: never a jump, and the runs that start with eta_e(0) < 0 go the long way
-    // (model: 43.5 % of uniform initial attitudes; 0 % at delta <= 0.1)
+    // (model: 43.5 % of uniform initial attitudes; 0 % at delta = 0, 0.5 % at 0.1: one run
+    // starting inside the hysteresis band, eta_e(0) = -0.090, rising by 10.3 deg)
     for g in hybrid.iter().filter(|g| delta(g) >= 1.0) {
         assert_eq!(g.jumps_max, 0);
         assert_eq!(g.long_way_share, large.long_way_share);
     }
-    assert_eq!(small.long_way_share, 0.0);
+    assert_eq!(hybrid[0].long_way_share, 0.0);
+    assert!(small.long_way_share <= 0.01, "{}", small.long_way_share);
     assert!(large.long_way_share > 0.35, "{}", large.long_way_share);
-    // unwinding (path beyond the geodesic): p95 217 deg at 0.1, 447 deg above 1
+    // unwinding (path beyond the geodesic): p95 73 deg at 0.1, 267 deg above 1 (stand-in:
+    // 221 and 447 deg: its slower rate loop overshoots more)
     assert!(large.unwinding_p95_deg > 1.5 * small.unwinding_p95_deg);
     // delta = 0 is the discontinuous law: as many switches as the baseline
     let base = group(&s, "baseline");
@@ -141,8 +170,17 @@ fn uniform_initial_attitudes_only_the_continuous_cascade_unwinds() {
     for g in [base, hyb, cont] {
         assert_eq!(g.success_rate, 1.0, "{}", g.controller);
     }
-    assert_eq!(hyb.long_way_share, 0.0);
     assert_eq!(base.long_way_share, 0.0);
+    // The hybrid goes the long way only from inside its hysteresis band (eta_e(0) > -delta:
+    // it keeps h = +1 by design), so its error rises by at most 2 asin(delta) = 12.6 deg plus
+    // overshoot (model: 2 runs of 500, rises of 10.3 and 10.0 deg; none on the stand-in)
+    assert!(hyb.long_way_share <= 0.01, "{}", hyb.long_way_share);
+    for r in rows.iter().filter(|r| r.controller == "hybrid") {
+        if r.metrics.error_rise_deg > 10.0 {
+            assert!(r.initial_q_e[0] > -0.11, "run {}", r.run);
+            assert!(r.metrics.error_rise_deg < 2.0 * 0.11f64.asin().to_degrees() + 1.0);
+        }
+    }
     // half of uniform quaternions have eta_e(0) < 0, less the 5.5 % within 10 deg of
     // 180 deg (those rise by less than 10 deg): 44.5 % expected (model: 42.6 %, 500 runs,
     // standard error 2.2 %)
