@@ -73,6 +73,7 @@ radius_m = {RADIUS_M}
 angular_rate_rad_s = {RATE_RAD_S}
 turns = 1.5
 hold_s = 0.0
+entry = "from_centre"
 yaw_deg = 0
 feed_forward = true
 

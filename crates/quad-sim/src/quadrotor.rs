@@ -1,7 +1,7 @@
 //! The full quadrotor (SPEC section 4): 6-DOF rigid body in NED with gravity, four motors
 //! with first-order speed lag, `T_i = K_T Omega_i^2`, `Q_i = K_Q Omega_i^2`,
-//! `Omega_i in [0, Omega_max]`, the quad X geometry of (1.20)-(1.24) (PX4 numbering), and an
-//! optional linear drag. It shares the rigid-body rotation code and the RK4 integrator with
+//! `Omega_i in [0, Omega_max]`, the quad X geometry of (1.20)-(1.24) (PX4 numbering), a
+//! linear rate damping (the identified model's `M`) and an optional linear drag. It shares the rigid-body rotation code and the RK4 integrator with
 //! the attitude plants ([`crate::rigid_body`]).
 
 use crate::plant::Inertia;
@@ -13,6 +13,14 @@ use hybrid_core::nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector
 use hybrid_core::position::GRAVITY;
 use hybrid_core::quat::safe_normalize;
 use std::ops::{Add, Mul};
+
+/// The ANT-X quadrotor's inertia diagonal (FRD roll, pitch, yaw) \[kg m^2\], from the mass
+/// breakdown of [`QuadrotorParams::antx`] (not the thesis' (3.7)).
+pub const ANTX_QUADROTOR_INERTIA_DIAG: [f64; 3] = [3.58e-4, 3.76e-4, 7.25e-4];
+
+/// The ANT-X quadrotor's rate damping per body axis \[1/s\]: the lab's identified
+/// `M = -2.6478 1/s` (yaw: the same, assumed).
+pub const ANTX_RATE_DAMPING: [f64; 3] = [2.6478, 2.6478, 2.6478];
 
 /// Physical parameters of a quadrotor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,25 +37,65 @@ pub struct QuadrotorParams {
     pub rotor_speed_max: f64,
     /// Linear drag coefficients (NED x, y, z) \[kg/s\]: force `-D v`.
     pub linear_drag: Vector3<f64>,
+    /// Angular rate damping `d` per body axis (FRD x, y, z) \[1/s\]: torque `-J (d (.) omega)`,
+    /// so that on a diagonal `J` each axis has `omega_dot_i = -d_i omega_i + ...`, the
+    /// identified model's `M_i = -d_i` (aerodynamic and rotor damping, linear in the rate).
+    pub angular_damping: Vector3<f64>,
 }
 
 impl QuadrotorParams {
-    /// The ANT-X quadrotor (thesis Table 4.1 and (3.7); the rest SPEC section 4's, consistent
-    /// with a 240 g quad of thrust-to-weight 2.5): `m = 0.24 kg`,
-    /// `J = diag(0.00307, 0.00307, 0.00239) kg m^2`, `b = 0.08 m`, `T_max = 1.47 N`,
-    /// `K_Q / K_T = 0.016 m`, motor time constant 0.03 s; `Omega_max = 2000 rad/s` is ours
-    /// (only `K_T` depends on it); no drag.
+    /// The ANT-X quadrotor: thesis Table 4.1 (`m = 0.24 kg`, 16 cm motor to motor, so
+    /// `b = 0.08 m`; 70 g battery) and SPEC section 4 for the rest (`T_max = 1.47 N`,
+    /// thrust-to-weight 2.5, `K_Q / K_T = 0.016 m`, motor time constant 0.03 s;
+    /// `Omega_max = 2000 rad/s` is ours, only `K_T` depends on it), with an inertia and a rate
+    /// damping consistent with the lab's identified axis model; no linear drag.
+    ///
+    /// **Inertia** `J = diag(3.58e-4, 3.76e-4, 7.25e-4) kg m^2` (body FRD axes), from this mass
+    /// breakdown (ours; the total and the battery are Table 4.1's), every part centred in the
+    /// rotor plane at the centre of mass:
+    ///
+    /// | part | mass | shape | `J_xx`, `J_yy`, `J_zz` \[1e-6 kg m^2\] |
+    /// |---|---|---|---|
+    /// | 4 motors with propellers | 4 x 24 g | points at `b = 0.08 m` on the diagonals (45 deg): `x = y = b / sqrt2` | 307.2, 307.2, 614.4 |
+    /// | battery, LiPo 3S 950 mAh | 70 g | box 64 x 31 x 21 mm, long side along x | 8.2, 26.5, 29.5 |
+    /// | central stack (plates, FCU, FCC, ESCs) | 58 g | box 70 x 70 x 20 mm | 25.6, 25.6, 47.4 |
+    /// | 4 carbon arms | 4 x 4 g | rods from the centre to the motor, on the diagonals | 17.1, 17.1, 34.1 |
+    /// | total | 240 g | | 358.1, 376.3, 725.4 |
+    ///
+    /// (point `J_xx = m y^2`, `J_zz = m b^2`; box `m (a^2 + c^2) / 12`; rod `m b^2 / 3` about
+    /// z, half of it about x and y.) The lab's identified model gives roll/pitch
+    /// `J = tau_max / B = 0.166 / 450.71 = 3.68e-4 kg m^2` (`tau_max` of the mixer,
+    /// `sqrt2 b T_max = 0.1663 N m`: 3.69e-4): the breakdown is within 3 % on both axes
+    /// (roll -3.0 %, pitch +2.0 %: `B` = 464.6 and 442.0 rad/s^2; the battery's length makes
+    /// pitch the larger). Yaw departs from the SPEC's assumed
+    /// `B_z = 163.9` (`J_zz = 0.047 / 163.9 = 2.87e-4`): a flat quad X has `J_zz` close to
+    /// `J_xx + J_yy` (perpendicular axes), 2.5 times that, so this airframe's unit yaw moment
+    /// gives `0.047 / 7.25e-4 = 65 rad/s^2`. Against the thesis' (3.7),
+    /// `J = diag(0.00307, 0.00307, 0.00239)`: 8.6 / 8.2 times smaller on roll/pitch, 3.3 times
+    /// on yaw, and the other way round in shape ((3.7) has `J_zz < J_xx`, a tall body's ratio;
+    /// it cannot come from a 4 cm tall airframe of 240 g, nor give the identified `B`). The
+    /// laws keep (3.7) where the thesis uses it (the ANT-X hybrid PID's `J C_i` term: a
+    /// controller parameter); the plant uses this one. `tests/quadrotor_inertia.rs` recomputes
+    /// the table.
+    ///
+    /// **Rate damping** `d = (2.6478, 2.6478, 2.6478) 1/s`: the identified `M = -2.6478 1/s`
+    /// (roll/pitch; yaw the same, the SPEC's assumption), as a torque `-J (d (.) omega)`
+    /// (rotor and aerodynamic damping; at hover it is 7 % of the thesis' rate P gain,
+    /// `2.6478 J_yy = 1.0e-3 N m s` against `0.08 tau_max = 1.3e-2 N m s`). Kept because it is
+    /// the identified model's other coefficient: with `B` matched and `M` dropped the open-loop
+    /// axis would be a pure integrator where the lab measured a pole at -2.65 rad/s.
     pub fn antx() -> Self {
         Self {
             mass: 0.24,
-            inertia: Inertia::new(Matrix3::from_diagonal(&Vector3::new(
-                0.00307, 0.00307, 0.00239,
+            inertia: Inertia::new(Matrix3::from_diagonal(&Vector3::from(
+                ANTX_QUADROTOR_INERTIA_DIAG,
             )))
             .unwrap_or_else(|| unreachable!("the ANT-X inertia is SPD")),
             mixer: QuadXMixerConfig::antx(),
             motor_time_constant: 0.03,
             rotor_speed_max: 2000.0,
             linear_drag: Vector3::zeros(),
+            angular_damping: Vector3::from(ANTX_RATE_DAMPING),
         }
     }
 
@@ -127,7 +175,8 @@ impl Quadrotor {
                 position: s.velocity,
                 velocity: force / p.mass + Vector3::new(0.0, 0.0, GRAVITY),
                 q: quaternion_rate(&s.q, &s.omega),
-                omega: p.inertia.angular_acceleration(&s.omega, &moments),
+                omega: p.inertia.angular_acceleration(&s.omega, &moments)
+                    - p.angular_damping.component_mul(&s.omega),
                 rotor: (omega_cmd - s.rotor) * inv_tau,
             }
         });

@@ -34,10 +34,12 @@ use crate::plant::{
     ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_TORQUE_MAX, CommandKind, Inertia, Plant,
     PlantState,
 };
-use crate::quadrotor::{Quadrotor, QuadrotorParams};
+use crate::quadrotor::{
+    ANTX_QUADROTOR_INERTIA_DIAG, ANTX_RATE_DAMPING, Quadrotor, QuadrotorParams,
+};
 use crate::reference::Reference;
 use crate::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{CircleEntry, Trajectory};
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::position::{GRAVITY, PositionConfig};
 use hybrid_core::quat::{from_euler_zyx, safe_normalize};
@@ -186,7 +188,8 @@ pub struct PlantSpec {
     /// Which plant.
     pub kind: PlantKind,
     /// Inertia [kg m^2]: required for `rigid_body`; ANT-X's (3.7) by default for
-    /// `antx_attitude`.
+    /// `antx_attitude`; for `quadrotor` the ANT-X airframe's
+    /// `diag(3.58e-4, 3.76e-4, 7.25e-4)` ([`QuadrotorParams::antx`]).
     pub inertia_kg_m2: Option<MatrixSpec>,
     /// `antx_attitude`: torque for a unit normalized moment [N m], default (0.166, 0.166, 0.047).
     pub torque_max_n_m: Option<[f64; 3]>,
@@ -206,6 +209,9 @@ pub struct PlantSpec {
     pub rotor_speed_max_rad_s: Option<f64>,
     /// `quadrotor`: linear drag per NED axis \[kg/s\], default zero.
     pub linear_drag_kg_s: Option<[f64; 3]>,
+    /// `quadrotor`: rate damping `d` per body axis \[1/s\] (torque `-J (d (.) omega)`), default
+    /// the identified `2.6478` on each axis ([`QuadrotorParams::antx`]).
+    pub rate_damping_1_s: Option<[f64; 3]>,
 }
 
 /// An attitude given as ZYX Euler angles \[deg\] or as a quaternion `[w, x, y, z]`.
@@ -308,8 +314,11 @@ pub struct TrajectorySpec {
     pub angular_rate_rad_s: Option<f64>,
     /// `circle`: number of turns.
     pub turns: Option<f64>,
-    /// `circle`: hover at the centre before the entry \[s\], default 1.
+    /// `circle`: hover at the start (see `entry`) before the trajectory moves \[s\], default 1.
     pub hold_s: Option<f64>,
+    /// `circle`: where it starts: `on_circle` (default, the thesis' 4.2: at the centre +
+    /// `(R, 0, 0)`, the vehicle there too) or `from_centre` (hover at the centre, fly out).
+    pub entry: Option<CircleEntry>,
     /// Velocity and acceleration feed-forward to the position loop (default false, as on
     /// ANT-X).
     pub feed_forward: Option<bool>,
@@ -1107,6 +1116,7 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
             spec.rotor_speed_max_rad_s.is_some(),
         ),
         ("linear_drag_kg_s", spec.linear_drag_kg_s.is_some()),
+        ("rate_damping_1_s", spec.rate_damping_1_s.is_some()),
     ] {
         if present && spec.kind != PlantKind::Quadrotor {
             return Err(problem(
@@ -1150,7 +1160,7 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
             let d = QuadrotorParams::antx();
             let mut params = QuadrotorParams {
                 mass: positive("plant.mass_kg", spec.mass_kg.unwrap_or(d.mass))?,
-                inertia: inertia(Some(ANTX_INERTIA_DIAG))?,
+                inertia: inertia(Some(ANTX_QUADROTOR_INERTIA_DIAG))?,
                 mixer: d.mixer,
                 motor_time_constant: positive(
                     "plant.motor_time_constant_s",
@@ -1164,11 +1174,19 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
                     "plant.linear_drag_kg_s",
                     spec.linear_drag_kg_s.unwrap_or([0.0; 3]),
                 )?,
+                angular_damping: vector3(
+                    "plant.rate_damping_1_s",
+                    spec.rate_damping_1_s.unwrap_or(ANTX_RATE_DAMPING),
+                )?,
             };
             for i in 0..3 {
                 non_negative(
                     &format!("plant.linear_drag_kg_s[{i}]"),
                     params.linear_drag[i],
+                )?;
+                non_negative(
+                    &format!("plant.rate_damping_1_s[{i}]"),
+                    params.angular_damping[i],
                 )?;
             }
             params.mixer.arm_length_m = positive(
@@ -1280,6 +1298,7 @@ fn trajectory(t: &TrajectorySpec) -> Result<Trajectory, Problem> {
         ("angular_rate_rad_s", t.angular_rate_rad_s.is_some()),
         ("turns", t.turns.is_some()),
         ("hold_s", t.hold_s.is_some()),
+        ("entry", t.entry.is_some()),
         ("feed_forward", t.feed_forward.is_some()),
     ] {
         only(present, key, &[K::Circle])?;
@@ -1321,6 +1340,7 @@ fn trajectory(t: &TrajectorySpec) -> Result<Trajectory, Problem> {
             )?,
             turns: positive("trajectory.turns", t.turns.unwrap_or(1.0))?,
             hold: non_negative("trajectory.hold_s", t.hold_s.unwrap_or(1.0))?,
+            entry: t.entry.unwrap_or_default(),
             yaw,
             feed_forward: t.feed_forward.unwrap_or(false),
         },

@@ -3,7 +3,22 @@
 //! on ANT-X).
 
 use hybrid_core::nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
+
+/// Where [`Trajectory::Circle`] starts (scenario key `trajectory.entry`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CircleEntry {
+    /// The thesis' (4.2, flight tests): start on the circle at `centre + (R, 0, 0)` (the
+    /// vehicle's initial position too), hover there for `hold` s, fly the turns, then fly to
+    /// the centre.
+    #[default]
+    OnCircle,
+    /// Hover at the centre for `hold` s, fly out along +N to `centre + (R, 0, 0)` at the
+    /// circle's speed `R w` (taking `1 / w` s), then the turns and the way back as above.
+    FromCentre,
+}
 
 /// A position-loop setpoint at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,9 +65,11 @@ pub enum Trajectory {
         /// Time of the step \[s\].
         at: f64,
     },
-    /// The thesis' circle `N = c_N + R cos(w t')`, `E = c_E + R sin(w t')`, `D = c_D`: hover at
-    /// the centre for `hold` s, fly out to `(c_N + R, c_E)` at the circle's speed `R w`, fly
-    /// `turns` turns, fly back to the centre at the same speed, hover.
+    /// The thesis' circle `N = c_N + R cos(w t')`, `E = c_E + R sin(w t')`, `D = c_D`, `t'`
+    /// the time on the circle: the start hover of `hold` s ([`CircleEntry`]: on the circle at
+    /// `(c_N + R, c_E)`, or at the centre followed by the flight out at the circle's speed
+    /// `R w`), `turns` turns, a straight flight to the centre at `R w` (taking `1 / w` s),
+    /// hover there.
     Circle {
         /// Centre, NED \[m\] (its D is the altitude).
         centre: Vector3<f64>,
@@ -62,8 +79,10 @@ pub enum Trajectory {
         rate: f64,
         /// Number of turns, > 0.
         turns: f64,
-        /// Hover before the entry \[s\].
+        /// Hover at the start before anything moves \[s\].
         hold: f64,
+        /// Where it starts.
+        entry: CircleEntry,
         /// Yaw \[rad\] (held).
         yaw: f64,
         /// Velocity and acceleration feed-forward on.
@@ -97,12 +116,18 @@ impl Trajectory {
                 rate,
                 turns,
                 hold,
+                entry,
                 yaw,
                 feed_forward,
             } => {
                 let speed = radius * rate.abs();
                 let leg = 1.0 / rate.abs(); // time to fly R at R w
                 let circle = turns * TAU / rate.abs();
+                // the flight out from the centre, or none (hovering on the circle instead)
+                let (start, out) = match entry {
+                    CircleEntry::OnCircle => (centre + Vector3::new(radius, 0.0, 0.0), 0.0),
+                    CircleEntry::FromCentre => (centre, leg),
+                };
                 let ff = |v: Vector3<f64>, a: Vector3<f64>| {
                     if feed_forward {
                         (v, a)
@@ -111,15 +136,15 @@ impl Trajectory {
                     }
                 };
                 let (position, (velocity, acceleration)) = if t < hold {
-                    (centre, ff(Vector3::zeros(), Vector3::zeros()))
-                } else if t < hold + leg {
+                    (start, ff(Vector3::zeros(), Vector3::zeros()))
+                } else if t < hold + out {
                     let s = (t - hold) * speed;
                     (
                         centre + Vector3::new(s, 0.0, 0.0),
                         ff(Vector3::new(speed, 0.0, 0.0), Vector3::zeros()),
                     )
-                } else if t < hold + leg + circle {
-                    let th = rate * (t - hold - leg);
+                } else if t < hold + out + circle {
+                    let th = rate * (t - hold - out);
                     let (sn, cs) = th.sin_cos();
                     (
                         centre + Vector3::new(radius * cs, radius * sn, 0.0),
@@ -135,7 +160,7 @@ impl Trajectory {
                 } else {
                     let th = rate * circle;
                     let end = Vector3::new(radius * th.cos(), radius * th.sin(), 0.0);
-                    let back = t - hold - leg - circle;
+                    let back = t - hold - out - circle;
                     if back < leg {
                         let dir = -end / radius;
                         (
