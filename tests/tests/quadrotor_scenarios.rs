@@ -5,7 +5,7 @@
 
 use hybrid_tests::{by_label, distance, scenario};
 use quad_sim::{RunResult, Scenario, run_all};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 
 fn summary(name: &str, runs: &[RunResult]) {
@@ -64,8 +64,7 @@ fn phase_lag(r: &RunResult, t0: f64, t1: f64) -> f64 {
         if rec.t[k] >= t0 && rec.t[k] < t1 {
             let (p, s) = (rec.position[k], rec.position_sp[k]);
             let d = s[1].atan2(s[0]) - p[1].atan2(p[0]);
-            sum +=
-                (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            sum += (d + PI).rem_euclid(TAU) - PI;
             n += 1.0;
         }
     }
