@@ -62,7 +62,7 @@ fn antx_identified_axes_follow_the_first_order_rate_model() {
     let Plant::AntxIdentified(axes) = &plant else {
         panic!("the default ANT-X plant is the identified model")
     };
-    assert_eq!(axes.rate_damping, Vector3::repeat(-2.6478));
+    assert_eq!(axes.damping, Vector3::repeat(2.6478));
     assert_eq!(
         axes.moment_gain.xy(),
         hybrid_core::nalgebra::Vector2::repeat(450.71)
@@ -74,7 +74,7 @@ fn antx_identified_axes_follow_the_first_order_rate_model() {
     }
     let t = 0.05;
     for i in 0..3 {
-        let (m, b) = (axes.rate_damping[i], axes.moment_gain[i]);
+        let (m, b) = (-axes.damping[i], axes.moment_gain[i]);
         let exact = b * u[i] / -m * (1.0 - (m * t).exp());
         assert!(
             (s.omega[i] - exact).abs() < 1e-9 * exact.abs(),
