@@ -43,7 +43,7 @@ BAND5 = {
     "scenario": "yaw180_noise",
     "seeds": 20,
     "success": {"within_deg": 5},
-    "noise": {"kind": "uniform", "level": [0.03, 0.05, 0.07]},
+    "noise": {"kind": "uniform", "level": [0.03, 0.1, 0.2]},  # some unsettled runs, some settled
 }
 
 

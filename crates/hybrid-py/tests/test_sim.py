@@ -71,7 +71,8 @@ def test_every_signal_has_its_shape_and_dtype():
         assert list(r.jump_times) == r.metrics["jump_times_s"]
         assert r.command_kind == "moments"
     # the thesis' claim in this scenario: the baseline's sign chatters, the hybrid's does not
-    assert runs["baseline"].metrics["jumps"] > 10
+    # (6 switches in the first 56 ms on the identified ANT-X plant; 71 on the stand-in)
+    assert runs["baseline"].metrics["jumps"] > 3
     assert runs["hybrid"].metrics["jumps"] == 0
 
 
