@@ -12,7 +12,7 @@ each), with velocity and acceleration feed-forward, and record every step:
   the circle's first point; the loop is `rotorpy.simulate.simulate` with the default sensors
   `Environment` makes (IMU, mocap, null estimator, no wind), as `Environment.run` calls it,
   without the plotting and animation that `run` adds.
-- Ours: the full quadrotor (ANT-X stand-in, 0.24 kg, motor lag 30 ms, no drag, fixed-step
+- Ours: the full quadrotor (ANT-X quadrotor preset, 0.24 kg, motor lag 30 ms, no drag, fixed-step
   RK4 at 1 kHz) under PX4's position loop (100 Hz) and the hybrid kinematic cascade (attitude
   250 Hz, rate 1 kHz), via `hybrid_attitude.run(toml)`; the timed call parses the scenario,
   simulates, records every signal and returns the numpy arrays. Our circle starts with its
@@ -280,7 +280,7 @@ def main():
     print()
     print(f"{'':34} {'RotorPy SE3Control':>22} {'hybrid-attitude':>22}")
     rows = [
-        ("vehicle", "Crazyflie 30 g", "ANT-X stand-in 240 g"),
+        ("vehicle", "Crazyflie 30 g", "ANT-X preset 240 g"),
         ("controller", "SE3 (Lee) @1 kHz", "PX4 pos + hybrid casc."),
         ("integrator", "solve_ivp RK45/step", "RK4, fixed 1 ms"),
         ("timed runs", str(len(rp_walls)), str(len(our_walls))),

@@ -47,10 +47,13 @@
 //! with the physical `J` in the law and `k = tau_max`, the loop is stable iff
 //! `k (C_i + c_p / J) > C_i`; and even with matched units the slow pole pair is about
 //! `s^2 + c_p / (2 C_d) s + C_i / 2`. The thesis' values ([`AntxHybridPidConfig::antx`]) on
-//! our ANT-X stand-in (`tau_max = (0.166, 0.166, 0.047) N m`) fail the first test on roll
-//! and pitch (`0.166 (18 + 2.6) < 18`: poles `0.47 +- 2.73j`) and would give a damping of
-//! about 0.007 with matched units; gains such as `C_i = 18`, `C_d = 0.5`, `c_p = 4.2` on all
-//! axes track well there. The constructor keeps the thesis' numbers.
+//! our earlier physical ANT-X stand-in (`tau_max = (0.166, 0.166, 0.047) N m` on `J` of
+//! (3.7)) fail the first test on roll and pitch (`0.166 (18 + 2.6) < 18`: poles
+//! `0.47 +- 2.73j`). On the lab's identified axis model `omega_dot = M omega + B u` (SPEC
+//! section 4, `B = 450.71`, `M = -2.6478`) the loop is `s^3 + (B C_d - M) s^2 +
+//! B (J C_i + c_p)/2 s + B C_i C_d / 2`: stable with the thesis' gains, roll and pitch poles
+//! `-47.6` and `-0.060 +- 2.92j` rad/s (damping 0.02). The constructor keeps the thesis'
+//! numbers.
 //!
 //! ## Discrete time, common to both
 //!
