@@ -37,7 +37,8 @@
 //! Plants (continuous, per axis unless `J` couples them): kinematic `theta_dot = u`; rigid
 //! body `J omega_dot = tau`; ANT-X identified `omega_dot = M omega + B u(t - d T_rate)` (the
 //! delay as `d` shift registers of the held command, as the engine's delay line); ANT-X physical `J omega_dot = diag(tau_max) a`,
-//! `tau_m a_dot = u - a`; full quadrotor: the same with the mixer's `tau_max`
+//! `tau_m a_dot = u - a`; full quadrotor: the same with its own `J`, its angular damping
+//! `-D omega` and the mixer's `tau_max`
 //! ([`hybrid_core::mixer::QuadXMixer::torque_max`]) and the motor time constant (the motor
 //! lag `T_i = K_T Omega_i^2`, `tau_motor Omega_dot = Omega_cmd - Omega` linearized about
 //! hover is a first-order lag from commanded to actual thrust, and the mixer is linear: the
@@ -393,12 +394,13 @@ struct ContinuousPlant {
 }
 
 fn continuous_plant(plant: &Plant) -> ContinuousPlant {
-    let rigid = |j_inv_b: Matrix3<f64>, lag: Option<f64>| {
+    let rigid = |j_inv_b: Matrix3<f64>, lag: Option<f64>, damping: Vector3<f64>| {
         let n = if lag.is_some() { 9 } else { 6 };
         let mut a = DMatrix::zeros(n, n);
         let mut b = DMatrix::zeros(n, 3);
         for i in 0..3 {
             a[(i, 3 + i)] = 1.0;
+            a[(3 + i, 3 + i)] = -damping[i];
         }
         match lag {
             Some(tau) => {
@@ -434,13 +436,13 @@ fn continuous_plant(plant: &Plant) -> ContinuousPlant {
             has_act: false,
             input_delay: 0,
         },
-        Plant::RigidBody { inertia } => rigid(*inertia.inverse(), None),
+        Plant::RigidBody { inertia } => rigid(*inertia.inverse(), None, Vector3::zeros()),
         Plant::AntxIdentified(axes) => {
             let mut a = DMatrix::zeros(6, 6);
             let mut b = DMatrix::zeros(6, 3);
             for i in 0..3 {
                 a[(i, 3 + i)] = 1.0;
-                a[(3 + i, 3 + i)] = axes.rate_damping[i];
+                a[(3 + i, 3 + i)] = -axes.damping[i];
                 b[(3 + i, i)] = axes.moment_gain[i];
             }
             ContinuousPlant {
@@ -458,10 +460,12 @@ fn continuous_plant(plant: &Plant) -> ContinuousPlant {
         } => rigid(
             inertia.inverse() * Matrix3::from_diagonal(torque_max),
             Some(*actuator_time_constant),
+            Vector3::zeros(),
         ),
         Plant::Quadrotor(quad) => rigid(
             quad.params.inertia.inverse() * Matrix3::from_diagonal(&quad.mixer().torque_max()),
             Some(quad.params.motor_time_constant),
+            quad.params.angular_damping,
         ),
     }
 }

@@ -42,9 +42,10 @@ pub const ANTX_INERTIA_DIAG: [f64; 3] = [0.00307, 0.00307, 0.00239];
 pub const ANTX_TORQUE_MAX: [f64; 3] = [0.166, 0.166, 0.047];
 /// ANT-X physical attitude plant: actuator time constant \[s\] (SPEC section 4).
 pub const ANTX_ACTUATOR_TIME_CONSTANT: f64 = 0.02;
-/// ANT-X identified axis model: rate damping `M` per axis (roll, pitch, yaw) [1/s] (SPEC
-/// section 4; yaw assumed equal to roll and pitch).
-pub const ANTX_RATE_DAMPING: [f64; 3] = [-2.6478, -2.6478, -2.6478];
+/// ANT-X identified axis model: rate damping `d = -M` per axis (roll, pitch, yaw) \[1/s\]
+/// (SPEC section 4: `M = -2.6478 1/s`; yaw assumed equal to roll and pitch). The full
+/// quadrotor preset uses it too.
+pub const ANTX_RATE_DAMPING: [f64; 3] = [2.6478, 2.6478, 2.6478];
 /// ANT-X identified axis model: moment effectiveness `B` per axis (roll, pitch, yaw)
 /// [rad/s^2 per unit normalized moment] (SPEC section 4; yaw
 /// `450.71 (0.047 / 0.166) (0.00307 / 0.00239)`, our assumption).
@@ -218,12 +219,13 @@ impl Inertia {
 }
 
 /// The identified ANT-X axis model (SPEC section 4): per body axis `i`,
-/// `omega_dot_i = M_i omega_i + B_i u_i(t - d T_rate)`, `u` the normalized moments clamped to
-/// `+-1`, `T_rate` the rate-loop period.
+/// `omega_dot_i = M_i omega_i + B_i u_i(t - d T_rate)` with `M_i = -damping_i`, `u` the
+/// normalized moments clamped to `+-1`, `T_rate` the rate-loop period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IdentifiedAxes {
-    /// `M` per axis (roll, pitch, yaw) [1/s]: the rate's own dynamics (negative: damping).
-    pub rate_damping: Vector3<f64>,
+    /// Rate damping `-M` per axis (roll, pitch, yaw) \[1/s\], each >= 0 (the identified
+    /// 2.6478).
+    pub damping: Vector3<f64>,
     /// `B` per axis (roll, pitch, yaw) [rad/s^2 per unit normalized moment], each > 0.
     pub moment_gain: Vector3<f64>,
     /// `d`: the command reaches the rotors this many rate-loop samples after the controller
@@ -235,16 +237,17 @@ impl IdentifiedAxes {
     /// The lab's identified ANT-X model (yaw: our assumption; see the module docs).
     pub fn antx() -> Self {
         Self {
-            rate_damping: Vector3::from(ANTX_RATE_DAMPING),
+            damping: Vector3::from(ANTX_RATE_DAMPING),
             moment_gain: Vector3::from(ANTX_MOMENT_GAIN),
             input_delay_samples: ANTX_INPUT_DELAY_SAMPLES,
         }
     }
 
-    /// `omega_dot = M omega + B u` [rad/s^2] for moments `u` already clamped.
+    /// `omega_dot = M omega + B u = -damping omega + B u` [rad/s^2] for moments `u` already
+    /// clamped.
     #[inline]
     pub fn angular_acceleration(&self, omega: &Vector3<f64>, u: &Vector3<f64>) -> Vector3<f64> {
-        self.rate_damping.component_mul(omega) + self.moment_gain.component_mul(u)
+        self.moment_gain.component_mul(u) - self.damping.component_mul(omega)
     }
 }
 

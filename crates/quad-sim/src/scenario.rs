@@ -34,19 +34,20 @@ use crate::plant::{
     ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_MOMENT_GAIN, ANTX_RATE_DAMPING,
     ANTX_TORQUE_MAX, CommandKind, IdentifiedAxes, Inertia, Plant, PlantState,
 };
-
-/// The longest input delay a scenario may give the identified ANT-X model [rate-loop
-/// samples] (1 s at 1 kHz: far past any loop's delay margin).
-pub const MAX_INPUT_DELAY_SAMPLES: u32 = 1000;
-use crate::quadrotor::{Quadrotor, QuadrotorParams};
+use crate::quadrotor::{ANTX_QUADROTOR_INERTIA_DIAG, Quadrotor, QuadrotorParams};
 use crate::reference::Reference;
 use crate::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{CircleEntry, Trajectory};
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::position::{GRAVITY, PositionConfig};
 use hybrid_core::quat::{from_euler_zyx, safe_normalize};
 use hybrid_core::reference::{FilterDiscretization, ReferenceFilterConfig};
 use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
+
+/// The longest input delay a scenario may give the identified ANT-X model [rate-loop
+/// samples] (1 s at 1 kHz: far past any loop's delay margin).
+pub const MAX_INPUT_DELAY_SAMPLES: u32 = 1000;
+
 use hybrid_core::{
     AttitudeConfig, CascadeConfig, ConfigError, HybridTorqueConfig, LogicVar, RatePidConfig,
     SignRule,
@@ -203,8 +204,9 @@ pub struct PlantSpec {
     pub kind: PlantKind,
     /// `antx_attitude`: `identified` (default) or `physical`.
     pub model: Option<AntxModel>,
-    /// `antx_attitude`, identified: rate damping `M` per axis \[1/s\], default
-    /// (-2.6478, -2.6478, -2.6478) (yaw: our assumption).
+    /// `antx_attitude` (identified) and `quadrotor`: rate damping `d = -M >= 0` per body
+    /// axis \[1/s\] (`omega_dot = -d omega + ...`; on the quadrotor the torque
+    /// `-J (d (.) omega)`), default the identified 2.6478 on each axis (yaw: our assumption).
     pub rate_damping_1_s: Option<[f64; 3]>,
     /// `antx_attitude`, identified: moment effectiveness `B` per axis [rad/s^2 per unit
     /// normalized moment], default (450.71, 450.71, 163.9) (yaw: our assumption).
@@ -212,7 +214,8 @@ pub struct PlantSpec {
     /// `antx_attitude`, identified: input delay `d` [rate-loop samples], default 1.
     pub input_delay_samples: Option<u32>,
     /// Inertia [kg m^2]: required for `rigid_body`; ANT-X's (3.7) by default for
-    /// `antx_attitude` with `model = "physical"`.
+    /// `antx_attitude` with `model = "physical"`; for `quadrotor` the ANT-X airframe's
+    /// `diag(3.58e-4, 3.76e-4, 7.25e-4)` ([`QuadrotorParams::antx`]).
     pub inertia_kg_m2: Option<MatrixSpec>,
     /// `antx_attitude`, physical: torque for a unit normalized moment [N m], default
     /// (0.166, 0.166, 0.047).
@@ -335,8 +338,11 @@ pub struct TrajectorySpec {
     pub angular_rate_rad_s: Option<f64>,
     /// `circle`: number of turns.
     pub turns: Option<f64>,
-    /// `circle`: hover at the centre before the entry \[s\], default 1.
+    /// `circle`: hover at the start (see `entry`) before the trajectory moves \[s\], default 1.
     pub hold_s: Option<f64>,
+    /// `circle`: where it starts: `on_circle` (default, the thesis' 4.2: at the centre +
+    /// `(R, 0, 0)`, the vehicle there too) or `from_centre` (hover at the centre, fly out).
+    pub entry: Option<CircleEntry>,
     /// Velocity and acceleration feed-forward to the position loop (default false, as on
     /// ANT-X).
     pub feed_forward: Option<bool>,
@@ -1139,11 +1145,19 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
     if spec.model.is_some() && !antx {
         return Err(problem("plant.model", "only for kind = \"antx_attitude\""));
     }
-    only_model(
-        spec.rate_damping_1_s.is_some(),
-        "rate_damping_1_s",
-        AntxModel::Identified,
-    )?;
+    if spec.rate_damping_1_s.is_some() && !antx && spec.kind != PlantKind::Quadrotor {
+        return Err(problem(
+            "plant.rate_damping_1_s",
+            "only for kind = \"antx_attitude\" (model = \"identified\") or \"quadrotor\"",
+        ));
+    }
+    if spec.kind != PlantKind::Quadrotor {
+        only_model(
+            spec.rate_damping_1_s.is_some(),
+            "rate_damping_1_s",
+            AntxModel::Identified,
+        )?;
+    }
     only_model(
         spec.moment_gain_rad_s2.is_some(),
         "moment_gain_rad_s2",
@@ -1223,7 +1237,7 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
             let d = QuadrotorParams::antx();
             let mut params = QuadrotorParams {
                 mass: positive("plant.mass_kg", spec.mass_kg.unwrap_or(d.mass))?,
-                inertia: inertia(Some(ANTX_INERTIA_DIAG))?,
+                inertia: inertia(Some(ANTX_QUADROTOR_INERTIA_DIAG))?,
                 mixer: d.mixer,
                 motor_time_constant: positive(
                     "plant.motor_time_constant_s",
@@ -1237,11 +1251,19 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
                     "plant.linear_drag_kg_s",
                     spec.linear_drag_kg_s.unwrap_or([0.0; 3]),
                 )?,
+                angular_damping: vector3(
+                    "plant.rate_damping_1_s",
+                    spec.rate_damping_1_s.unwrap_or(ANTX_RATE_DAMPING),
+                )?,
             };
             for i in 0..3 {
                 non_negative(
                     &format!("plant.linear_drag_kg_s[{i}]"),
                     params.linear_drag[i],
+                )?;
+                non_negative(
+                    &format!("plant.rate_damping_1_s[{i}]"),
+                    params.angular_damping[i],
                 )?;
             }
             params.mixer.arm_length_m = positive(
@@ -1274,10 +1296,13 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
         }
         PlantKind::AntxAttitude if model == AntxModel::Identified => {
             let d = IdentifiedAxes::antx();
-            let rate_damping = vector3(
+            let damping = vector3(
                 "plant.rate_damping_1_s",
                 spec.rate_damping_1_s.unwrap_or(ANTX_RATE_DAMPING),
             )?;
+            for i in 0..3 {
+                non_negative(&format!("plant.rate_damping_1_s[{i}]"), damping[i])?;
+            }
             let moment_gain = vector3(
                 "plant.moment_gain_rad_s2",
                 spec.moment_gain_rad_s2.unwrap_or(ANTX_MOMENT_GAIN),
@@ -1295,7 +1320,7 @@ fn plant(spec: &PlantSpec) -> Result<Plant, Problem> {
                 ));
             }
             Plant::AntxIdentified(IdentifiedAxes {
-                rate_damping,
+                damping,
                 moment_gain,
                 input_delay_samples,
             })
@@ -1381,6 +1406,7 @@ fn trajectory(t: &TrajectorySpec) -> Result<Trajectory, Problem> {
         ("angular_rate_rad_s", t.angular_rate_rad_s.is_some()),
         ("turns", t.turns.is_some()),
         ("hold_s", t.hold_s.is_some()),
+        ("entry", t.entry.is_some()),
         ("feed_forward", t.feed_forward.is_some()),
     ] {
         only(present, key, &[K::Circle])?;
@@ -1422,6 +1448,7 @@ fn trajectory(t: &TrajectorySpec) -> Result<Trajectory, Problem> {
             )?,
             turns: positive("trajectory.turns", t.turns.unwrap_or(1.0))?,
             hold: non_negative("trajectory.hold_s", t.hold_s.unwrap_or(1.0))?,
+            entry: t.entry.unwrap_or_default(),
             yaw,
             feed_forward: t.feed_forward.unwrap_or(false),
         },

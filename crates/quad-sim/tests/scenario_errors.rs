@@ -292,13 +292,13 @@ fn antx_models_take_only_their_own_keys() {
     let s = Scenario::from_toml(GOOD).unwrap();
     assert_eq!(s.plant, quad_sim::Plant::antx());
     let s = Scenario::from_toml(&antx(
-        "rate_damping_1_s = [-1, -2, -3]\nmoment_gain_rad_s2 = [400, 410, 150]\ninput_delay_samples = 2",
+        "rate_damping_1_s = [1, 2, 3]\nmoment_gain_rad_s2 = [400, 410, 150]\ninput_delay_samples = 2",
     ))
     .unwrap();
     let quad_sim::Plant::AntxIdentified(axes) = s.plant else {
         panic!("identified")
     };
-    assert_eq!(axes.rate_damping.z, -3.0);
+    assert_eq!(axes.damping.z, 3.0);
     assert_eq!(axes.moment_gain.y, 410.0);
     assert_eq!(axes.input_delay_samples, 2);
     // ... and it round-trips through TOML.
@@ -332,6 +332,14 @@ fn antx_models_take_only_their_own_keys() {
             "plant.input_delay_samples: at most 1000 rate-loop samples (got 100000)",
         ),
         ("model = \"fancy\"", "unknown variant `fancy`"),
+        (
+            "rate_damping_1_s = [2.6, -1, 2.6]",
+            "plant.rate_damping_1_s[1]: must be >= 0 (got -1)",
+        ),
+        (
+            "model = \"physical\"\nrate_damping_1_s = [1, 1, 1]",
+            "plant.rate_damping_1_s: only for model = \"identified\"",
+        ),
     ] {
         let e = err(&antx(extra));
         assert!(e.contains(expected), "{extra}: {e}");
@@ -342,6 +350,14 @@ fn antx_models_take_only_their_own_keys() {
     ));
     assert!(
         e.contains("plant.model: only for kind = \"antx_attitude\""),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "[plant]\nkind = \"antx_attitude\"",
+        "[plant]\nkind = \"kinematic\"\nrate_damping_1_s = [1, 1, 1]",
+    ));
+    assert!(
+        e.contains("plant.rate_damping_1_s: only for kind = \"antx_attitude\" (model = \"identified\") or \"quadrotor\""),
         "{e}"
     );
     // A torque law cannot drive the identified model (it has no torque scale).
