@@ -35,8 +35,9 @@
 //! | ANT-X hybrid PID (2.34) | `u = -((J C_i + c_p) eps + C_d omega + C_i C_d I_e)`, `I_e <- I_e + T_rate eps` |
 //!
 //! Plants (continuous, per axis unless `J` couples them): kinematic `theta_dot = u`; rigid
-//! body `J omega_dot = tau`; ANT-X identified `omega_dot = M omega + B u(t - d T_rate)` (the
-//! delay as `d` shift registers of the held command, as the engine's delay line); ANT-X physical `J omega_dot = diag(tau_max) a`,
+//! body `J omega_dot = tau`; ANT-X identified `omega_dot = M omega + B u(t - d T_rate)`,
+//! `M = -D` the plant's `damping` (the delay as `d` shift registers of the held command,
+//! as the engine's delay line); ANT-X physical `J omega_dot = diag(tau_max) a`,
 //! `tau_m a_dot = u - a`; full quadrotor: the same with its own `J`, its angular damping
 //! `-D omega` and the mixer's `tau_max`
 //! ([`hybrid_core::mixer::QuadXMixer::torque_max`]) and the motor time constant (the motor
