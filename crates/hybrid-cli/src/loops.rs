@@ -72,6 +72,9 @@ pub fn command(args: &LoopsArgs) -> Result<(), Failure> {
         println!("{text}");
     } else {
         println!("{}", heading(scenario, &loaded.source));
+        if matches!(scenario.plant, quad_sim::Plant::AntxIdentified(_)) {
+            println!("note: {}", quad_sim::plant::ANTX_IDENTIFIED_YAW_IS_ASSUMED);
+        }
         for r in &results {
             println!();
             println!("{}", controller_heading(r));

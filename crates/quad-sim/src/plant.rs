@@ -53,7 +53,7 @@ pub const ANTX_MOMENT_GAIN: [f64; 3] = [450.71, 450.71, ANTX_YAW_MOMENT_GAIN];
 /// ANT-X identified axis model: input delay [rate-loop samples] (SPEC section 4).
 pub const ANTX_INPUT_DELAY_SAMPLES: u32 = 1;
 /// The yaw axis of the identified model is ours, not the lab's: `M_z` and `B_z` are
-/// assumptions (see the module docs). Shown wherever the yaw figures are.
+/// assumptions (see the module docs). `hybrid loops` prints it under its heading.
 pub const ANTX_IDENTIFIED_YAW_IS_ASSUMED: &str = "yaw of the identified ANT-X model (B_z = 163.9 rad/s^2, M_z = -2.6478 1/s) is our assumption, not the lab's";
 const ANTX_YAW_MOMENT_GAIN: f64 = 450.71 * (0.047 / 0.166) * (0.00307 / 0.00239);
 
