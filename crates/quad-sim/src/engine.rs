@@ -542,12 +542,17 @@ impl CommandDelay {
     }
 }
 
-/// A torque law on the physical ANT-X plant commands `tau / tau_max` (the plant clamps to
-/// +-1). (Validation refuses torque laws on the identified model, which has no torque scale.)
+/// A torque law on a moment plant commands `tau / tau_max`: the physical ANT-X plant's
+/// `tau_max`, or the quadrotor mixer's moment of a unit normalized moment (the plant or the
+/// mixer clamps). (Validation refuses torque laws on the identified model, which has no
+/// torque scale.)
 pub(crate) fn adapt(command: &Command, plant: &Plant) -> Command {
     match (command, plant) {
         (Command::Torque(tau), Plant::AntxPhysical { torque_max, .. }) => {
             Command::Moments(tau.component_div(torque_max))
+        }
+        (Command::Torque(tau), Plant::Quadrotor(quad)) => {
+            Command::Moments(tau.component_div(&quad.mixer().torque_max()))
         }
         _ => *command,
     }
@@ -560,4 +565,36 @@ pub fn labels(scenario: &Scenario) -> Vec<&str> {
         .iter()
         .map(|c: &ControllerSetup| c.label.as_str())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn torque_laws_drive_moment_plants_through_their_torque_scale() {
+        let tau = Vector3::new(0.083, -0.166, 0.0235);
+        let Command::Moments(u) = adapt(&Command::Torque(tau), &Plant::antx_physical()) else {
+            panic!("moments")
+        };
+        assert!((u - Vector3::new(0.5, -1.0, 0.5)).norm() < 1e-12, "{u}");
+        let quad = Plant::Quadrotor(
+            crate::quadrotor::Quadrotor::new(crate::quadrotor::QuadrotorParams::antx())
+                .unwrap_or_else(|| unreachable!("the ANT-X preset is valid")),
+        );
+        let Command::Moments(u) = adapt(&Command::Torque(tau), &quad) else {
+            panic!("moments")
+        };
+        // The mixer's unit moment: sqrt(2) b T_max = 0.1663 N m (roll, pitch),
+        // 2 (K_Q / K_T) T_max = 0.04704 N m (yaw).
+        let scale = Vector3::new(
+            0.08 * 2f64.sqrt() * 1.47,
+            0.08 * 2f64.sqrt() * 1.47,
+            0.04704,
+        );
+        assert!((u - tau.component_div(&scale)).norm() < 1e-12, "{u}");
+        // Other commands pass unchanged.
+        let m = Command::Moments(tau);
+        assert_eq!(adapt(&m, &quad), m);
+    }
 }
