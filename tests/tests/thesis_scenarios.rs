@@ -138,8 +138,8 @@ fn yaw180_noise_over_30_seeds() {
         "hybrid first in {hybrid_first}/{seeds}"
     );
     assert!(tb - th > 0.015, "baseline {tb} s, hybrid {th} s");
-    // The baseline switches sign more than 3 times in every seed (median 9 switches; seed 1:
-    // 6 [71]).
+    // The baseline switches sign more than 3 times in at least 90 % of seeds (measured: all
+    // 30; median 9 switches; seed 1: 6 [71]).
     assert!(baseline_chattered * 10 >= seeds * 9);
     assert!(jb >= 4.0, "median baseline switches {jb}");
     // Its yaw moment varies more: median total variation 49.7 vs 34.1 [5.5 times].

@@ -72,8 +72,8 @@ pub fn command(args: &LoopsArgs) -> Result<(), Failure> {
         println!("{text}");
     } else {
         println!("{}", heading(scenario, &loaded.source));
-        if matches!(scenario.plant, quad_sim::Plant::AntxIdentified(_)) {
-            println!("note: {}", quad_sim::plant::ANTX_IDENTIFIED_YAW_IS_ASSUMED);
+        if let Some(note) = scenario.plant.assumption() {
+            println!("note: {note}");
         }
         for r in &results {
             println!();
@@ -247,6 +247,7 @@ fn controller_json(r: &ControllerLoops) -> Value {
         "coupled": r.coupled,
         "rate_period_s": r.rate_period_s,
         "attitude_period_s": r.attitude_period_s,
+        "plant_assumption": r.plant_assumption,
         "poles": r.poles.iter().map(pole_json).collect::<Vec<_>>(),
         "axes": r.axes.iter().map(|a| json!({
             "axis": a.axis,

@@ -51,6 +51,7 @@ fn controller_dict<'py>(py: Python<'py>, r: &ControllerLoops) -> PyResult<Bound<
     d.set_item("coupled", r.coupled)?;
     d.set_item("rate_period_s", r.rate_period_s)?;
     d.set_item("attitude_period_s", r.attitude_period_s)?;
+    d.set_item("plant_assumption", r.plant_assumption.as_deref())?;
     d.set_item("poles", poles_dict(py, &r.poles)?)?;
     let axes = PyDict::new(py);
     for a in &r.axes {
@@ -69,7 +70,8 @@ fn controller_dict<'py>(py: Python<'py>, r: &ControllerLoops) -> PyResult<Bound<
 
 /// Linearize each controller's loop about its setpoint on the scenario's plant (the
 /// `hybrid loops` figures). Returns `{label: {...}}` in scenario order; per controller
-/// `kind`, `stable`, `coupled`, `rate_period_s`, `attitude_period_s`, `poles` (the whole
+/// `kind`, `stable`, `coupled`, `rate_period_s`, `attitude_period_s`, `plant_assumption`
+/// (what in the plant is our assumption, or None), `poles` (the whole
 /// closed loop) and `axes` = `{"roll"|"pitch"|"yaw": {"rate": loop or None, "attitude":
 /// loop, "poles": poles}}`; a loop has `crossover_rad_s`, `phase_margin_deg`,
 /// `gain_margin_db`, `gain_margin_frequency_rad_s`, `delay_margin_s`,

@@ -57,3 +57,21 @@ def test_loops_equal_the_cli_json():
                 for key, value in a[name].items():
                     if key != "loop":
                         assert py[c["label"]]["axes"][a["axis"]][name][key] == value
+
+
+def test_the_plants_assumption_travels_with_the_figures():
+    # The identified ANT-X model's yaw axis is ours, not the lab's: said beside the figures.
+    out = subprocess.run(
+        [os.environ["HYBRID_BIN"], "loops", "yaw180_noise", "--json"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    doc = json.loads(out)
+    py = ha.loops("yaw180_noise")
+    for c in doc["controllers"]:
+        note = c["plant_assumption"]
+        assert "B_z = 163.9 rad/s^2" in note and "our assumption" in note
+        assert py[c["label"]]["plant_assumption"] == note
+    # a rigid body has nothing assumed
+    assert all(c["plant_assumption"] is None for c in ha.loops("mayhew_stabilization").values())

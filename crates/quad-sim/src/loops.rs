@@ -28,7 +28,7 @@
 //!
 //! | law | linear per step |
 //! |---|---|
-//! | cascades (baseline, hybrid, continuous) | every `attitude_divider`-th rate tick `omega_sp = -K theta_s` (PX4's `2 K imag(q^-1 q_d)`; yaw: `K_z = kp_z / w` times the weighted yaw error `w theta_z` gives `kp_z`, whatever the yaw weight `w`), held; rate PID `u = P e + i - D alpha + FF omega_sp`, `i <- i + I e T_rate`, `e = omega_sp - omega_gyro` (PX4's `RateControl`, the integrator from before the step) |
+//! | cascades (baseline, hybrid, continuous) | every `attitude_divider`-th rate tick `omega_sp = -K theta_s` (PX4's `2 K imag(q^-1 q_d)`; yaw: `K_z = kp_z / w` times the weighted yaw error `w theta_z` gives `kp_z` for any yaw weight `w > 1e-4`; at `w <= 1e-4` PX4 does not divide, so the yaw gain is `kp_z w`), held; rate PID `u = P e + i - D alpha + FF omega_sp`, `i <- i + I e T_rate`, `e = omega_sp - omega_gyro` (PX4's `RateControl`, the integrator from before the step) |
 //! | cascade on the kinematic plant | the attitude law alone, on attitude ticks: commanded rate `-K theta_s`, held |
 //! | Mayhew (2.23) | `tau = -c eps - K_omega omega`, `eps = theta_s / 2` |
 //! | Su (2.30) | `tau = -(J C_i + c_p I) eps - C_d omega - C_d C_i I_e`, `I_e <- I_e + T_rate eps` |
@@ -116,6 +116,18 @@ pub enum LoopError {
     /// No controller with this index.
     #[error("no controller #{0} in this scenario")]
     NoController(usize),
+    /// The linear model would have more states than [`MAX_LOOP_STATES`] (long delays: every
+    /// input-delay sample and attitude-sensor delay step adds three).
+    #[error(
+        "the loop model would need {states} states, more than the {max} allowed: shorten \
+         plant.input_delay_samples or noise.attitude.delay_s (3 states per sample)"
+    )]
+    TooLarge {
+        /// States the model would need.
+        states: usize,
+        /// [`MAX_LOOP_STATES`].
+        max: usize,
+    },
     /// A law and plant the engine does not pair (validation rules these out).
     #[error("controller `{label}`: a {kind} law on this plant is not supported")]
     Unsupported {
@@ -124,6 +136,22 @@ pub enum LoopError {
         /// Its law.
         kind: &'static str,
     },
+}
+
+/// The largest linear model [`analyze`] builds (its matrices are dense: memory grows with the
+/// square and time with the cube of the state count). 800 states is about 250 delay samples
+/// in all, far past any loop's delay margin at 1 kHz.
+pub const MAX_LOOP_STATES: usize = 800;
+
+/// The linear attitude gain per axis of a cascade's P law about its setpoint: `kp`, with the
+/// yaw weight `w` cancelling PX4's `kp_z / w` compensation only when `w > 1e-4` (below, PX4
+/// does not divide and the yaw gain is `kp_z w`).
+fn linear_attitude_gain(c: &hybrid_core::AttitudeConfig<f64>) -> Vector3<f64> {
+    let mut k = c.kp;
+    if c.yaw_weight <= 1e-4 {
+        k.z *= c.yaw_weight;
+    }
+    k
 }
 
 /// Which loop.
@@ -265,6 +293,9 @@ pub struct ControllerLoops {
     pub rate_period_s: f64,
     /// Attitude period \[s\].
     pub attitude_period_s: f64,
+    /// What in the plant's model is our assumption rather than the lab's identification
+    /// ([`Plant::assumption`]), to show beside the figures.
+    pub plant_assumption: Option<String>,
 }
 
 /// The slowest poles, one of each conjugate pair.
@@ -511,9 +542,11 @@ impl Model {
         let timing = &scenario.timing;
         let kinematic = matches!(plant, Plant::Kinematic);
         let law = match &setup.config {
-            ControllerConfig::Cascade(c) if kinematic => Law::AttitudeOnly { kp: c.attitude.kp },
+            ControllerConfig::Cascade(c) if kinematic => Law::AttitudeOnly {
+                kp: linear_attitude_gain(&c.attitude),
+            },
             ControllerConfig::Cascade(c) => Law::Cascade {
-                kp: c.attitude.kp,
+                kp: linear_attitude_gain(&c.attitude),
                 p: c.rate.gain_p,
                 i: c.rate.gain_i,
                 d: c.rate.gain_d,
@@ -564,6 +597,12 @@ impl Model {
             Law::AttitudeOnly { .. } => (None, [None; 3], [None; 3], None),
             Law::Torque { k_i, .. } => (None, [None; 3], [None; 3], k_i.map(|_| al.three())),
         };
+        if al.axis_of.len() > MAX_LOOP_STATES {
+            return Err(LoopError::TooLarge {
+                states: al.axis_of.len(),
+                max: MAX_LOOP_STATES,
+            });
+        }
         let mut plant_ix: Vec<usize> = theta.to_vec();
         if let Some(o) = omega {
             plant_ix.extend(o);
@@ -1056,6 +1095,7 @@ pub fn analyze(scenario: &Scenario, index: usize) -> Result<ControllerLoops, Loo
         coupled,
         rate_period_s: rate_period,
         attitude_period_s: att_period,
+        plant_assumption: scenario.plant.assumption(),
     })
 }
 
@@ -1221,8 +1261,8 @@ k_omega = [2.0, 2.0, 2.0]
 
     #[test]
     fn a_pure_delay_lowers_the_phase_by_omega_d() {
-        // One more plant step of attitude-sensor delay: the attitude loop's phase at the
-        // same frequency drops by omega * dt (the magnitude stays).
+        // Four plant steps (4 ms) of attitude-sensor delay: the attitude loop's phase at the
+        // same frequency drops by omega * 0.004 (the magnitude stays).
         let base = scenario(RIGID_P);
         let delayed = scenario(&format!(
             "{RIGID_P}\n[noise.attitude]\nkind = \"none\"\ndelay_s = 0.004\n"
@@ -1239,6 +1279,37 @@ k_omega = [2.0, 2.0, 2.0]
             assert!(wrapped.abs() < 1e-6, "at {w}: {dphi} vs {expect}");
             assert!((ba.magnitude_db[i] - bb.magnitude_db[i]).abs() < 1e-8);
         }
+    }
+
+    #[test]
+    fn a_model_past_the_state_budget_is_an_error_not_a_wait() {
+        // 1 s of attitude-sensor delay: 3000 delay states; refused before any matrix exists.
+        let long = scenario(&format!(
+            "{RIGID_P}\n[noise.attitude]\nkind = \"none\"\ndelay_s = 1.0\n"
+        ));
+        let e = analyze(&long, 0).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                LoopError::TooLarge {
+                    max: MAX_LOOP_STATES,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("noise.attitude.delay_s"), "{e}");
+    }
+
+    #[test]
+    fn a_yaw_weight_below_px4s_threshold_is_not_compensated() {
+        let mut c = hybrid_core::AttitudeConfig::<f64>::thesis(hybrid_core::SignRule::Px4Canonical);
+        c.yaw_weight = 0.4;
+        assert_eq!(linear_attitude_gain(&c), c.kp);
+        c.yaw_weight = 5e-5;
+        let k = linear_attitude_gain(&c);
+        assert_eq!((k.x, k.y), (c.kp.x, c.kp.y));
+        assert!((k.z - c.kp.z * 5e-5).abs() < 1e-15);
     }
 
     #[test]

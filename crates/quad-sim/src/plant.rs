@@ -16,7 +16,8 @@
 //! roll and pitch, and an input delay of one rate-loop sample (the exercise delays the mixer
 //! by one sample). **Yaw is not published**: `B_z = 450.71 (0.047 / 0.166)
 //! (0.00307 / 0.00239) = 163.9 rad/s^2` (the ratio of yaw to roll torque authority and of
-//! the (3.7) inertias) and `M_z = M` are *our assumption* ([`ANTX_IDENTIFIED_YAW_IS_ASSUMED`]).
+//! the (3.7) inertias) and `M_z = M` are *our assumption* ([`Plant::assumption`] says so
+//! beside any figure computed on it).
 //! The axes are decoupled (no gyroscopic term: the identified model has none), and the
 //! moments saturate at `+-1` before the delay.
 //!
@@ -52,9 +53,6 @@ pub const ANTX_RATE_DAMPING: [f64; 3] = [2.6478, 2.6478, 2.6478];
 pub const ANTX_MOMENT_GAIN: [f64; 3] = [450.71, 450.71, ANTX_YAW_MOMENT_GAIN];
 /// ANT-X identified axis model: input delay [rate-loop samples] (SPEC section 4).
 pub const ANTX_INPUT_DELAY_SAMPLES: u32 = 1;
-/// The yaw axis of the identified model is ours, not the lab's: `M_z` and `B_z` are
-/// assumptions (see the module docs). `hybrid loops` prints it under its heading.
-pub const ANTX_IDENTIFIED_YAW_IS_ASSUMED: &str = "yaw of the identified ANT-X model (B_z = 163.9 rad/s^2, M_z = -2.6478 1/s) is our assumption, not the lab's";
 const ANTX_YAW_MOMENT_GAIN: f64 = 450.71 * (0.047 / 0.166) * (0.00307 / 0.00239);
 
 /// What drives a plant for one step (held constant over it).
@@ -303,6 +301,24 @@ impl Plant {
             Self::AntxIdentified(_) | Self::AntxPhysical { .. } | Self::Quadrotor(_) => {
                 CommandKind::Moments
             }
+        }
+    }
+
+    /// What in this plant's parameters is our assumption, not the lab's identification, in
+    /// one line (the identified model's yaw axis; the quadrotor's yaw damping), or `None`.
+    pub fn assumption(&self) -> Option<String> {
+        match self {
+            Self::AntxIdentified(axes) => Some(format!(
+                "the identified ANT-X model's yaw axis (B_z = {:.1} rad/s^2, M_z = {:.4} 1/s) \
+                 is our assumption, not the lab's identification",
+                axes.moment_gain.z, -axes.damping.z
+            )),
+            Self::Quadrotor(quad) if quad.params.angular_damping.z != 0.0 => Some(format!(
+                "the quadrotor's yaw rate damping ({:.4} 1/s) is assumed equal to the \
+                 identified roll/pitch value",
+                quad.params.angular_damping.z
+            )),
+            _ => None,
         }
     }
 

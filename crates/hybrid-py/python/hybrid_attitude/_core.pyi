@@ -205,7 +205,7 @@ def loops(
     controllers: Optional[Sequence[str]] = None,
 ) -> dict[str, dict[str, Any]]:
     """Each controller's loops linearized about its setpoint (the `hybrid loops` figures):
-    `{label: {kind, stable, coupled, rate_period_s, attitude_period_s, poles, axes}}`,
+    `{label: {kind, stable, coupled, rate_period_s, attitude_period_s, plant_assumption, poles, axes}}`,
     `axes[axis]["rate" | "attitude"]` with margins and Bode arrays, poles as complex
     arrays `s`, `z` with `natural_frequency_rad_s`, `damping`."""
 
