@@ -32,22 +32,22 @@
 
 pub use hybrid_core;
 
-pub mod batch;
-pub mod bundled;
-pub mod campaign;
-pub mod controllers;
-pub mod engine;
-pub mod loops;
-pub mod metrics;
-pub mod plant;
-pub mod quadrotor;
-pub mod record;
-pub mod reference;
-pub mod report;
-pub mod rigid_body;
+// The layers, bottom up; each uses only the ones above it in this list.
+pub mod control;
+pub mod experiment;
+pub mod fields;
+pub mod model;
 pub mod scenario;
-pub mod sensors;
-pub mod trajectory;
+pub mod setpoint;
+pub mod sim;
+
+// The modules under their earlier flat paths (`quad_sim::plant`, ...), for the crates that
+// use them.
+pub use control::controllers;
+pub use experiment::{bundled, campaign, loops};
+pub use model::{plant, quadrotor, rigid_body, sensors};
+pub use setpoint::{reference, trajectory};
+pub use sim::{batch, engine, metrics, record, report};
 
 pub use campaign::Campaign;
 pub use engine::{

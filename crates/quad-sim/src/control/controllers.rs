@@ -1,6 +1,6 @@
 //! The controllers of hybrid-core behind one interface the engine steps.
 
-use crate::plant::{Command, Plant};
+use crate::model::plant::{Command, Plant};
 use crate::scenario::{ControllerConfig, ControllerSetup, Timing};
 use hybrid_core::attitude::AttitudeLawState;
 use hybrid_core::cascade::CascadeState;

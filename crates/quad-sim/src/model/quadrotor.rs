@@ -2,10 +2,10 @@
 //! with first-order speed lag, `T_i = K_T Omega_i^2`, `Q_i = K_Q Omega_i^2`,
 //! `Omega_i in [0, Omega_max]`, the quad X geometry of (1.20)-(1.24) (PX4 numbering), a
 //! linear rate damping (the identified model's `M`) and an optional linear drag. It shares the rigid-body rotation code and the RK4 integrator with
-//! the attitude plants ([`crate::rigid_body`]).
+//! the attitude plants ([`crate::model::rigid_body`]).
 
-use crate::plant::{ANTX_RATE_DAMPING, Inertia};
-use crate::rigid_body::{
+use crate::model::plant::{ANTX_RATE_DAMPING, Inertia};
+use crate::model::rigid_body::{
     quaternion_at, quaternion_rate, rk4, set_quaternion, set_vector, vector_at,
 };
 use hybrid_core::mixer::{QuadXMixer, QuadXMixerConfig};

@@ -4,7 +4,7 @@
 //! Quaternions are stored `[w, x, y, z]`; angles in radians; rates [rad/s]. The command
 //! column holds what the plant was driven with ([`CommandKind`] says which).
 
-use crate::plant::CommandKind;
+use crate::model::plant::CommandKind;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// A quaternion as `[w, x, y, z]`.

@@ -55,13 +55,14 @@
 //! same metrics, bit for bit (same build, same platform: the draws and the simulation use
 //! the platform's `sin`, `cos`, `exp` and `ln`), which is how a failed run is replayed.
 
-use crate::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};
-use crate::metrics::Metrics;
+use crate::ExitStatus;
+use crate::experiment::bundled;
+use crate::model::sensors::AttitudeNoise;
 use crate::scenario::{
     AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, Scenario, ScenarioError, ScenarioFile,
 };
-use crate::sensors::AttitudeNoise;
-use crate::{ExitStatus, bundled};
+use crate::sim::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};
+use crate::sim::metrics::Metrics;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -609,7 +610,7 @@ impl Campaign {
                 ));
             }
         }
-        let controllers = crate::engine::select_controllers(&base, listed).map_err(|e| {
+        let controllers = crate::sim::engine::select_controllers(&base, listed).map_err(|e| {
             problem(
                 "controllers",
                 e.replace("--controller ", "")
@@ -1556,7 +1557,7 @@ pub fn columns(rows: &[RunRow]) -> Vec<Column> {
     out
 }
 
-pub use crate::metrics::MetricValue;
+pub use crate::sim::metrics::MetricValue;
 
 /// The metric columns of many runs: [`Metrics::scalars`] in declaration order, counts as
 /// `U64`, values as `F64` (NaN: undefined); with no runs, the names and types of an empty

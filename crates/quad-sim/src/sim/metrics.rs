@@ -4,7 +4,7 @@
 //! attitude and the setpoint the controller was given (after the reference filter), in
 //! degrees. Sums over time treat each recorded row as held for one plant step `dt`.
 
-use crate::record::{Record, from_wxyz};
+use crate::sim::record::{Record, from_wxyz};
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::quat::rotation_angle;
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,7 @@
 //! | [`Plant::RigidBody`] | torque [N m] | (1.18)-(1.19) with any SPD `J` |
 //! | [`Plant::AntxIdentified`] | normalized moments in `[-1, 1]` | the lab's identified axis model: per body axis `omega_dot = M omega + B u(t - d)`, exact kinematics |
 //! | [`Plant::AntxPhysical`] | normalized moments in `[-1, 1]` | our earlier stand-in: first-order actuator lag `tau_m`, then `tau = diag(tau_max) u`, then (1.19) |
-//! | [`Plant::Quadrotor`] | motor thrusts | the full 6-DOF quadrotor ([`crate::quadrotor`]) |
+//! | [`Plant::Quadrotor`] | motor thrusts | the full 6-DOF quadrotor ([`crate::model::quadrotor`]) |
 //!
 //! **The ANT-X attitude plant** (SPEC section 4). The thesis simulates the lab's PBSID
 //! "identified dynamics" (3.1.2, 3.2.2) without publishing them. Our default,
@@ -31,8 +31,10 @@
 //! quaternion components integrated and renormalized after the step (the attitude stays on
 //! the unit sphere to rounding).
 
-use crate::quadrotor::{Quadrotor, QuadrotorVector};
-use crate::rigid_body::{self, quaternion_at, rk4_attitude, set_quaternion, set_vector, vector_at};
+use crate::model::quadrotor::{Quadrotor, QuadrotorVector};
+use crate::model::rigid_body::{
+    self, quaternion_at, rk4_attitude, set_quaternion, set_vector, vector_at,
+};
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::exp_map_step;
 

@@ -9,43 +9,43 @@ use std::path::Path;
 pub const SCENARIOS: &[(&str, &str)] = &[
     (
         "adversarial_noise",
-        include_str!("../../../scenarios/adversarial_noise.toml"),
+        include_str!("../../../../scenarios/adversarial_noise.toml"),
     ),
     (
         "antx_circle",
-        include_str!("../../../scenarios/antx_circle.toml"),
+        include_str!("../../../../scenarios/antx_circle.toml"),
     ),
     (
         "antx_circle_noisy",
-        include_str!("../../../scenarios/antx_circle_noisy.toml"),
+        include_str!("../../../../scenarios/antx_circle_noisy.toml"),
     ),
     (
         "antx_position_step",
-        include_str!("../../../scenarios/antx_position_step.toml"),
+        include_str!("../../../../scenarios/antx_position_step.toml"),
     ),
     (
         "antx_tracking",
-        include_str!("../../../scenarios/antx_tracking.toml"),
+        include_str!("../../../../scenarios/antx_tracking.toml"),
     ),
     (
         "antx_yaw_step",
-        include_str!("../../../scenarios/antx_yaw_step.toml"),
+        include_str!("../../../../scenarios/antx_yaw_step.toml"),
     ),
     (
         "mayhew_stabilization",
-        include_str!("../../../scenarios/mayhew_stabilization.toml"),
+        include_str!("../../../../scenarios/mayhew_stabilization.toml"),
     ),
     (
         "mayhew_unwinding",
-        include_str!("../../../scenarios/mayhew_unwinding.toml"),
+        include_str!("../../../../scenarios/mayhew_unwinding.toml"),
     ),
     (
         "su_tracking",
-        include_str!("../../../scenarios/su_tracking.toml"),
+        include_str!("../../../../scenarios/su_tracking.toml"),
     ),
     (
         "yaw180_noise",
-        include_str!("../../../scenarios/yaw180_noise.toml"),
+        include_str!("../../../../scenarios/yaw180_noise.toml"),
     ),
 ];
 
@@ -53,23 +53,23 @@ pub const SCENARIOS: &[(&str, &str)] = &[
 pub const CAMPAIGNS: &[(&str, &str)] = &[
     (
         "adversarial_band",
-        include_str!("../../../scenarios/campaigns/adversarial_band.toml"),
+        include_str!("../../../../scenarios/campaigns/adversarial_band.toml"),
     ),
     (
         "delta_sweep",
-        include_str!("../../../scenarios/campaigns/delta_sweep.toml"),
+        include_str!("../../../../scenarios/campaigns/delta_sweep.toml"),
     ),
     (
         "noise_sweep",
-        include_str!("../../../scenarios/campaigns/noise_sweep.toml"),
+        include_str!("../../../../scenarios/campaigns/noise_sweep.toml"),
     ),
     (
         "uniform_so3",
-        include_str!("../../../scenarios/campaigns/uniform_so3.toml"),
+        include_str!("../../../../scenarios/campaigns/uniform_so3.toml"),
     ),
     (
         "yaw180_seeds",
-        include_str!("../../../scenarios/campaigns/yaw180_seeds.toml"),
+        include_str!("../../../../scenarios/campaigns/yaw180_seeds.toml"),
     ),
 ];
 
@@ -173,7 +173,8 @@ mod tests {
         let listed: Vec<&str> = super::CAMPAIGNS.iter().map(|(n, _)| *n).collect();
         assert_eq!(toml_names_in("campaigns"), listed);
         for (name, text) in super::CAMPAIGNS {
-            let c = crate::campaign::Campaign::from_toml_named(text, name, None).unwrap();
+            let c =
+                crate::experiment::campaign::Campaign::from_toml_named(text, name, None).unwrap();
             assert_eq!(c.name(), *name, "a campaign's `name` is its file name");
         }
     }

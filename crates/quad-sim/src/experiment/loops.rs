@@ -16,12 +16,12 @@
 //! ([`ControllerLoops::coupled`]).
 //!
 //! Time is the engine's integer plant step `dt`. One step of the model does what one step of
-//! [`crate::engine::run`] does, in its order: the attitude sensor's delay line
+//! [`crate::sim::engine::run`] does, in its order: the attitude sensor's delay line
 //! (`attitude_delay_steps` plant steps) takes `theta`; on attitude ticks the held sample
 //! `theta_s` is replaced by the delayed truth; on rate-loop ticks the gyro reads `omega` and
 //! the sensors' angular-acceleration estimate is updated (the filtered difference of gyro
-//! samples, cut-off `alpha_cutoff_hz`, [`crate::sensors`]); the controller steps; its
-//! command, mapped as [`crate::engine`] maps it (a torque law's torque divided by
+//! samples, cut-off `alpha_cutoff_hz`, [`crate::model::sensors`]); the controller steps; its
+//! command, mapped as [`crate::sim::engine`] maps it (a torque law's torque divided by
 //! `tau_max` on the ANT-X plant), is held and delayed by the plant's input delay; then the
 //! plant advances one step, discretized exactly (zero-order hold, matrix exponential of the
 //! continuous linear plant). The controllers, linearized (exactly what `hybrid-core` does):
@@ -104,9 +104,9 @@
 //! - The CLI's JSON and Python's dicts carry the same numbers; the Bode arrays only in
 //!   Python and in the plots.
 
-use crate::engine::adapt;
-use crate::plant::{Command, Plant};
+use crate::model::plant::{Command, Plant};
 use crate::scenario::{ControllerConfig, ControllerKind, Scenario};
+use crate::sim::engine::adapt;
 use hybrid_core::nalgebra::{Complex, DMatrix, DVector, Matrix3, Schur, Vector3};
 use std::f64::consts::PI;
 
@@ -516,7 +516,7 @@ fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatrix<f6
 }
 
 /// The linear map the engine applies to a law's output for this plant
-/// ([`crate::engine`]'s `adapt`, which is linear), column by column.
+/// ([`crate::sim::engine`]'s `adapt`, which is linear), column by column.
 fn engine_scale(plant: &Plant) -> Matrix3<f64> {
     let mut s = Matrix3::zeros();
     for c in 0..3 {
@@ -1130,7 +1130,7 @@ pub fn analyze_selected(
 
 /// The linear closed loop of controller `index` from an initial rotation `theta0` \[rad\]
 /// (body from setpoint, rotation vector; everything else at rest), simulated for `steps`
-/// plant steps: what [`crate::engine::run`] gives for a small error, noise off.
+/// plant steps: what [`crate::sim::engine::run`] gives for a small error, noise off.
 pub fn step_response(
     scenario: &Scenario,
     index: usize,

@@ -25,9 +25,9 @@
 //! the MCAP log written with these results, or `null` (always `null` in the copy a log
 //! stores of itself).
 
-use crate::engine::RunResult;
-use crate::metrics::Metrics;
 use crate::scenario::Scenario;
+use crate::sim::engine::RunResult;
+use crate::sim::metrics::Metrics;
 use serde::Serialize;
 
 /// The `format` tag of this version of the document.

@@ -2,8 +2,8 @@
 //! runs are independent, so they spread over threads (work stealing, one job at a time);
 //! each result lands at its job's index, so the output does not depend on the thread count.
 
-use crate::engine::{RunOptions, RunResult, SimError, run_with};
 use crate::scenario::Scenario;
+use crate::sim::engine::{RunOptions, RunResult, SimError, run_with};
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -24,7 +24,7 @@ pub fn default_threads() -> usize {
 }
 
 /// Run `jobs` on `threads` threads (at least 1); results in job order. `progress` is called
-/// (from the worker threads) every [`crate::engine::PROGRESS_EVERY_STEPS`] plant steps of
+/// (from the worker threads) every [`crate::sim::engine::PROGRESS_EVERY_STEPS`] plant steps of
 /// any run with the plant steps simulated since its last call; returning
 /// `ControlFlow::Break` stops the batch: the running runs end [`ExitStatus::Cancelled`]
 /// and jobs not started come back as [`SimError::Cancelled`].

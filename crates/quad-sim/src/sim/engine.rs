@@ -22,13 +22,13 @@
 //! same noise realization (the draws do not depend on the state). Same scenario and seed,
 //! same records, bit for bit.
 
-use crate::controllers::{SimController, Tick};
-use crate::metrics::{Metrics, MetricsBuilder, Sample};
-use crate::plant::{Command, CommandKind, Plant, PlantState};
-use crate::record::{Record, Row, VehicleRow};
+use crate::control::controllers::{SimController, Tick};
+use crate::model::plant::{Command, CommandKind, Plant, PlantState};
+use crate::model::sensors::{Sensors, Truth, seeded_rng};
 use crate::scenario::{ControllerKind, ControllerSetup, Scenario, SetpointSource};
-use crate::sensors::{Sensors, Truth, seeded_rng};
-use crate::trajectory::{Trajectory, TrajectorySample};
+use crate::setpoint::trajectory::{Trajectory, TrajectorySample};
+use crate::sim::metrics::{Metrics, MetricsBuilder, Sample};
+use crate::sim::record::{Record, Row, VehicleRow};
 use hybrid_core::mixer::QuadXMixer;
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::position::{
@@ -579,8 +579,10 @@ mod tests {
         };
         assert!((u - Vector3::new(0.5, -1.0, 0.5)).norm() < 1e-12, "{u}");
         let quad = Plant::Quadrotor(
-            crate::quadrotor::Quadrotor::new(crate::quadrotor::QuadrotorParams::antx())
-                .unwrap_or_else(|| unreachable!("the ANT-X preset is valid")),
+            crate::model::quadrotor::Quadrotor::new(
+                crate::model::quadrotor::QuadrotorParams::antx(),
+            )
+            .unwrap_or_else(|| unreachable!("the ANT-X preset is valid")),
         );
         let Command::Moments(u) = adapt(&Command::Torque(tau), &quad) else {
             panic!("moments")

@@ -1,0 +1,118 @@
+//! The file-field vocabulary every layer shares: [`MatrixSpec`] (a 3x3 matrix as written),
+//! a [`Problem`] at a field (a key path such as `controllers[1].delta`) and the field checks
+//! that produce one.
+
+use hybrid_core::ConfigError;
+use hybrid_core::nalgebra::{Matrix3, Vector3};
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+/// A 3x3 matrix as a scalar (times I), a diagonal, or rows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MatrixSpec {
+    /// `s I`.
+    Scalar(f64),
+    /// `diag(d)`.
+    Diagonal([f64; 3]),
+    /// Row by row.
+    Rows([[f64; 3]; 3]),
+}
+
+impl MatrixSpec {
+    /// As a matrix.
+    pub fn matrix(&self) -> Matrix3<f64> {
+        match self {
+            Self::Scalar(s) => Matrix3::identity() * *s,
+            Self::Diagonal(d) => Matrix3::from_diagonal(&Vector3::from(*d)),
+            Self::Rows(r) => Matrix3::from_fn(|i, j| r[i][j]),
+        }
+    }
+}
+
+/// A field-level problem before the file name is known.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Problem {
+    pub(crate) field: String,
+    pub(crate) reason: String,
+}
+
+pub(crate) fn problem(field: impl Into<String>, reason: impl fmt::Display) -> Problem {
+    Problem {
+        field: field.into(),
+        reason: reason.to_string(),
+    }
+}
+
+pub(crate) fn from_config(prefix: &str, e: ConfigError) -> Problem {
+    // The core names its fields by config path ("rate.gain_i"); keep the scenario prefix.
+    let axis = e.axis.map(|a| format!("[{a}]")).unwrap_or_default();
+    problem(
+        format!("{prefix}{axis}"),
+        format!("{} ({} in the core config)", e.problem, e.field),
+    )
+}
+
+pub(crate) fn finite(field: &str, x: f64) -> Result<f64, Problem> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be finite (got {x})")))
+    }
+}
+
+pub(crate) fn positive(field: &str, x: f64) -> Result<f64, Problem> {
+    finite(field, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be > 0 (got {x})")))
+    }
+}
+
+pub(crate) fn non_negative(field: &str, x: f64) -> Result<f64, Problem> {
+    finite(field, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(problem(field, format!("must be >= 0 (got {x})")))
+    }
+}
+
+pub(crate) fn vector3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Problem> {
+    for (i, x) in v.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(Vector3::from(v))
+}
+
+pub(crate) fn spd(field: &str, m: &MatrixSpec) -> Result<Matrix3<f64>, Problem> {
+    let mat = m.matrix();
+    if mat.iter().any(|x| !x.is_finite()) {
+        return Err(problem(field, "must be finite"));
+    }
+    if !hybrid_core::mayhew::is_symmetric_positive_definite(&mat) {
+        return Err(problem(
+            field,
+            format!("must be symmetric positive-definite (got {mat:?})"),
+        ));
+    }
+    Ok(mat)
+}
+
+/// A diagonal matrix's diagonal, each entry > 0.
+pub(crate) fn diagonal(field: &str, m: &MatrixSpec) -> Result<Vector3<f64>, Problem> {
+    let mat = m.matrix();
+    let d = mat.diagonal();
+    if (mat - Matrix3::from_diagonal(&d)).amax() != 0.0 {
+        return Err(problem(
+            field,
+            "must be diagonal (a scalar or three numbers)",
+        ));
+    }
+    for i in 0..3 {
+        positive(&format!("{field}[{i}]"), d[i])?;
+    }
+    Ok(d)
+}

@@ -1,0 +1,301 @@
+//! Scenarios: the TOML file model (serde, unknown keys rejected) and its validation into a
+//! [`Scenario`] the engine runs. Degrees appear only here, at the edge (`*_deg` keys); every
+//! key carries its unit in its name.
+//!
+//! ```toml
+//! name = "yaw180_noise"
+//! duration_s = 3.0
+//! seed = 1
+//! [rates]                 # Hz; plant_hz must be a multiple of the loop rates
+//! plant_hz = 1000         # default 1000
+//! rate_loop_hz = 1000     # default 1000
+//! attitude_loop_hz = 250  # default 250 (also the attitude sensor's rate)
+//! [plant]
+//! kind = "antx_attitude"  # kinematic | rigid_body | antx_attitude
+//! [initial]
+//! attitude_euler_deg = [0, 0, 0]   # roll, pitch, yaw (ZYX); or attitude_quat_wxyz
+//! [reference]
+//! kind = "hold"                    # hold | sinusoidal_rate
+//! attitude_euler_deg = [0, 0, -180]
+//! [noise.attitude]
+//! kind = "uniform"                 # none | uniform | gaussian | adversarial
+//! sigma = 0.0349
+//! [[controllers]]
+//! kind = "baseline"                # baseline | hybrid | continuous | mayhew | hybrid_pid_like | antx_hybrid_pid
+//! [[controllers]]
+//! kind = "hybrid"
+//! delta = 0.11
+//! ```
+//!
+//! Defaults are the values of SPEC section 4 (ANT-X parameters, rates) and, for controller
+//! gains, the thesis' (see [`ControllerSpec`]).
+
+use crate::control::registry::{controller, unique_labels};
+use crate::fields::{Problem, non_negative, problem, vector3};
+use crate::model::plant::{Plant, PlantState};
+use crate::model::sensors::SensorConfig;
+use crate::setpoint::reference::Reference;
+use crate::setpoint::trajectory::Trajectory;
+use error::parse_file;
+use hybrid_core::position::{GRAVITY, PositionConfig};
+use hybrid_core::quat::from_euler_zyx;
+use hybrid_core::reference::ReferenceFilterConfig;
+use std::path::Path;
+use validate::*;
+
+/// The longest input delay a scenario may give the identified ANT-X model [rate-loop
+/// samples] (1 s at 1 kHz: far past any loop's delay margin).
+pub const MAX_INPUT_DELAY_SAMPLES: u32 = 1000;
+
+mod error;
+mod file;
+mod overrides;
+mod validate;
+
+pub use error::ScenarioError;
+pub(crate) use error::parse_toml;
+pub use file::*;
+pub use overrides::set_path;
+// The controller registry and the schedule, under their earlier paths.
+pub use crate::control::registry::{
+    ControllerConfig, ControllerKind, ControllerSetup, ControllerSpec,
+};
+pub use crate::control::timing::Timing;
+pub use crate::fields::MatrixSpec;
+
+/// Where the attitude controllers' setpoint comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SetpointSource {
+    /// An attitude reference (attitude plants).
+    Attitude(Reference),
+    /// A trajectory through PX4's position loop (the quadrotor).
+    Position {
+        /// The position and yaw setpoints.
+        trajectory: Trajectory,
+        /// The position loop.
+        control: PositionConfig<f64>,
+    },
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file it came from, as parsed (stored in logs so a log reproduces its run).
+    pub file: ScenarioFile,
+    /// Schedule.
+    pub timing: Timing,
+    /// The plant.
+    pub plant: Plant,
+    /// Initial plant state.
+    pub initial: PlantState,
+    /// Where the attitude setpoint comes from.
+    pub source: SetpointSource,
+    /// The S^3 reference filter on the attitude setpoint, if on.
+    pub filter: Option<ReferenceFilterConfig<f64>>,
+    /// Position metrics ignore the first this many seconds.
+    pub transient_s: f64,
+    /// Sensors.
+    pub sensors: SensorConfig,
+    /// The controllers.
+    pub controllers: Vec<ControllerSetup>,
+}
+
+impl Scenario {
+    /// Load and validate a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_toml_named(&text, &file)
+    }
+
+    /// Parse and validate TOML text (errors name the file as `<string>`).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        Self::from_toml_named(text, "<string>")
+    }
+
+    /// Parse and validate TOML text, naming it `file` in errors.
+    pub fn from_toml_named(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let parsed = parse_file(text).map_err(|message| ScenarioError::Parse {
+            file: file.to_string(),
+            message,
+        })?;
+        Self::from_file(parsed).map_err(|p| ScenarioError::Invalid {
+            file: file.to_string(),
+            field: p.field,
+            reason: p.reason,
+        })
+    }
+
+    /// Validate an already-parsed file model.
+    pub fn from_file_model(file: ScenarioFile) -> Result<Self, ScenarioError> {
+        Self::from_file(file).map_err(|p| ScenarioError::Invalid {
+            file: "<model>".to_string(),
+            field: p.field,
+            reason: p.reason,
+        })
+    }
+
+    /// The same scenario with another seed.
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut s = self.clone();
+        s.file.seed = seed;
+        s
+    }
+
+    /// The scenario with `overrides` applied: each a dotted path into its TOML structure
+    /// (`duration_s`, `noise.attitude.sigma`, `controllers[1].delta`) and a value; the
+    /// result is validated like a file, errors naming `file` and the path.
+    pub fn with_overrides<'a>(
+        &self,
+        overrides: impl IntoIterator<Item = (&'a str, toml::Value)>,
+        file: &str,
+    ) -> Result<Self, ScenarioError> {
+        let internal = |message: String| ScenarioError::Parse {
+            file: file.to_string(),
+            message,
+        };
+        let mut tree = toml::Value::try_from(&self.file).map_err(|e| internal(e.to_string()))?;
+        for (path, value) in overrides {
+            set_path(&mut tree, path, value).map_err(|reason| ScenarioError::Invalid {
+                file: file.to_string(),
+                field: path.to_string(),
+                reason,
+            })?;
+        }
+        let text = toml::to_string(&tree).map_err(|e| internal(e.to_string()))?;
+        Self::from_toml_named(&text, file).map_err(|e| match e {
+            // positions in the generated text would point nowhere the user wrote
+            ScenarioError::Parse { file, message } => ScenarioError::Parse {
+                file,
+                message: match message.find(" (line ") {
+                    Some(at) => message[..at].to_string(),
+                    None => message,
+                },
+            },
+            other => other,
+        })
+    }
+
+    /// The seed.
+    pub fn seed(&self) -> u64 {
+        self.file.seed
+    }
+
+    /// The scenario as TOML (what was loaded, normalized).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).unwrap_or_default()
+    }
+
+    fn from_file(file: ScenarioFile) -> Result<Self, Problem> {
+        let timing = timing(&file)?;
+        let plant = plant(&file.plant)?;
+        let mut initial = PlantState::new(
+            attitude(
+                "initial",
+                file.initial.attitude_euler_deg,
+                file.initial.attitude_quat_wxyz,
+                true,
+            )?,
+            vector3(
+                "initial.rate_rad_s",
+                file.initial.rate_rad_s.unwrap_or([0.0; 3]),
+            )?,
+        );
+        let source = match (&plant, file.reference, file.trajectory) {
+            (Plant::Quadrotor(quad), None, Some(t)) => {
+                let trajectory = trajectory(&t)?;
+                if file.initial.attitude_euler_deg.is_none()
+                    && file.initial.attitude_quat_wxyz.is_none()
+                {
+                    // Level, heading as the trajectory starts.
+                    initial.q = from_euler_zyx(0.0, 0.0, trajectory.start().yaw);
+                }
+                initial.position = match file.initial.position_ned_m {
+                    Some(p) => vector3("initial.position_ned_m", p)?,
+                    None => trajectory.start().position,
+                };
+                initial.velocity = vector3(
+                    "initial.velocity_ned_m_s",
+                    file.initial.velocity_ned_m_s.unwrap_or([0.0; 3]),
+                )?;
+                // Rotors start at the hover speed, so hovering is an equilibrium from t = 0.
+                let hover = quad
+                    .params
+                    .rotor_speed_for(quad.params.mass * GRAVITY / 4.0);
+                initial.rotor_speed = [hover; 4];
+                SetpointSource::Position {
+                    trajectory,
+                    control: position_control(file.position_control.unwrap_or_default(), quad)?,
+                }
+            }
+            (Plant::Quadrotor(_), _, None) => {
+                return Err(problem(
+                    "trajectory",
+                    "missing: a quadrotor follows a [trajectory]",
+                ));
+            }
+            (Plant::Quadrotor(_), Some(_), _) => {
+                return Err(problem(
+                    "reference",
+                    "a quadrotor follows a [trajectory], not a [reference]",
+                ));
+            }
+            (_, Some(r), None) => {
+                for (key, present) in [
+                    (
+                        "initial.position_ned_m",
+                        file.initial.position_ned_m.is_some(),
+                    ),
+                    (
+                        "initial.velocity_ned_m_s",
+                        file.initial.velocity_ned_m_s.is_some(),
+                    ),
+                    ("position_control", file.position_control.is_some()),
+                    ("noise.position", file.noise.position.is_some()),
+                ] {
+                    if present {
+                        return Err(problem(key, "only for plant kind = \"quadrotor\""));
+                    }
+                }
+                SetpointSource::Attitude(reference(&r)?)
+            }
+            (_, _, Some(_)) => {
+                return Err(problem(
+                    "trajectory",
+                    "only for plant kind = \"quadrotor\"; attitude plants follow a [reference]",
+                ));
+            }
+            (_, None, None) => return Err(problem("reference", "missing: give a [reference]")),
+        };
+        let filter = file
+            .attitude_filter
+            .map(|f| filter_config(&f))
+            .transpose()?;
+        let transient_s = non_negative("transient_s", file.transient_s.unwrap_or(0.0))?;
+        let sensors = sensors(&file.noise, &timing)?;
+        if file.controllers.is_empty() {
+            return Err(problem("controllers", "at least one controller is needed"));
+        }
+        let mut controllers = Vec::with_capacity(file.controllers.len());
+        for (i, spec) in file.controllers.iter().enumerate() {
+            let setup = controller(i, spec, &plant, &timing)?;
+            controllers.push(setup);
+        }
+        unique_labels(&mut controllers);
+        Ok(Self {
+            file,
+            timing,
+            plant,
+            initial,
+            source,
+            filter,
+            transient_s,
+            sensors,
+            controllers,
+        })
+    }
+}

@@ -1,0 +1,8 @@
+//! Running a validated scenario: the sampled-data engine (one loop for every plant and
+//! controller), parallel batches, the recorder, the on-line metrics and the report.
+
+pub mod batch;
+pub mod engine;
+pub mod metrics;
+pub mod record;
+pub mod report;
