@@ -31,14 +31,19 @@ impl MatrixSpec {
     }
 }
 
-/// A field-level problem before the file name is known.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Problem {
-    pub(crate) field: String,
-    pub(crate) reason: String,
+/// A problem at a field: the key path (`controllers[1].delta`, or a bare key such as `kp[2]`
+/// inside one entry) and what is wrong with its value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct Problem {
+    /// The key path.
+    pub field: String,
+    /// What is wrong.
+    pub reason: String,
 }
 
-pub(crate) fn problem(field: impl Into<String>, reason: impl fmt::Display) -> Problem {
+/// A problem at `field`.
+pub fn problem(field: impl Into<String>, reason: impl fmt::Display) -> Problem {
     Problem {
         field: field.into(),
         reason: reason.to_string(),

@@ -1,6 +1,6 @@
 //! The controllers of hybrid-core behind one interface the engine steps.
 
-use crate::model::plant::{Command, Plant};
+use crate::model::plant::{Command, CommandKind, Plant};
 use crate::scenario::{ControllerConfig, ControllerSetup, Timing};
 use hybrid_core::attitude::AttitudeLawState;
 use hybrid_core::cascade::CascadeState;
@@ -78,7 +78,7 @@ impl SimController {
         let attitude_period =
             SamplePeriod::new(f64::from(timing.attitude_divider) / f64::from(timing.plant_hz))?;
         Ok(match setup.config {
-            ControllerConfig::Cascade(c) if matches!(plant, Plant::Kinematic) => {
+            ControllerConfig::Cascade(c) if setup.config.command_on(plant) == CommandKind::Rate => {
                 let mut law = AttitudeLaw::new(c.attitude, attitude_period)?;
                 law.reset(AttitudeLawState::new(setup.h0));
                 Self::AttitudeOnly(law)

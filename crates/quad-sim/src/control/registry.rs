@@ -1,21 +1,32 @@
-//! The controller registry: every control law the simulator runs, its file keys, its
-//! validation and what it commands on each plant.
+//! The controller registry: every control law the simulator runs, declared once. A law is a
+//! variant of [`ControllerSpec`] (its `kind` and its file keys), one arm of
+//! [`ControllerSpec::config`] (its validation into a core config, defaults the thesis'),
+//! one arm of [`ControllerConfig::command_on`] (what it commands on which plant) and one arm
+//! of [`super::controllers::SimController`] (its core constructor and its tick). The scenario
+//! files, the CLI, Python's controller classes, the no-allocation test and the benches all
+//! go through here.
+//!
+//! Adding a law: see ARCHITECTURE.md, *Adding a control law*.
+
+use std::fmt;
 
 use crate::control::timing::Timing;
 use crate::fields::{
-    MatrixSpec, Problem, diagonal, finite, from_config, non_negative, positive, problem, spd,
-    vector3,
+    MatrixSpec, Problem, diagonal, finite, non_negative, positive, problem, spd, vector3,
 };
 use crate::model::plant::{CommandKind, Plant};
-use hybrid_core::nalgebra::Vector3;
+use hybrid_core::nalgebra::{Matrix3, Vector3};
 use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
 use hybrid_core::{
-    AttitudeConfig, CascadeConfig, HybridTorqueConfig, LogicVar, RatePidConfig, SignRule,
+    AttitudeConfig, CascadeConfig, ConfigError, ConfigProblem, HybridTorqueConfig, LogicVar,
+    RatePidConfig, SignRule,
 };
+use serde::{Deserialize, Deserializer, Serialize};
 
-use serde::{Deserialize, Serialize};
+/// The hysteresis half-width of every hybrid law unless a file says otherwise (thesis 3.3).
+pub const THESIS_DELTA: f64 = 0.11;
 
-/// Which controller.
+/// Which law (the `kind` key of a `[[controllers]]` entry).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
@@ -34,6 +45,16 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// Every law, in the order of the docs.
+    pub const ALL: [Self; 6] = [
+        Self::Baseline,
+        Self::Hybrid,
+        Self::Continuous,
+        Self::Mayhew,
+        Self::HybridPidLike,
+        Self::AntxHybridPid,
+    ];
+
     /// The snake_case name used in files.
     pub fn name(&self) -> &'static str {
         match self {
@@ -52,66 +73,480 @@ impl ControllerKind {
         !matches!(self, Self::Baseline | Self::Continuous)
     }
 
-    fn is_cascade(&self) -> bool {
-        matches!(self, Self::Baseline | Self::Hybrid | Self::Continuous)
+    /// The file keys of this law's entry besides `kind`.
+    pub fn keys(&self) -> &'static [&'static str] {
+        match self {
+            Self::Baseline | Self::Hybrid | Self::Continuous => CascadeKeys::KEYS,
+            Self::Mayhew => MayhewKeys::KEYS,
+            Self::HybridPidLike => PidLikeKeys::KEYS,
+            Self::AntxHybridPid => AntxPidKeys::KEYS,
+        }
     }
 }
 
-/// `[[controllers]]`: one controller to run on the scenario; every parameter is optional
-/// and defaults to the thesis' value for that law:
-/// - cascades: `kp = [10, 10, 2.8]`, `yaw_weight = 1`, `rate_limit_rad_s = [10, 10, 10]`,
-///   rate PID of Table 3.2 (`rate_p`, `rate_i`, `rate_d`, `rate_ff`,
-///   `rate_integrator_limit`); `hybrid` has `delta = 0.11`;
-/// - `mayhew`: `c = 1`, `k_omega = 2` (times I), `delta = 0.11`;
-/// - `hybrid_pid_like`: `c_i = 0.1`, `c_d = 15`, `c_p = 25`, `delta = 0.11`, `inertia_kg_m2`
-///   the plant's;
-/// - `antx_hybrid_pid`: `c_i = [18, 18, 0.003]`, `c_d = [0.1, 0.1, 0.2]`, `c_p = 0.008`,
-///   `delta = 0.11`, `inertia_kg_m2` ANT-X's.
-///
-/// `h0` (+1 or -1, default +1) is the initial logic variable.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+// ------------------------------------------------------------------ file keys, per law
+
+/// The keys of the cascades (`baseline`, `hybrid`, `continuous`); defaults the thesis':
+/// `kp = [10, 10, 2.8]`, `yaw_weight = 1`, `rate_limit_rad_s = [10, 10, 10]`, the rate PID
+/// of Table 3.2; `hybrid` has `delta = 0.11` (the others refuse a `delta`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// Which law.
-    pub kind: ControllerKind,
+pub struct CascadeKeys {
     /// Name in tables and logs; defaults to the kind (made unique with `-2`, `-3`, ...).
     pub label: Option<String>,
     /// Initial logic variable, +1 or -1.
     pub h0: Option<i8>,
-    /// Hysteresis half-width (`hybrid`, `mayhew`, `hybrid_pid_like`, `antx_hybrid_pid`).
+    /// Hysteresis half-width (`hybrid` only).
     pub delta: Option<f64>,
-    /// Cascades: attitude gains [1/s].
+    /// Attitude gains [1/s].
     pub kp: Option<[f64; 3]>,
-    /// Cascades: yaw weight in [0, 1].
+    /// Yaw weight in [0, 1] (PX4 `MC_YAW_WEIGHT`).
     pub yaw_weight: Option<f64>,
-    /// Cascades: rate setpoint limits [rad/s].
+    /// Rate setpoint limits [rad/s].
     pub rate_limit_rad_s: Option<[f64; 3]>,
-    /// Cascades: rate PID P.
+    /// Rate PID P [1/(rad/s)].
     pub rate_p: Option<[f64; 3]>,
-    /// Cascades: rate PID I.
+    /// Rate PID I [1/rad].
     pub rate_i: Option<[f64; 3]>,
-    /// Cascades: rate PID D.
+    /// Rate PID D [1/(rad/s^2)].
     pub rate_d: Option<[f64; 3]>,
-    /// Cascades: rate PID feed-forward.
+    /// Rate PID feed-forward [1/(rad/s)].
     pub rate_ff: Option<[f64; 3]>,
-    /// Cascades: rate PID integrator limit.
+    /// Rate PID integrator limit.
     pub rate_integrator_limit: Option<[f64; 3]>,
-    /// `mayhew`: attitude gain `c` [N m].
+}
+
+/// The keys of Mayhew's law (`mayhew`); defaults `c = 1`, `k_omega = 2` (times I),
+/// `delta = 0.11`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MayhewKeys {
+    /// Name in tables and logs.
+    pub label: Option<String>,
+    /// Initial logic variable, +1 or -1.
+    pub h0: Option<i8>,
+    /// Hysteresis half-width.
+    pub delta: Option<f64>,
+    /// Attitude gain `c` [N m].
     pub c: Option<f64>,
-    /// `mayhew`: damping `K_omega` [N m s/rad].
+    /// Damping `K_omega` [N m s/rad], symmetric positive-definite.
     pub k_omega: Option<MatrixSpec>,
-    /// Tracking laws: `C_i`.
+}
+
+/// The keys of Su's law (`hybrid_pid_like`); defaults `c_i = 0.1`, `c_d = 15`, `c_p = 25`,
+/// `delta = 0.11`, `inertia_kg_m2` the plant's.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PidLikeKeys {
+    /// Name in tables and logs.
+    pub label: Option<String>,
+    /// Initial logic variable, +1 or -1.
+    pub h0: Option<i8>,
+    /// Hysteresis half-width.
+    pub delta: Option<f64>,
+    /// `C_i` [1/s], symmetric positive-definite.
     pub c_i: Option<MatrixSpec>,
-    /// Tracking laws: `C_d`.
+    /// `C_d` [N m s/rad], symmetric positive-definite.
     pub c_d: Option<MatrixSpec>,
-    /// Tracking laws: `c_p`.
+    /// `c_p` [N m].
     pub c_p: Option<f64>,
-    /// Tracking laws: the controller's model of the inertia [kg m^2] (diagonal for
-    /// `antx_hybrid_pid`).
+    /// The controller's model of the inertia [kg m^2].
     pub inertia_kg_m2: Option<MatrixSpec>,
-    /// `antx_hybrid_pid`: conditional integration while saturated (default true).
+}
+
+/// The keys of the ANT-X hybrid PID (`antx_hybrid_pid`), every gain diagonal; defaults
+/// `c_i = [18, 18, 0.003]`, `c_d = [0.1, 0.1, 0.2]`, `c_p = 0.008`, `delta = 0.11`,
+/// `inertia_kg_m2` ANT-X's (3.7), `anti_windup = true`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AntxPidKeys {
+    /// Name in tables and logs.
+    pub label: Option<String>,
+    /// Initial logic variable, +1 or -1.
+    pub h0: Option<i8>,
+    /// Hysteresis half-width.
+    pub delta: Option<f64>,
+    /// `C_i` (diagonal).
+    pub c_i: Option<MatrixSpec>,
+    /// `C_d` (diagonal).
+    pub c_d: Option<MatrixSpec>,
+    /// `c_p`.
+    pub c_p: Option<f64>,
+    /// The controller's model of the inertia [kg m^2] (diagonal).
+    pub inertia_kg_m2: Option<MatrixSpec>,
+    /// Conditional integration while saturated.
     pub anti_windup: Option<bool>,
 }
+
+impl CascadeKeys {
+    const KEYS: &'static [&'static str] = &[
+        "label",
+        "h0",
+        "delta",
+        "kp",
+        "yaw_weight",
+        "rate_limit_rad_s",
+        "rate_p",
+        "rate_i",
+        "rate_d",
+        "rate_ff",
+        "rate_integrator_limit",
+    ];
+}
+
+impl MayhewKeys {
+    const KEYS: &'static [&'static str] = &["label", "h0", "delta", "c", "k_omega"];
+}
+
+impl PidLikeKeys {
+    const KEYS: &'static [&'static str] =
+        &["label", "h0", "delta", "c_i", "c_d", "c_p", "inertia_kg_m2"];
+}
+
+impl AntxPidKeys {
+    const KEYS: &'static [&'static str] = &[
+        "label",
+        "h0",
+        "delta",
+        "c_i",
+        "c_d",
+        "c_p",
+        "inertia_kg_m2",
+        "anti_windup",
+    ];
+}
+
+/// `[[controllers]]`: one controller to run on the scenario, tagged by `kind`; each law has
+/// its own keys (unknown ones rejected, naming the law), every one optional with the
+/// thesis' value as default. `label`, `h0` (+1 or -1, default +1) and `delta` are common.
+///
+/// Deserializing reads the entry as a table, takes `kind` and reads the rest as that law's
+/// keys; an error names the key inside the entry (see [`keyed_error`]) so that the scenario
+/// parser reports its full path and line.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllerSpec {
+    /// PX4's cascade.
+    Baseline(CascadeKeys),
+    /// The hybrid kinematic cascade.
+    Hybrid(CascadeKeys),
+    /// The continuous cascade.
+    Continuous(CascadeKeys),
+    /// Mayhew's hybrid torque law.
+    Mayhew(MayhewKeys),
+    /// Su's hybrid PID-like law.
+    HybridPidLike(PidLikeKeys),
+    /// The ANT-X hybrid PID.
+    AntxHybridPid(AntxPidKeys),
+}
+
+/// The common keys of an entry, whatever its law.
+macro_rules! common {
+    ($spec:expr, $k:ident => $e:expr) => {
+        match $spec {
+            ControllerSpec::Baseline($k)
+            | ControllerSpec::Hybrid($k)
+            | ControllerSpec::Continuous($k) => $e,
+            ControllerSpec::Mayhew($k) => $e,
+            ControllerSpec::HybridPidLike($k) => $e,
+            ControllerSpec::AntxHybridPid($k) => $e,
+        }
+    };
+}
+
+impl ControllerSpec {
+    /// An entry of this kind with every key at its default.
+    pub fn of_kind(kind: ControllerKind) -> Self {
+        match kind {
+            ControllerKind::Baseline => Self::Baseline(CascadeKeys::default()),
+            ControllerKind::Hybrid => Self::Hybrid(CascadeKeys::default()),
+            ControllerKind::Continuous => Self::Continuous(CascadeKeys::default()),
+            ControllerKind::Mayhew => Self::Mayhew(MayhewKeys::default()),
+            ControllerKind::HybridPidLike => Self::HybridPidLike(PidLikeKeys::default()),
+            ControllerKind::AntxHybridPid => Self::AntxHybridPid(AntxPidKeys::default()),
+        }
+    }
+
+    /// Which law.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Self::Baseline(_) => ControllerKind::Baseline,
+            Self::Hybrid(_) => ControllerKind::Hybrid,
+            Self::Continuous(_) => ControllerKind::Continuous,
+            Self::Mayhew(_) => ControllerKind::Mayhew,
+            Self::HybridPidLike(_) => ControllerKind::HybridPidLike,
+            Self::AntxHybridPid(_) => ControllerKind::AntxHybridPid,
+        }
+    }
+
+    /// The label as written.
+    pub fn label(&self) -> Option<&str> {
+        common!(self, k => k.label.as_deref())
+    }
+
+    /// Set the label.
+    pub fn set_label(&mut self, label: impl Into<String>) {
+        let label = label.into();
+        common!(self, k => k.label = Some(label));
+    }
+
+    /// The initial logic variable as written.
+    pub fn h0(&self) -> Option<i8> {
+        common!(self, k => k.h0)
+    }
+
+    /// The hysteresis half-width as written.
+    pub fn delta(&self) -> Option<f64> {
+        common!(self, k => k.delta)
+    }
+
+    /// Set the hysteresis half-width (refused later by the laws without one).
+    pub fn set_delta(&mut self, delta: f64) {
+        common!(self, k => k.delta = Some(delta));
+    }
+
+    /// The initial logic variable, checked (+1 by default).
+    pub fn logic_var(&self) -> Result<LogicVar, Problem> {
+        match self.h0().unwrap_or(1) {
+            1 => Ok(LogicVar::Pos),
+            -1 => Ok(LogicVar::Neg),
+            other => Err(problem("h0", format!("must be 1 or -1 (got {other})"))),
+        }
+    }
+
+    /// Validate into a core config: every key checked, defaults the thesis'. Field names in
+    /// the error are the entry's keys (`kp[2]`), to be prefixed by the caller.
+    pub fn config(&self, context: &LawContext) -> Result<ControllerConfig, Problem> {
+        match self {
+            Self::Baseline(k) | Self::Hybrid(k) | Self::Continuous(k) => {
+                cascade(self.kind(), k, context)
+            }
+            Self::Mayhew(k) => mayhew(k),
+            Self::HybridPidLike(k) => hybrid_pid_like(k, context),
+            Self::AntxHybridPid(k) => antx_hybrid_pid(k),
+        }
+    }
+}
+
+/// What a law's validation may need beyond its keys.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawContext {
+    /// Rate-loop ticks per attitude-loop tick (the cascades' divider).
+    pub attitude_divider: u32,
+    /// The plant's inertia [kg m^2], the default model of Su's law.
+    pub plant_inertia: Option<Matrix3<f64>>,
+}
+
+impl LawContext {
+    /// The context of a scenario's plant and schedule.
+    pub fn of(plant: &Plant, timing: &Timing) -> Self {
+        Self {
+            attitude_divider: timing.attitude_divider / timing.rate_divider,
+            plant_inertia: plant.inertia().map(|j| *j.matrix()),
+        }
+    }
+}
+
+// ------------------------------------------------------------------ validation, per law
+
+fn hysteresis(delta: Option<f64>) -> Result<SignRule<f64>, Problem> {
+    Ok(SignRule::Hysteresis {
+        delta: non_negative("delta", delta.unwrap_or(THESIS_DELTA))?,
+    })
+}
+
+fn no_hysteresis(kind: ControllerKind, delta: Option<f64>) -> Result<(), Problem> {
+    match delta {
+        Some(_) => Err(problem("delta", format!("`{kind}` has no hysteresis"))),
+        None => Ok(()),
+    }
+}
+
+fn v3(key: &str, v: Option<[f64; 3]>, default: Vector3<f64>) -> Result<Vector3<f64>, Problem> {
+    v.map_or(Ok(default), |v| vector3(key, v))
+}
+
+/// The cascades' core fields and their keys.
+const CASCADE_FIELDS: &CoreFields = &[
+    ("attitude.kp", "kp", false),
+    ("attitude.yaw_weight", "yaw_weight", false),
+    ("attitude.rate_limit", "rate_limit_rad_s", false),
+    ("attitude.sign_rule.delta", "delta", false),
+    ("rate.gain_p", "rate_p", false),
+    ("rate.gain_i", "rate_i", false),
+    ("rate.gain_d", "rate_d", false),
+    ("rate.gain_ff", "rate_ff", false),
+    ("rate.integrator_limit", "rate_integrator_limit", false),
+    ("attitude_divider", "attitude_divider", false),
+    ("divider", "attitude_divider", false),
+];
+
+fn cascade(
+    kind: ControllerKind,
+    k: &CascadeKeys,
+    context: &LawContext,
+) -> Result<ControllerConfig, Problem> {
+    let rule = match kind {
+        ControllerKind::Hybrid => hysteresis(k.delta)?,
+        ControllerKind::Baseline => {
+            no_hysteresis(kind, k.delta).map(|()| SignRule::Px4Canonical)?
+        }
+        _ => no_hysteresis(kind, k.delta).map(|()| SignRule::continuous())?,
+    };
+    let d = CascadeConfig::thesis(rule);
+    let config = CascadeConfig {
+        attitude: AttitudeConfig {
+            kp: v3("kp", k.kp, d.attitude.kp)?,
+            yaw_weight: finite("yaw_weight", k.yaw_weight.unwrap_or(d.attitude.yaw_weight))?,
+            rate_limit: v3(
+                "rate_limit_rad_s",
+                k.rate_limit_rad_s,
+                d.attitude.rate_limit,
+            )?,
+            sign_rule: rule,
+        },
+        rate: RatePidConfig {
+            gain_p: v3("rate_p", k.rate_p, d.rate.gain_p)?,
+            gain_i: v3("rate_i", k.rate_i, d.rate.gain_i)?,
+            gain_d: v3("rate_d", k.rate_d, d.rate.gain_d)?,
+            gain_ff: v3("rate_ff", k.rate_ff, d.rate.gain_ff)?,
+            integrator_limit: v3(
+                "rate_integrator_limit",
+                k.rate_integrator_limit,
+                d.rate.integrator_limit,
+            )?,
+        },
+        attitude_divider: context.attitude_divider,
+    };
+    config
+        .validate()
+        .map_err(|e| core_error(e, CASCADE_FIELDS))?;
+    Ok(ControllerConfig::Cascade(config))
+}
+
+const MAYHEW_FIELDS: &CoreFields = &[
+    ("torque.c", "c", false),
+    ("torque.k_omega", "k_omega", true),
+    ("torque.sign_rule.delta", "delta", false),
+];
+
+fn mayhew(k: &MayhewKeys) -> Result<ControllerConfig, Problem> {
+    let d = HybridTorqueConfig::thesis();
+    let config = HybridTorqueConfig {
+        c: positive("c", k.c.unwrap_or(d.c))?,
+        k_omega: k
+            .k_omega
+            .map(|m| spd("k_omega", &m))
+            .transpose()?
+            .unwrap_or(d.k_omega),
+        sign_rule: hysteresis(k.delta)?,
+    };
+    config
+        .validate()
+        .map_err(|e| core_error(e, MAYHEW_FIELDS))?;
+    Ok(ControllerConfig::Mayhew(config))
+}
+
+const PID_LIKE_FIELDS: &CoreFields = &[
+    ("su.inertia", "inertia_kg_m2", true),
+    ("su.c_i", "c_i", true),
+    ("su.c_d", "c_d", true),
+    ("su.c_p", "c_p", false),
+    ("su.sign_rule.delta", "delta", false),
+];
+
+fn hybrid_pid_like(k: &PidLikeKeys, context: &LawContext) -> Result<ControllerConfig, Problem> {
+    let d = HybridPidLikeConfig::thesis();
+    let inertia = match k.inertia_kg_m2 {
+        Some(m) => spd("inertia_kg_m2", &m)?,
+        None => context.plant_inertia.ok_or_else(|| {
+            problem(
+                "inertia_kg_m2",
+                "missing: the plant has no inertia to default to",
+            )
+        })?,
+    };
+    let matrix = |key: &str, m: Option<MatrixSpec>, default: Matrix3<f64>| {
+        m.map(|m| spd(key, &m))
+            .transpose()
+            .map(|o| o.unwrap_or(default))
+    };
+    let config = HybridPidLikeConfig {
+        inertia,
+        c_i: matrix("c_i", k.c_i, d.c_i)?,
+        c_d: matrix("c_d", k.c_d, d.c_d)?,
+        c_p: positive("c_p", k.c_p.unwrap_or(d.c_p))?,
+        sign_rule: hysteresis(k.delta)?,
+    };
+    config
+        .validate()
+        .map_err(|e| core_error(e, PID_LIKE_FIELDS))?;
+    Ok(ControllerConfig::HybridPidLike(config))
+}
+
+const ANTX_PID_FIELDS: &CoreFields = &[
+    ("antx.inertia", "inertia_kg_m2", false),
+    ("antx.c_i", "c_i", false),
+    ("antx.c_d", "c_d", false),
+    ("antx.c_p", "c_p", false),
+    ("antx.sign_rule.delta", "delta", false),
+];
+
+fn antx_hybrid_pid(k: &AntxPidKeys) -> Result<ControllerConfig, Problem> {
+    let d = AntxHybridPidConfig::antx();
+    let diag = |key: &str, m: Option<MatrixSpec>, default: Vector3<f64>| {
+        m.map(|m| diagonal(key, &m))
+            .transpose()
+            .map(|o| o.unwrap_or(default))
+    };
+    let config = AntxHybridPidConfig {
+        inertia: diag("inertia_kg_m2", k.inertia_kg_m2, d.inertia)?,
+        c_i: diag("c_i", k.c_i, d.c_i)?,
+        c_d: diag("c_d", k.c_d, d.c_d)?,
+        c_p: positive("c_p", k.c_p.unwrap_or(d.c_p))?,
+        sign_rule: hysteresis(k.delta)?,
+        anti_windup: k.anti_windup.unwrap_or(d.anti_windup),
+    };
+    config
+        .validate()
+        .map_err(|e| core_error(e, ANTX_PID_FIELDS))?;
+    Ok(ControllerConfig::AntxHybridPid(config))
+}
+
+/// How a law's core config fields map to its keys: `(core field, key, matrix)`; a matrix
+/// key names its component `[row][column]`.
+pub type CoreFields = [(&'static str, &'static str, bool)];
+
+/// A core [`ConfigError`] as a problem at the key it came from, with the component, the
+/// reason, the value and the core's own field name.
+pub fn core_error(e: ConfigError, fields: &CoreFields) -> Problem {
+    let (key, matrix) = fields
+        .iter()
+        .find(|(core, _, _)| *core == e.field)
+        .map_or((e.field, false), |(_, key, matrix)| (*key, *matrix));
+    let axis = match e.axis {
+        Some(a) if matrix => format!("[{}][{}]", a / 3, a % 3),
+        Some(a) => format!("[{a}]"),
+        None => String::new(),
+    };
+    let got = if matches!(e.problem, ConfigProblem::NotSymmetricPositiveDefinite) {
+        format!("smallest eigenvalue {}", e.value)
+    } else {
+        format!("got {}", e.value)
+    };
+    problem(
+        format!("{key}{axis}"),
+        format!("{} ({got}; `{}` in the core config)", e.problem, e.field),
+    )
+}
+
+// ------------------------------------------------------------------ validated entry
 
 /// A controller ready to build.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,14 +562,48 @@ pub enum ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// What the controller outputs on this plant.
-    pub fn output(&self, plant: &Plant) -> CommandKind {
+    /// What the controller commands on this plant: the one place this is decided. A
+    /// cascade drives a kinematic plant with its rate setpoint (its attitude law alone) and
+    /// any other plant with normalized moments.
+    pub fn command_on(&self, plant: &Plant) -> CommandKind {
         match self {
             Self::Cascade(_) if matches!(plant, Plant::Kinematic) => CommandKind::Rate,
             Self::Cascade(_) | Self::AntxHybridPid(_) => CommandKind::Moments,
             Self::Mayhew(_) | Self::HybridPidLike(_) => CommandKind::Torque,
         }
     }
+
+    /// The sign rule in force.
+    pub fn sign_rule(&self) -> SignRule<f64> {
+        match self {
+            Self::Cascade(c) => c.attitude.sign_rule,
+            Self::Mayhew(c) => c.sign_rule,
+            Self::HybridPidLike(c) => c.sign_rule,
+            Self::AntxHybridPid(c) => c.sign_rule,
+        }
+    }
+}
+
+/// Whether `plant` takes what a law commands: the same kind, or torques on a moment plant
+/// with a torque scale (the engine divides by it). The error says why not.
+pub fn check_command(kind: ControllerKind, out: CommandKind, plant: &Plant) -> Result<(), String> {
+    let identified = matches!(plant, Plant::AntxIdentified(_));
+    let torque_on_moments =
+        out == CommandKind::Torque && plant.input() == CommandKind::Moments && !identified;
+    if out == plant.input() || torque_on_moments {
+        return Ok(());
+    }
+    // The identified ANT-X model maps moments to angular acceleration directly: it has no
+    // torque per unit moment.
+    let hint = if identified {
+        " (the identified ANT-X model has no torque scale: use model = \"physical\" or a rigid_body plant)"
+    } else {
+        ""
+    };
+    Err(format!(
+        "`{kind}` gives {out}, but the plant takes {}{hint}",
+        plant.input()
+    ))
 }
 
 /// One validated controller entry.
@@ -153,251 +622,38 @@ pub struct ControllerSetup {
 impl ControllerSetup {
     /// The hysteresis half-width in force, for the laws that have one.
     pub fn delta(&self) -> Option<f64> {
-        if !self.kind.has_delta() {
-            return None;
-        }
-        let rule = match &self.config {
-            ControllerConfig::Cascade(c) => c.attitude.sign_rule,
-            ControllerConfig::Mayhew(c) => c.sign_rule,
-            ControllerConfig::HybridPidLike(c) => c.sign_rule,
-            ControllerConfig::AntxHybridPid(c) => c.sign_rule,
-        };
-        match rule {
-            SignRule::Hysteresis { delta } => Some(delta),
-            SignRule::Px4Canonical => None,
+        match self.config.sign_rule() {
+            SignRule::Hysteresis { delta } if self.kind.has_delta() => Some(delta),
+            _ => None,
         }
     }
 }
 
+/// Validate entry `i` of a scenario's controllers for its plant and schedule; problems name
+/// `controllers[i].KEY`.
 pub(crate) fn controller(
     i: usize,
     spec: &ControllerSpec,
     plant: &Plant,
     timing: &Timing,
 ) -> Result<ControllerSetup, Problem> {
-    let at = |key: &str| format!("controllers[{i}].{key}");
-    let kind = spec.kind;
-    // Parameters each kind accepts.
-    let cascade_keys = [
-        ("kp", spec.kp.is_some()),
-        ("yaw_weight", spec.yaw_weight.is_some()),
-        ("rate_limit_rad_s", spec.rate_limit_rad_s.is_some()),
-        ("rate_p", spec.rate_p.is_some()),
-        ("rate_i", spec.rate_i.is_some()),
-        ("rate_d", spec.rate_d.is_some()),
-        ("rate_ff", spec.rate_ff.is_some()),
-        (
-            "rate_integrator_limit",
-            spec.rate_integrator_limit.is_some(),
-        ),
-    ];
-    let mayhew_keys = [("c", spec.c.is_some()), ("k_omega", spec.k_omega.is_some())];
-    let tracking_keys = [
-        ("c_i", spec.c_i.is_some()),
-        ("c_d", spec.c_d.is_some()),
-        ("c_p", spec.c_p.is_some()),
-        ("inertia_kg_m2", spec.inertia_kg_m2.is_some()),
-        ("anti_windup", spec.anti_windup.is_some()),
-    ];
-    let allowed: &[&str] = match kind {
-        ControllerKind::Baseline | ControllerKind::Continuous | ControllerKind::Hybrid => &[
-            "kp",
-            "yaw_weight",
-            "rate_limit_rad_s",
-            "rate_p",
-            "rate_i",
-            "rate_d",
-            "rate_ff",
-            "rate_integrator_limit",
-        ],
-        ControllerKind::Mayhew => &["c", "k_omega"],
-        ControllerKind::HybridPidLike => &["c_i", "c_d", "c_p", "inertia_kg_m2"],
-        ControllerKind::AntxHybridPid => &["c_i", "c_d", "c_p", "inertia_kg_m2", "anti_windup"],
-    };
-    for (key, present) in cascade_keys
-        .iter()
-        .chain(&mayhew_keys)
-        .chain(&tracking_keys)
-    {
-        if *present && !allowed.contains(key) {
-            return Err(problem(
-                at(key),
-                format!("not a parameter of `{}`", kind.name()),
-            ));
-        }
-    }
-    if spec.delta.is_some() && !kind.has_delta() {
-        return Err(problem(
-            at("delta"),
-            format!("`{}` has no hysteresis", kind.name()),
-        ));
-    }
-    let h0 = match spec.h0.unwrap_or(1) {
-        1 => LogicVar::Pos,
-        -1 => LogicVar::Neg,
-        other => return Err(problem(at("h0"), format!("must be 1 or -1 (got {other})"))),
-    };
-    let delta =
-        || -> Result<f64, Problem> { non_negative(&at("delta"), spec.delta.unwrap_or(0.11)) };
-    let v3 =
-        |key: &str, v: Option<[f64; 3]>, default: Vector3<f64>| -> Result<Vector3<f64>, Problem> {
-            v.map(|v| vector3(&at(key), v))
-                .transpose()
-                .map(|o| o.unwrap_or(default))
-        };
-    let config = if kind.is_cascade() {
-        let rule = match kind {
-            ControllerKind::Baseline => SignRule::Px4Canonical,
-            ControllerKind::Hybrid => SignRule::Hysteresis { delta: delta()? },
-            _ => SignRule::continuous(),
-        };
-        let d = CascadeConfig::thesis(rule);
-        let config = CascadeConfig {
-            attitude: AttitudeConfig {
-                kp: v3("kp", spec.kp, d.attitude.kp)?,
-                yaw_weight: finite(
-                    &at("yaw_weight"),
-                    spec.yaw_weight.unwrap_or(d.attitude.yaw_weight),
-                )?,
-                rate_limit: v3(
-                    "rate_limit_rad_s",
-                    spec.rate_limit_rad_s,
-                    d.attitude.rate_limit,
-                )?,
-                sign_rule: rule,
-            },
-            rate: RatePidConfig {
-                gain_p: v3("rate_p", spec.rate_p, d.rate.gain_p)?,
-                gain_i: v3("rate_i", spec.rate_i, d.rate.gain_i)?,
-                gain_d: v3("rate_d", spec.rate_d, d.rate.gain_d)?,
-                gain_ff: v3("rate_ff", spec.rate_ff, d.rate.gain_ff)?,
-                integrator_limit: v3(
-                    "rate_integrator_limit",
-                    spec.rate_integrator_limit,
-                    d.rate.integrator_limit,
-                )?,
-            },
-            attitude_divider: timing.attitude_divider / timing.rate_divider,
-        };
-        config
-            .validate()
-            .map_err(|e| from_config(&at(cascade_field(e.field)), e))?;
-        ControllerConfig::Cascade(config)
-    } else {
-        match kind {
-            ControllerKind::Mayhew => {
-                let d = HybridTorqueConfig::thesis();
-                let config = HybridTorqueConfig {
-                    c: positive(&at("c"), spec.c.unwrap_or(d.c))?,
-                    k_omega: spec
-                        .k_omega
-                        .map(|m| spd(&at("k_omega"), &m))
-                        .transpose()?
-                        .unwrap_or(d.k_omega),
-                    sign_rule: SignRule::Hysteresis { delta: delta()? },
-                };
-                config
-                    .validate()
-                    .map_err(|e| from_config(&at("k_omega"), e))?;
-                ControllerConfig::Mayhew(config)
-            }
-            ControllerKind::HybridPidLike => {
-                let d = HybridPidLikeConfig::thesis();
-                let inertia = match spec.inertia_kg_m2 {
-                    Some(m) => spd(&at("inertia_kg_m2"), &m)?,
-                    None => plant.inertia().map(|j| *j.matrix()).ok_or_else(|| {
-                        problem(
-                            at("inertia_kg_m2"),
-                            "missing: the plant has no inertia to default to",
-                        )
-                    })?,
-                };
-                let config = HybridPidLikeConfig {
-                    inertia,
-                    c_i: spec
-                        .c_i
-                        .map(|m| spd(&at("c_i"), &m))
-                        .transpose()?
-                        .unwrap_or(d.c_i),
-                    c_d: spec
-                        .c_d
-                        .map(|m| spd(&at("c_d"), &m))
-                        .transpose()?
-                        .unwrap_or(d.c_d),
-                    c_p: positive(&at("c_p"), spec.c_p.unwrap_or(d.c_p))?,
-                    sign_rule: SignRule::Hysteresis { delta: delta()? },
-                };
-                config.validate().map_err(|e| from_config(&at("c_p"), e))?;
-                ControllerConfig::HybridPidLike(config)
-            }
-            _ => {
-                let d = AntxHybridPidConfig::antx();
-                let diag = |key: &str, m: Option<MatrixSpec>, default: Vector3<f64>| {
-                    m.map(|m| diagonal(&at(key), &m))
-                        .transpose()
-                        .map(|o| o.unwrap_or(default))
-                };
-                let config = AntxHybridPidConfig {
-                    inertia: diag("inertia_kg_m2", spec.inertia_kg_m2, d.inertia)?,
-                    c_i: diag("c_i", spec.c_i, d.c_i)?,
-                    c_d: diag("c_d", spec.c_d, d.c_d)?,
-                    c_p: positive(&at("c_p"), spec.c_p.unwrap_or(d.c_p))?,
-                    sign_rule: SignRule::Hysteresis { delta: delta()? },
-                    anti_windup: spec.anti_windup.unwrap_or(d.anti_windup),
-                };
-                config.validate().map_err(|e| from_config(&at("c_p"), e))?;
-                ControllerConfig::AntxHybridPid(config)
-            }
-        }
-    };
-    let out = config.output(plant);
-    // A torque law drives a moment plant through its torque per unit moment; the identified
-    // ANT-X model has none (it maps moments to angular acceleration directly).
-    let torque_on_moments = out == CommandKind::Torque
-        && plant.input() == CommandKind::Moments
-        && !matches!(plant, Plant::AntxIdentified(_));
-    if out != plant.input() && !torque_on_moments {
-        let hint = if matches!(plant, Plant::AntxIdentified(_)) {
-            " (the identified ANT-X model has no torque scale: use model = \"physical\" or a rigid_body plant)"
-        } else {
-            ""
-        };
-        return Err(problem(
-            format!("controllers[{i}].kind"),
-            format!(
-                "`{}` gives {out}, but the plant takes {}{hint}",
-                kind.name(),
-                plant.input()
-            ),
-        ));
-    }
+    let within = |p: Problem| problem(format!("controllers[{i}].{}", p.field), p.reason);
+    let kind = spec.kind();
+    let h0 = spec.logic_var().map_err(within)?;
+    let config = spec
+        .config(&LawContext::of(plant, timing))
+        .map_err(within)?;
+    check_command(kind, config.command_on(plant), plant)
+        .map_err(|reason| problem(format!("controllers[{i}].kind"), reason))?;
     Ok(ControllerSetup {
-        label: spec
-            .label
-            .clone()
-            .unwrap_or_else(|| kind.name().to_string()),
+        label: spec.label().unwrap_or(kind.name()).to_string(),
         kind,
         h0,
         config,
     })
 }
 
-/// The scenario key of a core cascade field.
-fn cascade_field(core: &str) -> &'static str {
-    match core {
-        "attitude.kp" => "kp",
-        "attitude.yaw_weight" => "yaw_weight",
-        "attitude.rate_limit" => "rate_limit_rad_s",
-        "attitude.sign_rule.delta" => "delta",
-        "rate.gain_p" => "rate_p",
-        "rate.gain_i" => "rate_i",
-        "rate.gain_d" => "rate_d",
-        "rate.gain_ff" => "rate_ff",
-        "rate.integrator_limit" => "rate_integrator_limit",
-        _ => "kind",
-    }
-}
-
+/// Make labels unique: a repeated label gets `-2`, `-3`, ...
 pub(crate) fn unique_labels(controllers: &mut [ControllerSetup]) {
     for i in 1..controllers.len() {
         let base = controllers[i].label.clone();
@@ -408,6 +664,94 @@ pub(crate) fn unique_labels(controllers: &mut [ControllerSetup]) {
         {
             controllers[i].label = format!("{base}-{n}");
             n += 1;
+        }
+    }
+}
+
+// ------------------------------------------------------------------ reading an entry
+
+/// The separator that marks an error raised inside an entry with the key it concerns: the
+/// message is `MARK key MARK reason`, and the scenario parser joins `key` to the entry's
+/// path and finds its line (`crate::scenario`'s `parse_toml`).
+pub(crate) const KEY_MARK: char = '\u{1f}';
+
+/// An error about `key` (a path inside the entry, such as `kp[1]`).
+pub(crate) fn keyed_error<E: serde::de::Error>(key: &str, reason: impl fmt::Display) -> E {
+    E::custom(format!("{KEY_MARK}{key}{KEY_MARK}{reason}"))
+}
+
+impl<'de> Deserialize<'de> for ControllerSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let mut entry = toml::Table::deserialize(deserializer)?;
+        let kind = entry
+            .remove("kind")
+            .ok_or_else(|| serde::de::Error::missing_field("kind"))?;
+        let kind = ControllerKind::deserialize(kind).map_err(|e| keyed_error("kind", e))?;
+        // A key of another law: say it is not one of this law's.
+        if let Some(key) = entry.keys().find(|key| {
+            !kind.keys().contains(&key.as_str())
+                && ControllerKind::ALL
+                    .iter()
+                    .any(|k| k.keys().contains(&key.as_str()))
+        }) {
+            return Err(keyed_error(key, format!("not a parameter of `{kind}`")));
+        }
+        let table = toml::Value::Table(entry);
+        Ok(match kind {
+            ControllerKind::Baseline => Self::Baseline(keys(table)?),
+            ControllerKind::Hybrid => Self::Hybrid(keys(table)?),
+            ControllerKind::Continuous => Self::Continuous(keys(table)?),
+            ControllerKind::Mayhew => Self::Mayhew(keys(table)?),
+            ControllerKind::HybridPidLike => Self::HybridPidLike(keys(table)?),
+            ControllerKind::AntxHybridPid => Self::AntxHybridPid(keys(table)?),
+        })
+    }
+}
+
+/// A law's keys from the rest of its entry, an error naming the key.
+fn keys<T: serde::de::DeserializeOwned, E: serde::de::Error>(table: toml::Value) -> Result<T, E> {
+    serde_path_to_error::deserialize(table).map_err(|e| {
+        let key = e.path().to_string();
+        keyed_error(&key, e.into_inner().message().trim())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The key lists the parser uses are the keys serde reads, law by law.
+    #[test]
+    fn every_law_lists_exactly_its_serde_keys() {
+        for kind in ControllerKind::ALL {
+            let toml::Value::Table(all) =
+                toml::Value::try_from(ControllerSpec::of_kind(kind)).expect("a spec serializes")
+            else {
+                panic!("not a table");
+            };
+            assert_eq!(
+                all.keys().collect::<Vec<_>>(),
+                ["kind"],
+                "{kind}: defaults are empty"
+            );
+            for key in kind.keys() {
+                let mut entry = toml::Table::new();
+                entry.insert("kind".into(), kind.name().into());
+                let value: toml::Value = match *key {
+                    "label" => "x".into(),
+                    "h0" => 1.into(),
+                    "anti_windup" => true.into(),
+                    "delta" | "yaw_weight" | "c" | "c_p" | "c_i" | "c_d" | "k_omega"
+                    | "inertia_kg_m2" => 0.5.into(),
+                    _ => toml::Value::Array(vec![1.0.into(); 3]),
+                };
+                entry.insert((*key).into(), value);
+                let spec: ControllerSpec = toml::Value::Table(entry)
+                    .try_into()
+                    .unwrap_or_else(|e| panic!("{kind}.{key}: {e}"));
+                let back = toml::Value::try_from(&spec).unwrap();
+                assert!(back.get(key).is_some(), "{kind}.{key} is read and written");
+            }
         }
     }
 }

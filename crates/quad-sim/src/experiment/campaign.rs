@@ -812,11 +812,11 @@ impl Campaign {
                             for &c in &controllers {
                                 let setup = &base.controllers[c];
                                 let mut spec = base.file.controllers[c].clone();
-                                spec.label = Some(setup.label.clone());
+                                spec.set_label(setup.label.clone());
                                 if setup.kind.has_delta()
                                     && let Some(d) = delta
                                 {
-                                    spec.delta = Some(d);
+                                    spec.set_delta(d);
                                 }
                                 let mut template = base.file.clone();
                                 template.controllers = vec![spec];

@@ -2,6 +2,7 @@
 //! the line of every problem.
 
 use super::ScenarioFile;
+use crate::control::registry::KEY_MARK;
 
 // ------------------------------------------------------------------ errors
 
@@ -60,11 +61,25 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T
         format!("TOML syntax error{at}: {}", e.message().trim())
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        let mut path = e.path().to_string();
         let inner = e.into_inner();
-        let msg = inner.message().trim().to_string();
-        let at = inner
-            .span()
+        let mut msg = inner.message().trim().to_string();
+        let mut span = inner.span();
+        // An error raised inside a controller entry names its key: join it to the path and
+        // point at the key where it is written.
+        if let Some((key, reason)) = msg
+            .strip_prefix(KEY_MARK)
+            .and_then(|rest| rest.split_once(KEY_MARK))
+        {
+            path = if key.is_empty() {
+                path
+            } else {
+                format!("{path}.{key}")
+            };
+            span = key_span(text, &path).or(span);
+            msg = reason.trim().to_string();
+        }
+        let at = span
             .map(|s| format!(" ({})", line_column(text, s.start)))
             .unwrap_or_default();
         if path.is_empty() || path == "." {
@@ -73,6 +88,28 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T
             format!("{path}: {msg}{at}")
         }
     })
+}
+
+/// Where the key at `path` (`controllers[0].kp[1]`) is written in `text`: the span of its
+/// deepest table key found.
+fn key_span(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
+    let root = toml::de::DeTable::parse(text).ok()?;
+    let mut table = root.get_ref();
+    let mut found = None;
+    for part in path.split('.') {
+        let (name, indices) = part.split_once('[').unwrap_or((part, ""));
+        let (key, mut value) = table.iter().find(|(k, _)| k.get_ref() == name)?;
+        found = Some(key.span());
+        for index in indices.split('[').filter(|i| !i.is_empty()) {
+            let i: usize = index.trim_end_matches(']').parse().ok()?;
+            value = value.get_ref().as_array()?.get(i)?;
+        }
+        match value.get_ref().as_table() {
+            Some(t) => table = t,
+            None => break,
+        }
+    }
+    found
 }
 
 /// `"line L, column C"` of byte offset `at` (both 1-based, columns in characters).
