@@ -26,6 +26,11 @@ impl Timing {
         f64::from(self.rate_divider) / f64::from(self.plant_hz)
     }
 
+    /// Position-loop period \[s\].
+    pub fn position_dt(&self) -> f64 {
+        f64::from(self.position_divider) / f64::from(self.plant_hz)
+    }
+
     /// Time of plant step `k` \[s\] (exact: an integer tick times the step).
     pub fn time(&self, k: u64) -> f64 {
         k as f64 / f64::from(self.plant_hz)

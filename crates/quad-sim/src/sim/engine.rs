@@ -24,7 +24,7 @@
 
 use crate::control::controllers::{SimController, Tick};
 use crate::model::plant::{Command, CommandKind, Plant, PlantState};
-use crate::model::sensors::{Sensors, Truth, seeded_rng};
+use crate::model::sensors::{Sensors, SimRng, Truth, seeded_rng};
 use crate::scenario::{ControllerKind, ControllerSetup, Scenario, SetpointSource};
 use crate::setpoint::trajectory::{Trajectory, TrajectorySample};
 use crate::sim::metrics::{Metrics, MetricsBuilder, Sample};
@@ -224,226 +224,296 @@ pub fn run_with(
         .controllers
         .get(index)
         .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
-    let err = |source| SimError::Controller {
+    let mut run = Loop::new(scenario, setup, options).map_err(|source| SimError::Controller {
         label: setup.label.clone(),
         source,
-    };
-    let timing = scenario.timing;
-    let mut controller = SimController::build(setup, &scenario.plant, &timing).map_err(err)?;
-    let mut filter = match scenario.filter {
-        Some(cfg) => {
-            let mut f =
-                ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt()).map_err(err)?)
-                    .map_err(err)?;
-            f.reset_to(initial_attitude_setpoint(scenario));
-            Some(f)
-        }
-        None => None,
-    };
-    let position_dt = f64::from(timing.position_divider) / f64::from(timing.plant_hz);
-    let mut position_loop = match (&scenario.source, &scenario.plant) {
-        (
-            SetpointSource::Position {
-                trajectory,
-                control,
-            },
-            Plant::Quadrotor(quad),
-        ) => Some(PositionLoop {
-            controller: PositionController::new(
-                *control,
-                SamplePeriod::new(position_dt).map_err(err)?,
-            )
-            .map_err(err)?,
-            trajectory: *trajectory,
-            mixer: quad.mixer().clone(),
-            velocity_prev: None,
-            acceleration: Vector3::zeros(),
-            output: None,
-            setpoint: trajectory.start(),
-        }),
-        _ => None,
-    };
-    let mut rng = seeded_rng(scenario.seed());
-    let mut sensors = Sensors::new(scenario.sensors);
-    let mut state: PlantState = scenario.initial;
-    let dt = timing.dt();
-    let rate_dt = timing.rate_dt();
-    let rate_div = u64::from(timing.rate_divider);
-    let att_div = u64::from(timing.attitude_divider);
-    let pos_div = u64::from(timing.position_divider);
-    let mut record = if options.record {
-        Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
-    } else {
-        Record::default()
-    };
-    let mut metrics = MetricsBuilder::new(timing.dt(), scenario.transient_s);
-    let plant_input = scenario.plant.input();
-    record.command_kind = Some(plant_input);
+    })?;
+    let status = run.steps(observer);
+    Ok(run.finish(status))
+}
 
-    let zero = Vector3::zeros();
-    let mut setpoint = ReferenceSample::hold(initial_attitude_setpoint(scenario));
-    let mut q_meas = state.q;
-    let mut gyro = state.omega;
-    let mut last = Tick {
-        command: zero_command(plant_input),
-        rate_sp: zero,
-        q_e: UnitQuaternion::identity(),
-        h: setup.h0,
-        jumped: false,
-        jumps: 0,
-        fault: false,
-    };
-    // The quadrotor starts with its rotors at the hover speed: command hover thrust.
-    let mut input_delay = CommandDelay::new(
-        scenario.plant.input_delay_samples(),
-        zero_command(plant_input),
-    );
-    let mut applied = zero_command(plant_input);
-    let mut motor_cmd = position_loop
-        .as_mut()
-        .map(|p| p.mixer.mix(scenario_hover(scenario), &zero).motor_thrust_n)
-        .unwrap_or([0.0; 4]);
-    let mut status = ExitStatus::Completed;
-    for k in 0..timing.steps {
-        let t = timing.time(k);
-        if k % PROGRESS_EVERY_STEPS == 0
-            && k > 0
-            && observer(Progress {
-                steps_done: k,
-                steps_total: timing.steps,
-            })
-            .is_break()
-        {
-            status = ExitStatus::Cancelled {
-                t: timing.time(k - 1),
-            };
-            break;
-        }
-        sensors.push_truth(Truth {
-            q: state.q,
-            omega: state.omega,
-            position: state.position,
-            velocity: state.velocity,
-        });
-        let rate_tick = k % rate_div == 0;
-        let attitude_tick = k % att_div == 0;
-        if let Some(pl) = position_loop.as_mut().filter(|_| k % pos_div == 0) {
-            let (p, v) = sensors.position(&mut rng);
-            pl.step(p, v, t, position_dt);
-        }
-        if rate_tick {
-            let raw = match (&scenario.source, &position_loop) {
-                (SetpointSource::Attitude(reference), _) => reference.sample(t),
-                (SetpointSource::Position { .. }, Some(pl)) => {
-                    ReferenceSample::hold(pl.attitude_setpoint(&state.q))
-                }
-                (SetpointSource::Position { .. }, None) => setpoint,
-            };
-            setpoint = match filter.as_mut() {
-                Some(f) => f.step(&raw.q_d),
-                None => raw,
-            };
-        }
-        if attitude_tick {
-            q_meas = sensors.attitude(&setpoint.q_d, &mut rng).q;
-        }
-        if rate_tick {
-            gyro = sensors.gyro(rate_dt, &mut rng);
-            let meas = Measurement {
-                q_wb: q_meas,
-                omega_b: gyro,
-                alpha_b: sensors.angular_acceleration(),
-            };
-            last.jumped = false;
-            if let Some(tick) = controller.step(&meas, &setpoint, attitude_tick) {
-                last = tick;
-                last.command = adapt(&tick.command, &scenario.plant);
-                if tick.jumped {
-                    if options.record {
-                        record.jumps.push((t, tick.jumps));
-                    }
-                    metrics.jump(t);
-                }
-                if tick.fault {
-                    record.faults += 1;
-                    metrics.fault();
-                }
+/// Everything one run holds between plant steps; its methods are the steps of the module
+/// docs, in order.
+struct Loop<'a> {
+    scenario: &'a Scenario,
+    setup: &'a ControllerSetup,
+    options: RunOptions,
+    controller: SimController,
+    filter: Option<ReferenceFilter<f64>>,
+    position_loop: Option<PositionLoop>,
+    rng: SimRng,
+    sensors: Sensors,
+    state: PlantState,
+    record: Record,
+    metrics: MetricsBuilder,
+    /// The attitude setpoint in force (held between rate ticks).
+    setpoint: ReferenceSample<f64>,
+    /// The attitude sample in force (held between attitude ticks).
+    q_meas: UnitQuaternion<f64>,
+    /// The gyro sample in force.
+    gyro: Vector3<f64>,
+    /// The controller's last tick, its command adapted to the plant.
+    last: Tick,
+    input_delay: CommandDelay,
+    /// The command the plant acts on (after the input delay).
+    applied: Command,
+    /// The quadrotor's motor thrusts from the mixer [N].
+    motor_cmd: [f64; 4],
+}
+
+impl<'a> Loop<'a> {
+    /// Build the controller, the filter, the position loop and the sensors; the state at
+    /// t = 0.
+    fn new(
+        scenario: &'a Scenario,
+        setup: &'a ControllerSetup,
+        options: RunOptions,
+    ) -> Result<Self, ConfigError> {
+        let timing = scenario.timing;
+        let controller = SimController::build(setup, &scenario.plant, &timing)?;
+        let filter = match scenario.filter {
+            Some(cfg) => {
+                let mut f = ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt())?)?;
+                f.reset_to(initial_attitude_setpoint(scenario));
+                Some(f)
             }
-            applied = input_delay.push(last.command);
-            if let Some(pl) = position_loop.as_mut() {
-                let collective = pl.collective();
-                let mixed = pl.mixer.mix(collective, &last.command.vector());
-                motor_cmd = mixed.motor_thrust_n;
-                controller.report_mixer_saturation(mixed.saturation);
-            }
-        }
-        let q_e = hybrid_core::quat::error_quaternion(&setpoint.q_d, &state.q);
-        let att_err = hybrid_core::quat::rotation_angle(&q_e);
-        let vehicle = position_loop.as_ref().map(|pl| VehicleRow {
-            position: state.position,
-            position_sp: pl.setpoint.position,
-            velocity: state.velocity,
-            thrust_sp: pl.collective(),
-            motor_thrust: motor_cmd,
-        });
-        let command_vector = last.command.vector();
-        metrics.push(&Sample {
-            t,
-            q: state.q,
-            q_e,
-            att_err,
-            omega: state.omega,
-            omega_d: setpoint.omega_d,
-            command: command_vector,
-            h: last.h.as_i8(),
-            position: vehicle.map(|v| (v.position, v.position_sp)),
-        });
-        if options.record {
-            record.push(&Row {
-                t,
-                q: state.q,
-                q_meas,
-                q_d: setpoint.q_d,
-                q_e,
-                att_err,
-                q_e_meas: last.q_e,
-                omega: state.omega,
-                omega_meas: gyro,
-                omega_d: setpoint.omega_d,
-                rate_sp: last.rate_sp,
-                command: command_vector,
-                h: last.h.as_i8(),
-                vehicle,
-            });
-        }
-        let command = if position_loop.is_some() {
-            Command::MotorThrusts(motor_cmd)
-        } else {
-            applied
+            None => None,
         };
-        let next = scenario.plant.step(&state, &command, dt);
-        if !next.is_finite() {
-            status = ExitStatus::NonFinite { t };
-            break;
-        }
-        state = next;
+        let mut position_loop = PositionLoop::of(scenario)?;
+        let state: PlantState = scenario.initial;
+        let mut record = if options.record {
+            Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
+        } else {
+            Record::default()
+        };
+        let plant_input = scenario.plant.input();
+        record.command_kind = Some(plant_input);
+        // The quadrotor starts with its rotors at the hover speed: command hover thrust.
+        let motor_cmd = position_loop
+            .as_mut()
+            .map(|p| {
+                p.mixer
+                    .mix(scenario_hover(scenario), &Vector3::zeros())
+                    .motor_thrust_n
+            })
+            .unwrap_or([0.0; 4]);
+        Ok(Self {
+            scenario,
+            setup,
+            options,
+            controller,
+            filter,
+            position_loop,
+            rng: seeded_rng(scenario.seed()),
+            sensors: Sensors::new(scenario.sensors),
+            state,
+            record,
+            metrics: MetricsBuilder::new(timing.dt(), scenario.transient_s),
+            setpoint: ReferenceSample::hold(initial_attitude_setpoint(scenario)),
+            q_meas: state.q,
+            gyro: state.omega,
+            last: Tick {
+                command: zero_command(plant_input),
+                rate_sp: Vector3::zeros(),
+                q_e: UnitQuaternion::identity(),
+                h: setup.h0,
+                jumped: false,
+                jumps: 0,
+                fault: false,
+            },
+            input_delay: CommandDelay::new(
+                scenario.plant.input_delay_samples(),
+                zero_command(plant_input),
+            ),
+            applied: zero_command(plant_input),
+            motor_cmd,
+        })
     }
-    if status == ExitStatus::Completed {
+
+    /// Every plant step, the observer asked every [`PROGRESS_EVERY_STEPS`].
+    fn steps(&mut self, observer: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> ExitStatus {
+        let timing = self.scenario.timing;
+        for k in 0..timing.steps {
+            if k % PROGRESS_EVERY_STEPS == 0
+                && k > 0
+                && observer(Progress {
+                    steps_done: k,
+                    steps_total: timing.steps,
+                })
+                .is_break()
+            {
+                return ExitStatus::Cancelled {
+                    t: timing.time(k - 1),
+                };
+            }
+            if let Err(status) = self.step(k) {
+                return status;
+            }
+        }
         // The end is reported; a break here changes nothing.
         let _ = observer(Progress {
             steps_done: timing.steps,
             steps_total: timing.steps,
         });
+        ExitStatus::Completed
     }
-    let metrics = metrics.finish();
-    Ok(RunResult {
-        label: setup.label.clone(),
-        kind: setup.kind,
-        seed: scenario.seed(),
-        status,
-        record,
-        metrics,
-    })
+
+    /// Plant step `k`: steps 1 to 6 of the module docs.
+    fn step(&mut self, k: u64) -> Result<(), ExitStatus> {
+        let timing = self.scenario.timing;
+        let t = timing.time(k);
+        self.sensors.push_truth(Truth {
+            q: self.state.q,
+            omega: self.state.omega,
+            position: self.state.position,
+            velocity: self.state.velocity,
+        });
+        let rate_tick = k % u64::from(timing.rate_divider) == 0;
+        let attitude_tick = k % u64::from(timing.attitude_divider) == 0;
+        if k % u64::from(timing.position_divider) == 0 {
+            self.position_tick(t);
+        }
+        if rate_tick {
+            self.setpoint_tick(t);
+        }
+        if attitude_tick {
+            self.q_meas = self.sensors.attitude(&self.setpoint.q_d, &mut self.rng).q;
+        }
+        if rate_tick {
+            self.control_tick(t, attitude_tick);
+        }
+        self.observe(t);
+        self.advance(t)
+    }
+
+    /// The position sensor and PX4's position loop (quadrotor).
+    fn position_tick(&mut self, t: f64) {
+        if let Some(pl) = self.position_loop.as_mut() {
+            let (p, v) = self.sensors.position(&mut self.rng);
+            pl.step(p, v, t, self.scenario.timing.position_dt());
+        }
+    }
+
+    /// The attitude setpoint of this rate tick, through the S^3 filter if on.
+    fn setpoint_tick(&mut self, t: f64) {
+        let raw = match (&self.scenario.source, &self.position_loop) {
+            (SetpointSource::Attitude(reference), _) => reference.sample(t),
+            (SetpointSource::Position { .. }, Some(pl)) => {
+                ReferenceSample::hold(pl.attitude_setpoint(&self.state.q))
+            }
+            (SetpointSource::Position { .. }, None) => self.setpoint,
+        };
+        self.setpoint = match self.filter.as_mut() {
+            Some(f) => f.step(&raw.q_d),
+            None => raw,
+        };
+    }
+
+    /// The gyro, the controller, the input delay and (quadrotor) the mixer.
+    fn control_tick(&mut self, t: f64, attitude_tick: bool) {
+        let rate_dt = self.scenario.timing.rate_dt();
+        self.gyro = self.sensors.gyro(rate_dt, &mut self.rng);
+        let meas = Measurement {
+            q_wb: self.q_meas,
+            omega_b: self.gyro,
+            alpha_b: self.sensors.angular_acceleration(),
+        };
+        self.last.jumped = false;
+        if let Some(tick) = self.controller.step(&meas, &self.setpoint, attitude_tick) {
+            self.last = tick;
+            self.last.command = adapt(&tick.command, &self.scenario.plant);
+            if tick.jumped {
+                if self.options.record {
+                    self.record.jumps.push((t, tick.jumps));
+                }
+                self.metrics.jump(t);
+            }
+            if tick.fault {
+                self.record.faults += 1;
+                self.metrics.fault();
+            }
+        }
+        self.applied = self.input_delay.push(self.last.command);
+        if let Some(pl) = self.position_loop.as_mut() {
+            let collective = pl.collective();
+            let mixed = pl.mixer.mix(collective, &self.last.command.vector());
+            self.motor_cmd = mixed.motor_thrust_n;
+            self.controller.report_mixer_saturation(mixed.saturation);
+        }
+    }
+
+    /// The metrics sample and, when recording, the row of this step.
+    fn observe(&mut self, t: f64) {
+        let state = &self.state;
+        let q_e = hybrid_core::quat::error_quaternion(&self.setpoint.q_d, &state.q);
+        let att_err = hybrid_core::quat::rotation_angle(&q_e);
+        let vehicle = self.position_loop.as_ref().map(|pl| VehicleRow {
+            position: state.position,
+            position_sp: pl.setpoint.position,
+            velocity: state.velocity,
+            thrust_sp: pl.collective(),
+            motor_thrust: self.motor_cmd,
+        });
+        let command_vector = self.last.command.vector();
+        self.metrics.push(&Sample {
+            t,
+            q: state.q,
+            q_e,
+            att_err,
+            omega: state.omega,
+            omega_d: self.setpoint.omega_d,
+            command: command_vector,
+            h: self.last.h.as_i8(),
+            position: vehicle.map(|v| (v.position, v.position_sp)),
+        });
+        if self.options.record {
+            self.record.push(&Row {
+                t,
+                q: state.q,
+                q_meas: self.q_meas,
+                q_d: self.setpoint.q_d,
+                q_e,
+                att_err,
+                q_e_meas: self.last.q_e,
+                omega: state.omega,
+                omega_meas: self.gyro,
+                omega_d: self.setpoint.omega_d,
+                rate_sp: self.last.rate_sp,
+                command: command_vector,
+                h: self.last.h.as_i8(),
+                vehicle,
+            });
+        }
+    }
+
+    /// One plant step with the held command; a non-finite state ends the run.
+    fn advance(&mut self, t: f64) -> Result<(), ExitStatus> {
+        let command = if self.position_loop.is_some() {
+            Command::MotorThrusts(self.motor_cmd)
+        } else {
+            self.applied
+        };
+        let next = self
+            .scenario
+            .plant
+            .step(&self.state, &command, self.scenario.timing.dt());
+        if !next.is_finite() {
+            return Err(ExitStatus::NonFinite { t });
+        }
+        self.state = next;
+        Ok(())
+    }
+
+    fn finish(self, status: ExitStatus) -> RunResult {
+        RunResult {
+            label: self.setup.label.clone(),
+            kind: self.setup.kind,
+            seed: self.scenario.seed(),
+            status,
+            record: self.record,
+            metrics: self.metrics.finish(),
+        }
+    }
 }
 
 /// PX4's position loop with its measurement filter, as the engine holds it between ticks.
@@ -462,6 +532,30 @@ struct PositionLoop {
 const VELOCITY_DERIVATIVE_CUTOFF_HZ: f64 = 5.0;
 
 impl PositionLoop {
+    /// The position loop of a quadrotor scenario following a trajectory, else none.
+    fn of(scenario: &Scenario) -> Result<Option<Self>, ConfigError> {
+        let (
+            SetpointSource::Position {
+                trajectory,
+                control,
+            },
+            Plant::Quadrotor(quad),
+        ) = (&scenario.source, &scenario.plant)
+        else {
+            return Ok(None);
+        };
+        let period = SamplePeriod::new(scenario.timing.position_dt())?;
+        Ok(Some(Self {
+            controller: PositionController::new(*control, period)?,
+            trajectory: *trajectory,
+            mixer: quad.mixer().clone(),
+            velocity_prev: None,
+            acceleration: Vector3::zeros(),
+            output: None,
+            setpoint: trajectory.start(),
+        }))
+    }
+
     fn step(&mut self, p: Vector3<f64>, v: Vector3<f64>, t: f64, dt: f64) {
         if let Some(prev) = self.velocity_prev {
             let k = 1.0 - (-2.0 * std::f64::consts::PI * VELOCITY_DERIVATIVE_CUTOFF_HZ * dt).exp();
