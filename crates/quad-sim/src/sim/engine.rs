@@ -368,9 +368,9 @@ impl<'a> Loop<'a> {
             position: self.state.position,
             velocity: self.state.velocity,
         });
-        let rate_tick = k % u64::from(timing.rate_divider) == 0;
-        let attitude_tick = k % u64::from(timing.attitude_divider) == 0;
-        if k % u64::from(timing.position_divider) == 0 {
+        let rate_tick = k.is_multiple_of(u64::from(timing.rate_divider));
+        let attitude_tick = k.is_multiple_of(u64::from(timing.attitude_divider));
+        if k.is_multiple_of(u64::from(timing.position_divider)) {
             self.position_tick(t);
         }
         if rate_tick {
