@@ -121,3 +121,33 @@ pub(crate) fn diagonal(field: &str, m: &MatrixSpec) -> Result<Vector3<f64>, Prob
     }
     Ok(d)
 }
+
+// ------------------------------------------------------------------ tagged file entries
+
+/// The separator that marks an error raised inside a tagged entry (a controller, the
+/// plant) with the key it concerns: the message is `MARK key MARK reason`, and the scenario
+/// parser joins `key` to the entry's path and finds its line (`crate::scenario`'s
+/// `parse_toml`).
+pub(crate) const KEY_MARK: char = '\u{1f}';
+
+/// An error about `key` (a path inside the entry, such as `kp[1]`).
+pub(crate) fn keyed_error<E: serde::de::Error>(key: &str, reason: impl fmt::Display) -> E {
+    E::custom(format!("{KEY_MARK}{key}{KEY_MARK}{reason}"))
+}
+
+/// The error for a key no variant of the entry has: serde's wording, listing `expected`
+/// (the variant's keys, its tags first).
+pub(crate) fn unknown_key<E: serde::de::Error>(key: &str, expected: &'static [&'static str]) -> E {
+    let serde_says = <serde::de::value::Error as serde::de::Error>::unknown_field(key, expected);
+    keyed_error(key, serde_says)
+}
+
+/// Read the rest of an entry (its keys already checked) as `T`; an error names the key.
+pub(crate) fn read_keys<T: serde::de::DeserializeOwned, E: serde::de::Error>(
+    entry: toml::Table,
+) -> Result<T, E> {
+    serde_path_to_error::deserialize(toml::Value::Table(entry)).map_err(|e| {
+        let key = e.path().to_string();
+        keyed_error(&key, e.into_inner().message().trim())
+    })
+}

@@ -12,7 +12,8 @@ use std::fmt;
 
 use crate::control::timing::Timing;
 use crate::fields::{
-    MatrixSpec, Problem, diagonal, finite, non_negative, positive, problem, spd, vector3,
+    MatrixSpec, Problem, diagonal, finite, keyed_error, non_negative, positive, problem, read_keys,
+    spd, unknown_key, vector3,
 };
 use crate::model::plant::{CommandKind, Plant};
 use hybrid_core::nalgebra::{Matrix3, Vector3};
@@ -73,7 +74,7 @@ impl ControllerKind {
         !matches!(self, Self::Baseline | Self::Continuous)
     }
 
-    /// The file keys of this law's entry besides `kind`.
+    /// The file keys of this law's entry, `kind` first.
     pub fn keys(&self) -> &'static [&'static str] {
         match self {
             Self::Baseline | Self::Hybrid | Self::Continuous => CascadeKeys::KEYS,
@@ -186,6 +187,7 @@ pub struct AntxPidKeys {
 
 impl CascadeKeys {
     const KEYS: &'static [&'static str] = &[
+        "kind",
         "label",
         "h0",
         "delta",
@@ -201,16 +203,25 @@ impl CascadeKeys {
 }
 
 impl MayhewKeys {
-    const KEYS: &'static [&'static str] = &["label", "h0", "delta", "c", "k_omega"];
+    const KEYS: &'static [&'static str] = &["kind", "label", "h0", "delta", "c", "k_omega"];
 }
 
 impl PidLikeKeys {
-    const KEYS: &'static [&'static str] =
-        &["label", "h0", "delta", "c_i", "c_d", "c_p", "inertia_kg_m2"];
+    const KEYS: &'static [&'static str] = &[
+        "kind",
+        "label",
+        "h0",
+        "delta",
+        "c_i",
+        "c_d",
+        "c_p",
+        "inertia_kg_m2",
+    ];
 }
 
 impl AntxPidKeys {
     const KEYS: &'static [&'static str] = &[
+        "kind",
         "label",
         "h0",
         "delta",
@@ -227,7 +238,7 @@ impl AntxPidKeys {
 /// thesis' value as default. `label`, `h0` (+1 or -1, default +1) and `delta` are common.
 ///
 /// Deserializing reads the entry as a table, takes `kind` and reads the rest as that law's
-/// keys; an error names the key inside the entry (see [`keyed_error`]) so that the scenario
+/// keys; an error names the key inside the entry (see `fields.rs`) so that the scenario
 /// parser reports its full path and line.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -670,50 +681,38 @@ pub(crate) fn unique_labels(controllers: &mut [ControllerSetup]) {
 
 // ------------------------------------------------------------------ reading an entry
 
-/// The separator that marks an error raised inside an entry with the key it concerns: the
-/// message is `MARK key MARK reason`, and the scenario parser joins `key` to the entry's
-/// path and finds its line (`crate::scenario`'s `parse_toml`).
-pub(crate) const KEY_MARK: char = '\u{1f}';
-
-/// An error about `key` (a path inside the entry, such as `kp[1]`).
-pub(crate) fn keyed_error<E: serde::de::Error>(key: &str, reason: impl fmt::Display) -> E {
-    E::custom(format!("{KEY_MARK}{key}{KEY_MARK}{reason}"))
-}
-
 impl<'de> Deserialize<'de> for ControllerSpec {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let mut entry = toml::Table::deserialize(deserializer)?;
         let kind = entry
-            .remove("kind")
+            .get("kind")
+            .cloned()
             .ok_or_else(|| serde::de::Error::missing_field("kind"))?;
         let kind = ControllerKind::deserialize(kind).map_err(|e| keyed_error("kind", e))?;
-        // A key of another law: say it is not one of this law's.
-        if let Some(key) = entry.keys().find(|key| {
-            !kind.keys().contains(&key.as_str())
-                && ControllerKind::ALL
-                    .iter()
-                    .any(|k| k.keys().contains(&key.as_str()))
-        }) {
-            return Err(keyed_error(key, format!("not a parameter of `{kind}`")));
+        for key in entry.keys() {
+            if kind.keys().contains(&key.as_str()) {
+                continue;
+            }
+            // A key of another law is not one of this law's; any other key is unknown.
+            let elsewhere = ControllerKind::ALL
+                .iter()
+                .any(|k| k.keys().contains(&key.as_str()));
+            return Err(if elsewhere {
+                keyed_error(key, format!("not a parameter of `{kind}`"))
+            } else {
+                unknown_key(key, kind.keys())
+            });
         }
-        let table = toml::Value::Table(entry);
+        entry.remove("kind");
         Ok(match kind {
-            ControllerKind::Baseline => Self::Baseline(keys(table)?),
-            ControllerKind::Hybrid => Self::Hybrid(keys(table)?),
-            ControllerKind::Continuous => Self::Continuous(keys(table)?),
-            ControllerKind::Mayhew => Self::Mayhew(keys(table)?),
-            ControllerKind::HybridPidLike => Self::HybridPidLike(keys(table)?),
-            ControllerKind::AntxHybridPid => Self::AntxHybridPid(keys(table)?),
+            ControllerKind::Baseline => Self::Baseline(read_keys(entry)?),
+            ControllerKind::Hybrid => Self::Hybrid(read_keys(entry)?),
+            ControllerKind::Continuous => Self::Continuous(read_keys(entry)?),
+            ControllerKind::Mayhew => Self::Mayhew(read_keys(entry)?),
+            ControllerKind::HybridPidLike => Self::HybridPidLike(read_keys(entry)?),
+            ControllerKind::AntxHybridPid => Self::AntxHybridPid(read_keys(entry)?),
         })
     }
-}
-
-/// A law's keys from the rest of its entry, an error naming the key.
-fn keys<T: serde::de::DeserializeOwned, E: serde::de::Error>(table: toml::Value) -> Result<T, E> {
-    serde_path_to_error::deserialize(table).map_err(|e| {
-        let key = e.path().to_string();
-        keyed_error(&key, e.into_inner().message().trim())
-    })
 }
 
 #[cfg(test)]
@@ -734,7 +733,7 @@ mod tests {
                 ["kind"],
                 "{kind}: defaults are empty"
             );
-            for key in kind.keys() {
+            for key in &kind.keys()[1..] {
                 let mut entry = toml::Table::new();
                 entry.insert("kind".into(), kind.name().into());
                 let value: toml::Value = match *key {

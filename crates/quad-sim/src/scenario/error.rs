@@ -2,7 +2,7 @@
 //! the line of every problem.
 
 use super::ScenarioFile;
-use crate::control::registry::KEY_MARK;
+use crate::fields::KEY_MARK;
 
 // ------------------------------------------------------------------ errors
 
