@@ -51,17 +51,17 @@
 //! Files are chunked, zstd-compressed with CRCs, and written atomically: to a temporary
 //! file beside the output, renamed over it only once complete.
 
+mod log;
 pub mod messages;
 
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
+use log::{Channels, Log, Schemas};
+use mcap::records::Metadata;
+use mcap::{Attachment, Compression, McapError, Writer};
 use messages::{
     Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
     PoseInFrame, Rates, Time, Vec3, Vehicle,
 };
 use quad_sim::{Report, RunResult, Scenario};
-use schemars::JsonSchema;
-use serde::Serialize;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
@@ -208,20 +208,8 @@ pub fn write<W: Write + Seek>(
     }
     let plant_hz = scenario.timing.plant_hz;
     let scene_every = (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64;
-    let mut log = Log {
-        writer: WriteOptions::new()
-            .compression(options.compression)
-            .library(format!("hybrid-attitude {}", env!("CARGO_PKG_VERSION")))
-            .create(out)?,
-        buffer: Vec::with_capacity(1024),
-        sequence: Vec::new(),
-        messages: 0,
-        channels: 0,
-        progress,
-        row: 0,
-        rows: 0,
-    };
-    let schemas = Schemas::add(&mut log.writer)?;
+    let mut log = Log::create(out, options.compression, progress)?;
+    let schemas = Schemas::add(log.writer())?;
     let channels: Vec<Channels> = runs
         .iter()
         .map(|r| Channels::add(&mut log, &schemas, &r.label, !r.record.position.is_empty()))
@@ -243,7 +231,7 @@ pub fn write<W: Write + Seek>(
     )?;
 
     let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
-    log.rows = (rows * runs.len()) as u64;
+    log.expect_rows((rows * runs.len()) as u64);
     let mut jump_cursor = vec![0_usize; runs.len()];
     let frames: Vec<String> = runs.iter().map(|r| format!("{}/body", r.label)).collect();
     for k in 0..rows {
@@ -251,7 +239,7 @@ pub fn write<W: Write + Seek>(
         let timestamp = Time::from_nanos(log_time);
         for (i, run) in runs.iter().enumerate() {
             let rec = &run.record;
-            log.row += 1;
+            log.next_row();
             if k >= rec.len() {
                 continue;
             }
@@ -405,180 +393,14 @@ pub fn write<W: Write + Seek>(
         }
     }
 
-    write_records(
-        &mut log.writer,
-        scenario,
-        source,
-        runs,
-        options,
-        scene_every,
-    )?;
-    log.writer.finish()?;
-    let messages = log.messages;
-    let channel_count = log.channels;
-    let mut out = log.writer.into_inner();
-    let bytes = out.stream_position().map_err(|source| LogError::Io {
-        path: PathBuf::from("<stream>"),
-        source,
-    })?;
-    Ok((
-        out,
-        LogStats {
-            messages,
-            channels: channel_count,
-            bytes,
-        },
-    ))
+    write_records(log.writer(), scenario, source, runs, options, scene_every)?;
+    log.finish()
 }
 
 /// Plant step `k` in integer nanoseconds.
 fn nanos(k: u64, plant_hz: u32) -> u64 {
     let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
     u64::try_from(ns).unwrap_or(u64::MAX)
-}
-
-struct Log<'c, W: Write + Seek> {
-    writer: Writer<W>,
-    buffer: Vec<u8>,
-    /// Next sequence number per channel id.
-    sequence: Vec<u32>,
-    messages: u64,
-    channels: usize,
-    progress: &'c mut dyn FnMut(u64, u64) -> ControlFlow<()>,
-    /// Rows written so far, of `rows`.
-    row: u64,
-    rows: u64,
-}
-
-/// How often the writer reports progress (and may be stopped) \[messages\].
-const CANCEL_POLL_MESSAGES: u64 = 4096;
-
-impl<W: Write + Seek> Log<'_, W> {
-    fn channel(&mut self, schema: u16, topic: &str) -> Result<u16, LogError> {
-        let id = self
-            .writer
-            .add_channel(schema, topic, "json", &BTreeMap::new())?;
-        self.channels += 1;
-        let needed = usize::from(id) + 1;
-        if self.sequence.len() < needed {
-            self.sequence.resize(needed, 0);
-        }
-        Ok(id)
-    }
-
-    fn message<T: Serialize>(
-        &mut self,
-        channel: u16,
-        log_time: u64,
-        msg: &T,
-    ) -> Result<(), LogError> {
-        self.buffer.clear();
-        serde_json::to_writer(&mut self.buffer, msg)?;
-        let slot = &mut self.sequence[usize::from(channel)];
-        let sequence = *slot;
-        *slot = slot.wrapping_add(1);
-        self.writer.write_to_known_channel(
-            &MessageHeader {
-                channel_id: channel,
-                sequence,
-                log_time,
-                publish_time: log_time,
-            },
-            &self.buffer,
-        )?;
-        self.messages += 1;
-        if self.messages.is_multiple_of(CANCEL_POLL_MESSAGES)
-            && (self.progress)(self.row, self.rows).is_break()
-        {
-            return Err(LogError::Cancelled);
-        }
-        Ok(())
-    }
-}
-
-/// Schema ids.
-struct Schemas {
-    attitude: u16,
-    rates: u16,
-    command: u16,
-    logic: u16,
-    jump: u16,
-    vehicle: u16,
-    frame_transform: u16,
-    pose_in_frame: u16,
-}
-
-fn own_schema<T: JsonSchema, W: Write + Seek>(
-    w: &mut Writer<W>,
-    name: &str,
-) -> Result<u16, LogError> {
-    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
-    if let Some(obj) = schema.as_object_mut() {
-        obj.insert("title".into(), name.into());
-    }
-    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
-}
-
-impl Schemas {
-    fn add<W: Write + Seek>(w: &mut Writer<W>) -> Result<Self, LogError> {
-        Ok(Self {
-            attitude: own_schema::<Attitude, W>(w, "hybrid_attitude.Attitude")?,
-            rates: own_schema::<Rates, W>(w, "hybrid_attitude.Rates")?,
-            command: own_schema::<Command, W>(w, "hybrid_attitude.Command")?,
-            logic: own_schema::<Logic, W>(w, "hybrid_attitude.Logic")?,
-            jump: own_schema::<Jump, W>(w, "hybrid_attitude.Jump")?,
-            vehicle: own_schema::<Vehicle, W>(w, "hybrid_attitude.Vehicle")?,
-            frame_transform: w.add_schema(
-                "foxglove.FrameTransform",
-                "jsonschema",
-                FRAME_TRANSFORM_SCHEMA.as_bytes(),
-            )?,
-            pose_in_frame: w.add_schema(
-                "foxglove.PoseInFrame",
-                "jsonschema",
-                POSE_IN_FRAME_SCHEMA.as_bytes(),
-            )?,
-        })
-    }
-}
-
-/// Channel ids of one controller.
-struct Channels {
-    attitude: u16,
-    rates: u16,
-    command: u16,
-    logic: u16,
-    jump: u16,
-    vehicle: Option<u16>,
-    tf: u16,
-    pose: u16,
-    setpoint: u16,
-}
-
-impl Channels {
-    fn add<W: Write + Seek>(
-        log: &mut Log<'_, W>,
-        s: &Schemas,
-        label: &str,
-        vehicle: bool,
-    ) -> Result<Self, LogError> {
-        let topic = |leaf: &str| format!("/{label}/{leaf}");
-        Ok(Self {
-            attitude: log.channel(s.attitude, &topic("attitude"))?,
-            rates: log.channel(s.rates, &topic("rates"))?,
-            command: log.channel(s.command, &topic("command"))?,
-            logic: log.channel(s.logic, &topic("logic"))?,
-            jump: log.channel(s.jump, &topic("jump"))?,
-            vehicle: if vehicle {
-                Some(log.channel(s.vehicle, &topic("vehicle"))?)
-            } else {
-                None
-            },
-            tf: log.channel(s.frame_transform, &topic("tf"))?,
-            pose: log.channel(s.pose_in_frame, &topic("pose"))?,
-            setpoint: log.channel(s.pose_in_frame, &topic("setpoint"))?,
-        })
-    }
 }
 
 /// The metadata and attachments that make a log self-contained.
