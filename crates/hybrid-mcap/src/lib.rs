@@ -53,20 +53,18 @@
 
 mod log;
 pub mod messages;
+mod topics;
 
-use log::{Channels, Log, Schemas};
+use log::{Log, Schemas};
 use mcap::records::Metadata;
 use mcap::{Attachment, Compression, McapError, Writer};
-use messages::{
-    Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
-    PoseInFrame, Rates, Time, Vec3, Vehicle,
-};
 use quad_sim::{Report, RunResult, Scenario};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use topics::{Decimation, Track};
 
 /// The `foxglove.FrameTransform` JSON schema (vendored from `@foxglove/schemas` 2.1.0).
 pub const FRAME_TRANSFORM_SCHEMA: &str = include_str!("../schemas/foxglove/FrameTransform.json");
@@ -189,6 +187,9 @@ pub fn write_file(
 
 /// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
 /// stream position at the end); `progress` as for [`write_file`].
+///
+/// The steps, in file order: schemas, every controller's channels, `/world` and its static
+/// frame, the timed topics row by row, then the metadata and attachments.
 pub fn write<W: Write + Seek>(
     out: W,
     scenario: &Scenario,
@@ -197,210 +198,16 @@ pub fn write<W: Write + Seek>(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<(W, LogStats), LogError> {
-    if options.state_every == 0 {
-        return Err(LogError::Options("state_every must be >= 1".into()));
-    }
-    if !(options.scene_hz.is_finite() && options.scene_hz > 0.0) {
-        return Err(LogError::Options(format!(
-            "scene_hz must be > 0 (got {})",
-            options.scene_hz
-        )));
-    }
     let plant_hz = scenario.timing.plant_hz;
-    let scene_every = (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64;
+    let every = Decimation::new(options, plant_hz)?;
     let mut log = Log::create(out, options.compression, progress)?;
     let schemas = Schemas::add(log.writer())?;
-    let channels: Vec<Channels> = runs
-        .iter()
-        .map(|r| Channels::add(&mut log, &schemas, &r.label, !r.record.position.is_empty()))
-        .collect::<Result<_, _>>()?;
+    let mut tracks = Track::add_all(&mut log, &schemas, runs)?;
     let world = log.channel(schemas.frame_transform, "/world")?;
-
-    // Static frame: NED in a z-up world (180 deg about (1, 1, 0)/sqrt 2).
-    let half = std::f64::consts::FRAC_1_SQRT_2;
-    log.message(
-        world,
-        0,
-        &FrameTransform {
-            timestamp: Time::from_nanos(0),
-            parent_frame_id: "world",
-            child_frame_id: "ned",
-            translation: Vec3::from([0.0; 3]),
-            rotation: FoxgloveQuaternion::from([0.0, half, half, 0.0]),
-        },
-    )?;
-
-    let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
-    log.expect_rows((rows * runs.len()) as u64);
-    let mut jump_cursor = vec![0_usize; runs.len()];
-    let frames: Vec<String> = runs.iter().map(|r| format!("{}/body", r.label)).collect();
-    for k in 0..rows {
-        let log_time = nanos(k as u64, plant_hz);
-        let timestamp = Time::from_nanos(log_time);
-        for (i, run) in runs.iter().enumerate() {
-            let rec = &run.record;
-            log.next_row();
-            if k >= rec.len() {
-                continue;
-            }
-            let t = rec.t[k];
-            let ch = &channels[i];
-            let h0 = rec.h[k];
-            while let Some(&(tj, j)) = rec.jumps.get(jump_cursor[i]) {
-                if tj > t {
-                    break;
-                }
-                jump_cursor[i] += 1;
-                log.message(
-                    ch.jump,
-                    log_time,
-                    &Jump {
-                        timestamp,
-                        t,
-                        j,
-                        before: Discrete {
-                            h: -h0,
-                            j: j.saturating_sub(1),
-                        },
-                        after: Discrete { h: h0, j },
-                        eta_meas: rec.q_e_meas[k][0],
-                        eta: rec.q_e[k][0],
-                        q: rec.q[k].into(),
-                        omega: rec.omega[k].into(),
-                    },
-                )?;
-            }
-            let j = rec.jumps.get(..jump_cursor[i]).map_or(0, |s| s.len()) as u32;
-            let vehicle = k < rec.position.len();
-            if (k as u64).is_multiple_of(options.state_every) {
-                log.message(
-                    ch.attitude,
-                    log_time,
-                    &Attitude {
-                        timestamp,
-                        t,
-                        q: rec.q[k].into(),
-                        q_meas: rec.q_meas[k].into(),
-                        q_d: rec.q_d[k].into(),
-                        q_e: rec.q_e[k].into(),
-                        q_e_meas: rec.q_e_meas[k].into(),
-                        euler_deg: Axes::degrees(rec.euler_at(k)),
-                        euler_d_deg: Axes::degrees(rec.euler_d_at(k)),
-                        att_err_deg: rec.att_err[k].to_degrees(),
-                    },
-                )?;
-                log.message(
-                    ch.rates,
-                    log_time,
-                    &Rates {
-                        timestamp,
-                        t,
-                        omega: rec.omega[k].into(),
-                        omega_meas: rec.omega_meas[k].into(),
-                        omega_d: rec.omega_d[k].into(),
-                        rate_sp: rec.rate_sp[k].into(),
-                    },
-                )?;
-                log.message(
-                    ch.command,
-                    log_time,
-                    &Command {
-                        timestamp,
-                        t,
-                        kind: run.command_kind().name(),
-                        u: Axes::from_array(rec.command[k]),
-                        thrust_sp: rec.thrust_sp.get(k).copied(),
-                        motor_thrust_n: rec.motor_thrust.get(k).copied(),
-                    },
-                )?;
-                let eta_meas = rec.q_e_meas[k][0];
-                log.message(
-                    ch.logic,
-                    log_time,
-                    &Logic {
-                        timestamp,
-                        t,
-                        h: h0,
-                        j,
-                        eta_meas,
-                        eta: rec.q_e[k][0],
-                        h_eta_meas: f64::from(h0) * eta_meas,
-                    },
-                )?;
-                if let (true, Some(vc)) = (vehicle, ch.vehicle) {
-                    let p = rec.position[k];
-                    let sp = rec.position_sp[k];
-                    let err =
-                        ((p[0] - sp[0]).powi(2) + (p[1] - sp[1]).powi(2) + (p[2] - sp[2]).powi(2))
-                            .sqrt();
-                    log.message(
-                        vc,
-                        log_time,
-                        &Vehicle {
-                            timestamp,
-                            t,
-                            position: p.into(),
-                            position_sp: sp.into(),
-                            velocity: rec.velocity[k].into(),
-                            pos_err_m: err,
-                        },
-                    )?;
-                }
-            }
-            if (k as u64).is_multiple_of(scene_every) {
-                let (position, position_sp) = if vehicle {
-                    (rec.position[k], rec.position_sp[k])
-                } else {
-                    let east = ATTITUDE_PLANT_SPACING_M * i as f64;
-                    ([0.0, east, 0.0], [0.0, east, 0.0])
-                };
-                log.message(
-                    ch.tf,
-                    log_time,
-                    &FrameTransform {
-                        timestamp,
-                        parent_frame_id: "ned",
-                        child_frame_id: &frames[i],
-                        translation: position.into(),
-                        rotation: rec.q[k].into(),
-                    },
-                )?;
-                log.message(
-                    ch.pose,
-                    log_time,
-                    &PoseInFrame {
-                        timestamp,
-                        frame_id: "ned",
-                        pose: Pose {
-                            position: position.into(),
-                            orientation: rec.q[k].into(),
-                        },
-                    },
-                )?;
-                log.message(
-                    ch.setpoint,
-                    log_time,
-                    &PoseInFrame {
-                        timestamp,
-                        frame_id: "ned",
-                        pose: Pose {
-                            position: position_sp.into(),
-                            orientation: rec.q_d[k].into(),
-                        },
-                    },
-                )?;
-            }
-        }
-    }
-
-    write_records(log.writer(), scenario, source, runs, options, scene_every)?;
+    topics::write_world_frame(&mut log, world)?;
+    Track::write_rows(&mut tracks, &mut log, every, plant_hz)?;
+    write_records(log.writer(), scenario, source, runs, every)?;
     log.finish()
-}
-
-/// Plant step `k` in integer nanoseconds.
-fn nanos(k: u64, plant_hz: u32) -> u64 {
-    let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
-    u64::try_from(ns).unwrap_or(u64::MAX)
 }
 
 /// The metadata and attachments that make a log self-contained.
@@ -409,8 +216,7 @@ fn write_records<W: Write + Seek>(
     scenario: &Scenario,
     source: &str,
     runs: &[RunResult],
-    options: &LogOptions,
-    scene_every: u64,
+    every: Decimation,
 ) -> Result<(), LogError> {
     let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
     let run: BTreeMap<String, String> = [
@@ -424,8 +230,8 @@ fn write_records<W: Write + Seek>(
         ("controllers", labels.join(",")),
         ("plant_hz", scenario.timing.plant_hz.to_string()),
         ("duration_s", scenario.file.duration_s.to_string()),
-        ("state_every_steps", options.state_every.to_string()),
-        ("scene_every_steps", scene_every.to_string()),
+        ("state_every_steps", every.state_every.to_string()),
+        ("scene_every_steps", every.scene_every.to_string()),
         ("report_format", quad_sim::report::REPORT_FORMAT.to_string()),
     ]
     .into_iter()
