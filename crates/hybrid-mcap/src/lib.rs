@@ -53,13 +53,13 @@
 
 mod log;
 pub mod messages;
+mod records;
 mod topics;
 
 use log::{Log, Schemas};
-use mcap::records::Metadata;
-use mcap::{Attachment, Compression, McapError, Writer};
-use quad_sim::{Report, RunResult, Scenario};
-use std::borrow::Cow;
+use mcap::{Compression, McapError};
+use quad_sim::{RunResult, Scenario};
+use records::write_records;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
 use std::ops::ControlFlow;
@@ -208,69 +208,6 @@ pub fn write<W: Write + Seek>(
     Track::write_rows(&mut tracks, &mut log, every, plant_hz)?;
     write_records(log.writer(), scenario, source, runs, every)?;
     log.finish()
-}
-
-/// The metadata and attachments that make a log self-contained.
-fn write_records<W: Write + Seek>(
-    w: &mut Writer<W>,
-    scenario: &Scenario,
-    source: &str,
-    runs: &[RunResult],
-    every: Decimation,
-) -> Result<(), LogError> {
-    let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
-    let run: BTreeMap<String, String> = [
-        ("scenario", scenario.file.name.clone()),
-        ("source", source.to_string()),
-        ("seed", scenario.seed().to_string()),
-        (
-            "hybrid_attitude_version",
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
-        ("controllers", labels.join(",")),
-        ("plant_hz", scenario.timing.plant_hz.to_string()),
-        ("duration_s", scenario.file.duration_s.to_string()),
-        ("state_every_steps", every.state_every.to_string()),
-        ("scene_every_steps", every.scene_every.to_string()),
-        ("report_format", quad_sim::report::REPORT_FORMAT.to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    w.write_metadata(&Metadata {
-        name: "run".into(),
-        metadata: run,
-    })?;
-    for r in runs {
-        let value = serde_json::to_value(&r.metrics)?;
-        let mut metrics = BTreeMap::new();
-        if let Some(obj) = value.as_object() {
-            for (k, v) in obj {
-                metrics.insert(k.clone(), v.to_string());
-            }
-        }
-        metrics.insert("status".into(), r.status.name().into());
-        w.write_metadata(&Metadata {
-            name: format!("metrics/{}", r.label),
-            metadata: metrics,
-        })?;
-    }
-    w.attach(&Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "scenario.toml".into(),
-        media_type: "application/toml".into(),
-        data: Cow::Owned(scenario.to_toml().into_bytes()),
-    })?;
-    let report = Report::new(scenario, source, runs);
-    w.attach(&Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "metrics.json".into(),
-        media_type: "application/json".into(),
-        data: Cow::Owned(serde_json::to_vec_pretty(&report)?),
-    })?;
-    Ok(())
 }
 
 /// What a log stores about its own run: enough to run it again.
