@@ -150,25 +150,7 @@ pub fn write_file(
         path: path.to_path_buf(),
         source,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir).map_err(io)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "log".into());
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    #[cfg(unix)]
-    {
-        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let temp = builder.tempfile_in(&dir).map_err(io)?;
+    let temp = temp_file_beside(path).map_err(io)?;
     let file = temp.as_file().try_clone().map_err(io)?;
     let (file, stats) = write(
         BufWriter::new(file),
@@ -183,6 +165,30 @@ pub fn write_file(
     let bytes = file.metadata().map_err(io)?.len();
     temp.persist(path).map_err(|e| io(e.error))?;
     Ok(LogStats { bytes, ..stats })
+}
+
+/// An empty temporary file `.NAME.XXXXXX.part` in the directory of `path` (created if
+/// missing), for [`write_file`] to rename over `path`; mode 0666 less the umask on Unix.
+fn temp_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "log".into());
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".part");
+    #[cfg(unix)]
+    {
+        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(&dir)
 }
 
 /// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
