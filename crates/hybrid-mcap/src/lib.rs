@@ -51,22 +51,20 @@
 //! Files are chunked, zstd-compressed with CRCs, and written atomically: to a temporary
 //! file beside the output, renamed over it only once complete.
 
+mod log;
 pub mod messages;
+mod records;
+mod topics;
 
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
-use messages::{
-    Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
-    PoseInFrame, Rates, Time, Vec3, Vehicle,
-};
-use quad_sim::{Report, RunResult, Scenario};
-use schemars::JsonSchema;
-use serde::Serialize;
-use std::borrow::Cow;
+use log::{Log, Schemas};
+use mcap::{Compression, McapError};
+use quad_sim::{RunResult, Scenario};
+use records::write_records;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use topics::{Decimation, Track};
 
 /// The `foxglove.FrameTransform` JSON schema (vendored from `@foxglove/schemas` 2.1.0).
 pub const FRAME_TRANSFORM_SCHEMA: &str = include_str!("../schemas/foxglove/FrameTransform.json");
@@ -152,25 +150,7 @@ pub fn write_file(
         path: path.to_path_buf(),
         source,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir).map_err(io)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "log".into());
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    #[cfg(unix)]
-    {
-        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let temp = builder.tempfile_in(&dir).map_err(io)?;
+    let temp = temp_file_beside(path).map_err(io)?;
     let file = temp.as_file().try_clone().map_err(io)?;
     let (file, stats) = write(
         BufWriter::new(file),
@@ -187,8 +167,35 @@ pub fn write_file(
     Ok(LogStats { bytes, ..stats })
 }
 
+/// An empty temporary file `.NAME.XXXXXX.part` in the directory of `path` (created if
+/// missing), for [`write_file`] to rename over `path`; mode 0666 less the umask on Unix.
+fn temp_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "log".into());
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".part");
+    #[cfg(unix)]
+    {
+        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(&dir)
+}
+
 /// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
 /// stream position at the end); `progress` as for [`write_file`].
+///
+/// The steps, in file order: schemas, every controller's channels, `/world` and its static
+/// frame, the timed topics row by row, then the metadata and attachments.
 pub fn write<W: Write + Seek>(
     out: W,
     scenario: &Scenario,
@@ -197,452 +204,16 @@ pub fn write<W: Write + Seek>(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<(W, LogStats), LogError> {
-    if options.state_every == 0 {
-        return Err(LogError::Options("state_every must be >= 1".into()));
-    }
-    if !(options.scene_hz.is_finite() && options.scene_hz > 0.0) {
-        return Err(LogError::Options(format!(
-            "scene_hz must be > 0 (got {})",
-            options.scene_hz
-        )));
-    }
     let plant_hz = scenario.timing.plant_hz;
-    let scene_every = (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64;
-    let mut log = Log {
-        writer: WriteOptions::new()
-            .compression(options.compression)
-            .library(format!("hybrid-attitude {}", env!("CARGO_PKG_VERSION")))
-            .create(out)?,
-        buffer: Vec::with_capacity(1024),
-        sequence: Vec::new(),
-        messages: 0,
-        channels: 0,
-        progress,
-        row: 0,
-        rows: 0,
-    };
-    let schemas = Schemas::add(&mut log.writer)?;
-    let channels: Vec<Channels> = runs
-        .iter()
-        .map(|r| Channels::add(&mut log, &schemas, &r.label, !r.record.position.is_empty()))
-        .collect::<Result<_, _>>()?;
+    let every = Decimation::new(options, plant_hz)?;
+    let mut log = Log::create(out, options.compression, progress)?;
+    let schemas = Schemas::add(log.writer())?;
+    let mut tracks = Track::add_all(&mut log, &schemas, runs)?;
     let world = log.channel(schemas.frame_transform, "/world")?;
-
-    // Static frame: NED in a z-up world (180 deg about (1, 1, 0)/sqrt 2).
-    let half = std::f64::consts::FRAC_1_SQRT_2;
-    log.message(
-        world,
-        0,
-        &FrameTransform {
-            timestamp: Time::from_nanos(0),
-            parent_frame_id: "world",
-            child_frame_id: "ned",
-            translation: Vec3::from([0.0; 3]),
-            rotation: FoxgloveQuaternion::from([0.0, half, half, 0.0]),
-        },
-    )?;
-
-    let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
-    log.rows = (rows * runs.len()) as u64;
-    let mut jump_cursor = vec![0_usize; runs.len()];
-    let frames: Vec<String> = runs.iter().map(|r| format!("{}/body", r.label)).collect();
-    for k in 0..rows {
-        let log_time = nanos(k as u64, plant_hz);
-        let timestamp = Time::from_nanos(log_time);
-        for (i, run) in runs.iter().enumerate() {
-            let rec = &run.record;
-            log.row += 1;
-            if k >= rec.len() {
-                continue;
-            }
-            let t = rec.t[k];
-            let ch = &channels[i];
-            let h0 = rec.h[k];
-            while let Some(&(tj, j)) = rec.jumps.get(jump_cursor[i]) {
-                if tj > t {
-                    break;
-                }
-                jump_cursor[i] += 1;
-                log.message(
-                    ch.jump,
-                    log_time,
-                    &Jump {
-                        timestamp,
-                        t,
-                        j,
-                        before: Discrete {
-                            h: -h0,
-                            j: j.saturating_sub(1),
-                        },
-                        after: Discrete { h: h0, j },
-                        eta_meas: rec.q_e_meas[k][0],
-                        eta: rec.q_e[k][0],
-                        q: rec.q[k].into(),
-                        omega: rec.omega[k].into(),
-                    },
-                )?;
-            }
-            let j = rec.jumps.get(..jump_cursor[i]).map_or(0, |s| s.len()) as u32;
-            let vehicle = k < rec.position.len();
-            if (k as u64).is_multiple_of(options.state_every) {
-                log.message(
-                    ch.attitude,
-                    log_time,
-                    &Attitude {
-                        timestamp,
-                        t,
-                        q: rec.q[k].into(),
-                        q_meas: rec.q_meas[k].into(),
-                        q_d: rec.q_d[k].into(),
-                        q_e: rec.q_e[k].into(),
-                        q_e_meas: rec.q_e_meas[k].into(),
-                        euler_deg: Axes::degrees(rec.euler_at(k)),
-                        euler_d_deg: Axes::degrees(rec.euler_d_at(k)),
-                        att_err_deg: rec.att_err[k].to_degrees(),
-                    },
-                )?;
-                log.message(
-                    ch.rates,
-                    log_time,
-                    &Rates {
-                        timestamp,
-                        t,
-                        omega: rec.omega[k].into(),
-                        omega_meas: rec.omega_meas[k].into(),
-                        omega_d: rec.omega_d[k].into(),
-                        rate_sp: rec.rate_sp[k].into(),
-                    },
-                )?;
-                log.message(
-                    ch.command,
-                    log_time,
-                    &Command {
-                        timestamp,
-                        t,
-                        kind: run.command_kind().name(),
-                        u: Axes::from_array(rec.command[k]),
-                        thrust_sp: rec.thrust_sp.get(k).copied(),
-                        motor_thrust_n: rec.motor_thrust.get(k).copied(),
-                    },
-                )?;
-                let eta_meas = rec.q_e_meas[k][0];
-                log.message(
-                    ch.logic,
-                    log_time,
-                    &Logic {
-                        timestamp,
-                        t,
-                        h: h0,
-                        j,
-                        eta_meas,
-                        eta: rec.q_e[k][0],
-                        h_eta_meas: f64::from(h0) * eta_meas,
-                    },
-                )?;
-                if let (true, Some(vc)) = (vehicle, ch.vehicle) {
-                    let p = rec.position[k];
-                    let sp = rec.position_sp[k];
-                    let err =
-                        ((p[0] - sp[0]).powi(2) + (p[1] - sp[1]).powi(2) + (p[2] - sp[2]).powi(2))
-                            .sqrt();
-                    log.message(
-                        vc,
-                        log_time,
-                        &Vehicle {
-                            timestamp,
-                            t,
-                            position: p.into(),
-                            position_sp: sp.into(),
-                            velocity: rec.velocity[k].into(),
-                            pos_err_m: err,
-                        },
-                    )?;
-                }
-            }
-            if (k as u64).is_multiple_of(scene_every) {
-                let (position, position_sp) = if vehicle {
-                    (rec.position[k], rec.position_sp[k])
-                } else {
-                    let east = ATTITUDE_PLANT_SPACING_M * i as f64;
-                    ([0.0, east, 0.0], [0.0, east, 0.0])
-                };
-                log.message(
-                    ch.tf,
-                    log_time,
-                    &FrameTransform {
-                        timestamp,
-                        parent_frame_id: "ned",
-                        child_frame_id: &frames[i],
-                        translation: position.into(),
-                        rotation: rec.q[k].into(),
-                    },
-                )?;
-                log.message(
-                    ch.pose,
-                    log_time,
-                    &PoseInFrame {
-                        timestamp,
-                        frame_id: "ned",
-                        pose: Pose {
-                            position: position.into(),
-                            orientation: rec.q[k].into(),
-                        },
-                    },
-                )?;
-                log.message(
-                    ch.setpoint,
-                    log_time,
-                    &PoseInFrame {
-                        timestamp,
-                        frame_id: "ned",
-                        pose: Pose {
-                            position: position_sp.into(),
-                            orientation: rec.q_d[k].into(),
-                        },
-                    },
-                )?;
-            }
-        }
-    }
-
-    write_records(
-        &mut log.writer,
-        scenario,
-        source,
-        runs,
-        options,
-        scene_every,
-    )?;
-    log.writer.finish()?;
-    let messages = log.messages;
-    let channel_count = log.channels;
-    let mut out = log.writer.into_inner();
-    let bytes = out.stream_position().map_err(|source| LogError::Io {
-        path: PathBuf::from("<stream>"),
-        source,
-    })?;
-    Ok((
-        out,
-        LogStats {
-            messages,
-            channels: channel_count,
-            bytes,
-        },
-    ))
-}
-
-/// Plant step `k` in integer nanoseconds.
-fn nanos(k: u64, plant_hz: u32) -> u64 {
-    let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
-    u64::try_from(ns).unwrap_or(u64::MAX)
-}
-
-struct Log<'c, W: Write + Seek> {
-    writer: Writer<W>,
-    buffer: Vec<u8>,
-    /// Next sequence number per channel id.
-    sequence: Vec<u32>,
-    messages: u64,
-    channels: usize,
-    progress: &'c mut dyn FnMut(u64, u64) -> ControlFlow<()>,
-    /// Rows written so far, of `rows`.
-    row: u64,
-    rows: u64,
-}
-
-/// How often the writer reports progress (and may be stopped) \[messages\].
-const CANCEL_POLL_MESSAGES: u64 = 4096;
-
-impl<W: Write + Seek> Log<'_, W> {
-    fn channel(&mut self, schema: u16, topic: &str) -> Result<u16, LogError> {
-        let id = self
-            .writer
-            .add_channel(schema, topic, "json", &BTreeMap::new())?;
-        self.channels += 1;
-        let needed = usize::from(id) + 1;
-        if self.sequence.len() < needed {
-            self.sequence.resize(needed, 0);
-        }
-        Ok(id)
-    }
-
-    fn message<T: Serialize>(
-        &mut self,
-        channel: u16,
-        log_time: u64,
-        msg: &T,
-    ) -> Result<(), LogError> {
-        self.buffer.clear();
-        serde_json::to_writer(&mut self.buffer, msg)?;
-        let slot = &mut self.sequence[usize::from(channel)];
-        let sequence = *slot;
-        *slot = slot.wrapping_add(1);
-        self.writer.write_to_known_channel(
-            &MessageHeader {
-                channel_id: channel,
-                sequence,
-                log_time,
-                publish_time: log_time,
-            },
-            &self.buffer,
-        )?;
-        self.messages += 1;
-        if self.messages.is_multiple_of(CANCEL_POLL_MESSAGES)
-            && (self.progress)(self.row, self.rows).is_break()
-        {
-            return Err(LogError::Cancelled);
-        }
-        Ok(())
-    }
-}
-
-/// Schema ids.
-struct Schemas {
-    attitude: u16,
-    rates: u16,
-    command: u16,
-    logic: u16,
-    jump: u16,
-    vehicle: u16,
-    frame_transform: u16,
-    pose_in_frame: u16,
-}
-
-fn own_schema<T: JsonSchema, W: Write + Seek>(
-    w: &mut Writer<W>,
-    name: &str,
-) -> Result<u16, LogError> {
-    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
-    if let Some(obj) = schema.as_object_mut() {
-        obj.insert("title".into(), name.into());
-    }
-    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
-}
-
-impl Schemas {
-    fn add<W: Write + Seek>(w: &mut Writer<W>) -> Result<Self, LogError> {
-        Ok(Self {
-            attitude: own_schema::<Attitude, W>(w, "hybrid_attitude.Attitude")?,
-            rates: own_schema::<Rates, W>(w, "hybrid_attitude.Rates")?,
-            command: own_schema::<Command, W>(w, "hybrid_attitude.Command")?,
-            logic: own_schema::<Logic, W>(w, "hybrid_attitude.Logic")?,
-            jump: own_schema::<Jump, W>(w, "hybrid_attitude.Jump")?,
-            vehicle: own_schema::<Vehicle, W>(w, "hybrid_attitude.Vehicle")?,
-            frame_transform: w.add_schema(
-                "foxglove.FrameTransform",
-                "jsonschema",
-                FRAME_TRANSFORM_SCHEMA.as_bytes(),
-            )?,
-            pose_in_frame: w.add_schema(
-                "foxglove.PoseInFrame",
-                "jsonschema",
-                POSE_IN_FRAME_SCHEMA.as_bytes(),
-            )?,
-        })
-    }
-}
-
-/// Channel ids of one controller.
-struct Channels {
-    attitude: u16,
-    rates: u16,
-    command: u16,
-    logic: u16,
-    jump: u16,
-    vehicle: Option<u16>,
-    tf: u16,
-    pose: u16,
-    setpoint: u16,
-}
-
-impl Channels {
-    fn add<W: Write + Seek>(
-        log: &mut Log<'_, W>,
-        s: &Schemas,
-        label: &str,
-        vehicle: bool,
-    ) -> Result<Self, LogError> {
-        let topic = |leaf: &str| format!("/{label}/{leaf}");
-        Ok(Self {
-            attitude: log.channel(s.attitude, &topic("attitude"))?,
-            rates: log.channel(s.rates, &topic("rates"))?,
-            command: log.channel(s.command, &topic("command"))?,
-            logic: log.channel(s.logic, &topic("logic"))?,
-            jump: log.channel(s.jump, &topic("jump"))?,
-            vehicle: if vehicle {
-                Some(log.channel(s.vehicle, &topic("vehicle"))?)
-            } else {
-                None
-            },
-            tf: log.channel(s.frame_transform, &topic("tf"))?,
-            pose: log.channel(s.pose_in_frame, &topic("pose"))?,
-            setpoint: log.channel(s.pose_in_frame, &topic("setpoint"))?,
-        })
-    }
-}
-
-/// The metadata and attachments that make a log self-contained.
-fn write_records<W: Write + Seek>(
-    w: &mut Writer<W>,
-    scenario: &Scenario,
-    source: &str,
-    runs: &[RunResult],
-    options: &LogOptions,
-    scene_every: u64,
-) -> Result<(), LogError> {
-    let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
-    let run: BTreeMap<String, String> = [
-        ("scenario", scenario.file.name.clone()),
-        ("source", source.to_string()),
-        ("seed", scenario.seed().to_string()),
-        (
-            "hybrid_attitude_version",
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
-        ("controllers", labels.join(",")),
-        ("plant_hz", scenario.timing.plant_hz.to_string()),
-        ("duration_s", scenario.file.duration_s.to_string()),
-        ("state_every_steps", options.state_every.to_string()),
-        ("scene_every_steps", scene_every.to_string()),
-        ("report_format", quad_sim::report::REPORT_FORMAT.to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    w.write_metadata(&Metadata {
-        name: "run".into(),
-        metadata: run,
-    })?;
-    for r in runs {
-        let value = serde_json::to_value(&r.metrics)?;
-        let mut metrics = BTreeMap::new();
-        if let Some(obj) = value.as_object() {
-            for (k, v) in obj {
-                metrics.insert(k.clone(), v.to_string());
-            }
-        }
-        metrics.insert("status".into(), r.status.name().into());
-        w.write_metadata(&Metadata {
-            name: format!("metrics/{}", r.label),
-            metadata: metrics,
-        })?;
-    }
-    w.attach(&Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "scenario.toml".into(),
-        media_type: "application/toml".into(),
-        data: Cow::Owned(scenario.to_toml().into_bytes()),
-    })?;
-    let report = Report::new(scenario, source, runs);
-    w.attach(&Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "metrics.json".into(),
-        media_type: "application/json".into(),
-        data: Cow::Owned(serde_json::to_vec_pretty(&report)?),
-    })?;
-    Ok(())
+    topics::write_world_frame(&mut log, world)?;
+    Track::write_rows(&mut tracks, &mut log, every, plant_hz)?;
+    write_records(log.writer(), scenario, source, runs, every)?;
+    log.finish()
 }
 
 /// What a log stores about its own run: enough to run it again.
