@@ -4,5 +4,6 @@
 
 pub mod plant;
 pub mod quadrotor;
+pub mod registry;
 pub mod rigid_body;
 pub mod sensors;

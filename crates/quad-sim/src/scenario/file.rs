@@ -1,7 +1,7 @@
 //! The scenario file as written: serde types, unknown keys rejected, units in key names.
 
 use crate::control::registry::ControllerSpec;
-use crate::fields::MatrixSpec;
+pub use crate::model::registry::{AntxModel, PlantKind, PlantSpec};
 use crate::setpoint::trajectory::CircleEntry;
 use hybrid_core::reference::FilterDiscretization;
 
@@ -30,74 +30,6 @@ impl Default for RatesSpec {
             position_loop_hz: 100.0,
         }
     }
-}
-
-/// Which plant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PlantKind {
-    /// Attitude kinematics driven by body rate.
-    Kinematic,
-    /// Rigid body driven by torque.
-    RigidBody,
-    /// ANT-X attitude plant driven by normalized moments (its `model` says which).
-    AntxAttitude,
-    /// The full 6-DOF quadrotor with motors, mixer and PX4's position loop.
-    Quadrotor,
-}
-
-/// Which model of the ANT-X attitude plant (`[plant] model`, SPEC section 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AntxModel {
-    /// The lab's identified axis model `omega_dot = M omega + B u(t - d)` (the default).
-    #[default]
-    Identified,
-    /// Our earlier stand-in: actuator lag, `tau = diag(tau_max) u`, rigid body with `J` of
-    /// (3.7).
-    Physical,
-}
-
-/// `[plant]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlantSpec {
-    /// Which plant.
-    pub kind: PlantKind,
-    /// `antx_attitude`: `identified` (default) or `physical`.
-    pub model: Option<AntxModel>,
-    /// `antx_attitude` (identified) and `quadrotor`: rate damping `d = -M >= 0` per body
-    /// axis \[1/s\] (`omega_dot = -d omega + ...`; on the quadrotor the torque
-    /// `-J (d (.) omega)`), default the identified 2.6478 on each axis (yaw: our assumption).
-    pub rate_damping_1_s: Option<[f64; 3]>,
-    /// `antx_attitude`, identified: moment effectiveness `B` per axis [rad/s^2 per unit
-    /// normalized moment], default (450.71, 450.71, 163.9) (yaw: our assumption).
-    pub moment_gain_rad_s2: Option<[f64; 3]>,
-    /// `antx_attitude`, identified: input delay `d` [rate-loop samples], default 1.
-    pub input_delay_samples: Option<u32>,
-    /// Inertia [kg m^2]: required for `rigid_body`; ANT-X's (3.7) by default for
-    /// `antx_attitude` with `model = "physical"`; for `quadrotor` the ANT-X airframe's
-    /// `diag(3.58e-4, 3.76e-4, 7.25e-4)` ([`QuadrotorParams::antx`]).
-    pub inertia_kg_m2: Option<MatrixSpec>,
-    /// `antx_attitude`, physical: torque for a unit normalized moment [N m], default
-    /// (0.166, 0.166, 0.047).
-    pub torque_max_n_m: Option<[f64; 3]>,
-    /// `antx_attitude`, physical: actuator time constant \[s\], default 0.02.
-    pub actuator_time_constant_s: Option<f64>,
-    /// `quadrotor`: mass \[kg\], default ANT-X's 0.24.
-    pub mass_kg: Option<f64>,
-    /// `quadrotor`: centre-to-rotor arm \[m\], default 0.08.
-    pub arm_length_m: Option<f64>,
-    /// `quadrotor`: thrust per motor at full speed \[N\], default 1.47.
-    pub thrust_max_n: Option<f64>,
-    /// `quadrotor`: `K_Q / K_T` \[m\], default 0.016.
-    pub yaw_moment_ratio_m: Option<f64>,
-    /// `quadrotor`: motor speed time constant \[s\], default 0.03.
-    pub motor_time_constant_s: Option<f64>,
-    /// `quadrotor`: largest rotor speed \[rad/s\], default 2000.
-    pub rotor_speed_max_rad_s: Option<f64>,
-    /// `quadrotor`: linear drag per NED axis \[kg/s\], default zero.
-    pub linear_drag_kg_s: Option<[f64; 3]>,
 }
 
 /// An attitude given as ZYX Euler angles \[deg\] or as a quaternion `[w, x, y, z]`.

@@ -43,9 +43,7 @@ use hybrid_core::reference::ReferenceFilterConfig;
 use std::path::Path;
 use validate::*;
 
-/// The longest input delay a scenario may give the identified ANT-X model [rate-loop
-/// samples] (1 s at 1 kHz: far past any loop's delay margin).
-pub const MAX_INPUT_DELAY_SAMPLES: u32 = 1000;
+pub use crate::model::registry::MAX_INPUT_DELAY_SAMPLES;
 
 mod error;
 mod file;
@@ -192,7 +190,7 @@ impl Scenario {
 
     fn from_file(file: ScenarioFile) -> Result<Self, Problem> {
         let timing = timing(&file)?;
-        let plant = plant(&file.plant)?;
+        let plant = file.plant.plant()?;
         let mut initial = PlantState::new(
             attitude(
                 "initial",
