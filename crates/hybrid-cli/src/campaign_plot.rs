@@ -17,9 +17,10 @@
 //!   their markers spread within the bin so equal rates all show, and the runs per bin
 //!   below (every group draws the same initial attitudes).
 
-use crate::plot::{
-    Drawn, KEY, LegendEntry, Line, Panel, PlotFormat, Render, Series, colour, draw_panel,
-    ensure_font, frame, pad_range, solid_width, write_image,
+use crate::plot::PlotFormat;
+use crate::plot::kit::{
+    Drawn, KEY, LegendEntry, Line, Panel, Render, Series, colour, draw_panel, ensure_font, frame,
+    pad_range, solid_width, write_image,
 };
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
