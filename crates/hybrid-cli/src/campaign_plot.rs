@@ -51,6 +51,17 @@ struct Curve {
 }
 
 impl Curve {
+    /// An empty solid curve with markers (a sweep's).
+    fn sweep(label: String, colour: RGBColor) -> Self {
+        Self {
+            label,
+            colour,
+            line: Line::Solid,
+            points: Vec::new(),
+            markers: true,
+        }
+    }
+
     /// Its series; the `k`-th of `n` curves (earlier ones wider, so identical curves show).
     fn series(&self, into: &mut Vec<Series>, k: usize, n: usize) {
         into.push(
@@ -72,6 +83,13 @@ struct Reference {
     colour: RGBColor,
     /// One value per quantity of the figure.
     values: Vec<f64>,
+}
+
+/// The `success_vs_noise` data: success rate against the noise level.
+struct NoiseSweep {
+    curves: Vec<Curve>,
+    x: Range<f64>,
+    x_desc: String,
 }
 
 /// The `delta_tradeoff` data: four quantities against `delta`.
@@ -96,7 +114,7 @@ pub struct Figures {
     subtitle: String,
     duration: f64,
     by_s: f64,
-    noise: Option<(Vec<Curve>, Range<f64>, String)>,
+    noise: Option<NoiseSweep>,
     cdf: Vec<Curve>,
     tradeoff: Option<Tradeoff>,
     error_bins: Option<ErrorBins>,
@@ -138,7 +156,7 @@ impl Figure {
 
 /// Curves keyed by controller and the setting less one swept parameter, in group order.
 struct Keyed {
-    /// `(controller, reduced setting, label, colour index)`.
+    /// `(controller, reduced setting, label)`.
     keys: Vec<(String, Setting, String)>,
 }
 
@@ -164,6 +182,11 @@ impl Keyed {
         self.keys.push((controller.to_string(), setting, label()));
         self.keys.len() - 1
     }
+
+    /// The label of the key at `i`.
+    fn label(&self, i: usize) -> &str {
+        &self.keys[i].2
+    }
 }
 
 /// `controller` or `controller, setting` from a group's description under `axes`.
@@ -173,6 +196,12 @@ fn label(controller: &str, describe: String) -> String {
     } else {
         format!("{controller}, {describe}")
     }
+}
+
+/// The label of group `g`: its controller and its setting along `axes`.
+fn group_label(campaign: &Campaign, g: usize, axes: &Axes) -> String {
+    let group = &campaign.groups[g];
+    label(&group.controller, group.describe(axes))
 }
 
 /// The groups the CDF and the error bins draw: `(group, colour, line)`: every group when
@@ -205,247 +234,313 @@ fn chosen_groups(campaign: &Campaign) -> Vec<(usize, RGBColor, Line)> {
     chosen
 }
 
+/// The rows of each group, indexed by group.
+fn rows_by_group<'a>(campaign: &Campaign, rows: &'a [RunRow]) -> Vec<Vec<&'a RunRow>> {
+    let mut by_group: Vec<Vec<&RunRow>> = vec![Vec::new(); campaign.groups.len()];
+    for r in rows {
+        if let Some(v) = by_group.get_mut(r.group as usize) {
+            v.push(r);
+        }
+    }
+    by_group
+}
+
+/// The subtitle of every figure: seeds per group and the success criterion.
+fn subtitle(campaign: &Campaign) -> String {
+    let seeds = campaign.seeds();
+    format!(
+        "{seeds} seed{} per group; success: {}",
+        if seeds == 1 { "" } else { "s" },
+        campaign.success.describe()
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// The figures' data, one builder per figure
+
+impl NoiseSweep {
+    /// Success rate against the noise level: a curve per controller and other setting.
+    fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
+        let axes = Axes {
+            noise_level: false,
+            ..campaign.axes
+        };
+        let mut keyed = Keyed::new();
+        let mut curves: Vec<Curve> = Vec::new();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in summaries {
+            let Some(level) = s.setting.noise_level else {
+                continue;
+            };
+            let key = Setting {
+                noise_level: None,
+                ..s.setting
+            };
+            let i = keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
+            if i == curves.len() {
+                curves.push(Curve::sweep(keyed.label(i).to_string(), colour(i)));
+            }
+            curves[i].points.push((level, 100.0 * s.success_rate));
+            lo = lo.min(level);
+            hi = hi.max(level);
+        }
+        Self {
+            curves,
+            x: pad_range(lo, hi),
+            x_desc: noise_axis_desc(summaries),
+        }
+    }
+}
+
+/// The noise axis' description: the level of the kind swept (σ; α for adversarial noise).
+fn noise_axis_desc(summaries: &[GroupSummary]) -> String {
+    let mut kinds: Vec<_> = summaries
+        .iter()
+        .filter_map(|s| s.setting.noise_kind)
+        .collect();
+    kinds.dedup();
+    match kinds.as_slice() {
+        [k] if *k == quad_sim::scenario::AttitudeNoiseKind::Adversarial => {
+            "adversarial noise level α".to_string()
+        }
+        [k] => format!("{} noise level σ", k.name()),
+        _ => "noise level (σ; α for adversarial noise)".to_string(),
+    }
+}
+
+/// The empirical CDF of the settling time of each chosen group, from 0 to the duration.
+fn settle_cdf_curves(
+    campaign: &Campaign,
+    by_group: &[Vec<&RunRow>],
+    chosen: &[(usize, RGBColor, Line)],
+) -> Vec<Curve> {
+    let duration = campaign.base.file.duration_s;
+    chosen
+        .iter()
+        .map(|&(g, colour, line)| {
+            let times = settle_times(campaign, &by_group[g]);
+            Curve {
+                label: group_label(campaign, g, &campaign.axes),
+                colour,
+                line,
+                points: empirical_cdf(&times, by_group[g].len(), duration),
+                markers: false,
+            }
+        })
+        .collect()
+}
+
+/// The finite settling times of `rows` into the criterion's band, sorted.
+fn settle_times(campaign: &Campaign, rows: &[&RunRow]) -> Vec<f64> {
+    let mut t: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| campaign.success.settle_time(&r.metrics))
+        .filter(|t| t.is_finite())
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t
+}
+
+/// The share \[%\] of `n` runs settled by `t`, a step curve from 0 to `end`; `times` are
+/// the sorted settling times of the runs that settle.
+fn empirical_cdf(times: &[f64], n: usize, end: f64) -> Vec<(f64, f64)> {
+    let n = n.max(1) as f64;
+    let mut points = vec![(0.0, 0.0)];
+    let mut share = 0.0;
+    for (i, &t) in times.iter().enumerate() {
+        points.push((t, share));
+        share = 100.0 * (i + 1) as f64 / n;
+        points.push((t, share));
+    }
+    points.push((end, share));
+    points
+}
+
+impl Tradeoff {
+    /// Chattering and unwinding against `delta`: a curve per controller and other setting;
+    /// groups without a `delta` become reference lines.
+    fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
+        let axes = Axes {
+            delta: false,
+            ..campaign.axes
+        };
+        let mut keyed = Keyed::new();
+        let mut curves: [Vec<Curve>; 4] = Default::default();
+        let mut slots: Vec<Option<usize>> = Vec::new(); // key -> curve index
+        let mut references = Vec::new();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in summaries {
+            let key = Setting {
+                delta: None,
+                ..s.setting
+            };
+            let i = keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
+            let values = tradeoff_quantities(s);
+            let Some(d) = s.setting.delta else {
+                references.push(Reference {
+                    label: format!("{} (no delta)", keyed.label(i)),
+                    colour: colour(i),
+                    values: values.to_vec(),
+                });
+                continue;
+            };
+            lo = lo.min(d);
+            hi = hi.max(d);
+            if i >= slots.len() {
+                slots.resize(i + 1, None);
+            }
+            let slot = *slots[i].get_or_insert_with(|| {
+                for c in curves.iter_mut() {
+                    c.push(Curve::sweep(keyed.label(i).to_string(), colour(i)));
+                }
+                curves[0].len() - 1
+            });
+            for (q, v) in values.iter().enumerate() {
+                if v.is_finite() {
+                    curves[q][slot].points.push((d, *v));
+                }
+            }
+        }
+        Self {
+            curves,
+            references,
+            x: pad_range(lo, hi),
+        }
+    }
+}
+
+/// The four quantities of the trade-off: jumps (mean), sign changes (median), unwinding
+/// p95 \[deg\], long way round \[%\].
+fn tradeoff_quantities(s: &GroupSummary) -> [f64; 4] {
+    [
+        s.jumps_mean,
+        s.sign_changes_median,
+        s.unwinding_p95_deg,
+        100.0 * s.long_way_share,
+    ]
+}
+
+/// The physical angle of an initial error \[deg\]: `min(a, 360 - a)`.
+fn physical(a: f64) -> f64 {
+    a.min(360.0 - a)
+}
+
+/// Whether the initial error (physical angle) differs between runs.
+fn initial_error_varies(rows: &[RunRow]) -> bool {
+    rows.windows(2)
+        .any(|w| (physical(w[0].initial_error_deg) - physical(w[1].initial_error_deg)).abs() > 1e-9)
+}
+
+/// The number of initial-error bins (0 to 180 deg).
+fn n_bins() -> usize {
+    (180.0 / ERROR_BIN_DEG).ceil() as usize
+}
+
+/// The bin of an initial error \[deg\] (its physical angle).
+fn error_bin(a: f64) -> usize {
+    // a hair above the edge: a grid value of 30 deg (29.999999... after the simulation's
+    // rounding) belongs to the 30-40 deg bin
+    ((physical(a) / ERROR_BIN_DEG + 1e-6).floor() as usize).min(n_bins() - 1)
+}
+
+/// The lower edge of bin `b` \[deg\].
+fn bin_edge(b: usize) -> f64 {
+    b as f64 * ERROR_BIN_DEG
+}
+
+impl ErrorBins {
+    /// The success rate per bin of each chosen group, and the runs per bin.
+    fn new(
+        campaign: &Campaign,
+        by_group: &[Vec<&RunRow>],
+        chosen: &[(usize, RGBColor, Line)],
+    ) -> Self {
+        let n_curves = chosen.len();
+        let curves = chosen
+            .iter()
+            .enumerate()
+            .map(|(k, &(g, colour, line))| Curve {
+                label: group_label(campaign, g, &campaign.axes),
+                colour,
+                line,
+                points: success_per_bin(&by_group[g], dodge(k, n_curves)),
+                markers: true,
+            })
+            .collect();
+        // every run of the plotted groups (a yaw grid puts each group in its own bin)
+        let mut counts = vec![0_u64; n_bins()];
+        for &(g, _, _) in chosen {
+            for r in &by_group[g] {
+                counts[error_bin(r.initial_error_deg)] += 1;
+            }
+        }
+        let (outline, x) = count_outline(&counts);
+        Self {
+            curves,
+            counts: outline,
+            x,
+        }
+    }
+}
+
+/// The offset \[deg\] of the `k`-th of `n` curves within a bin, so equal rates all show.
+fn dodge(k: usize, n: usize) -> f64 {
+    (k as f64 - (n as f64 - 1.0) / 2.0) * (0.5 * ERROR_BIN_DEG / n.max(1) as f64)
+}
+
+/// The success rate \[%\] of `rows` in each non-empty bin, at the bin's centre + `dodge`.
+fn success_per_bin(rows: &[&RunRow], dodge: f64) -> Vec<(f64, f64)> {
+    let mut runs = vec![0_u64; n_bins()];
+    let mut ok = vec![0_u64; n_bins()];
+    for r in rows {
+        let b = error_bin(r.initial_error_deg);
+        runs[b] += 1;
+        ok[b] += u64::from(r.success);
+    }
+    (0..n_bins())
+        .filter(|&b| runs[b] > 0)
+        .map(|b| {
+            let centre = (b as f64 + 0.5) * ERROR_BIN_DEG;
+            (centre + dodge, 100.0 * ok[b] as f64 / runs[b] as f64)
+        })
+        .collect()
+}
+
+/// The histogram outline of `counts` from the first non-empty bin to the last, and the x
+/// range it spans \[deg\].
+fn count_outline(counts: &[u64]) -> (Vec<(f64, f64)>, Range<f64>) {
+    let used: Vec<usize> = (0..counts.len()).filter(|&b| counts[b] > 0).collect();
+    let (first, last) = (
+        used.first().copied().unwrap_or(0),
+        used.last().copied().unwrap_or(counts.len() - 1),
+    );
+    let mut outline = vec![(bin_edge(first), 0.0)];
+    for (b, &count) in counts.iter().enumerate().take(last + 1).skip(first) {
+        outline.push((bin_edge(b), count as f64));
+        outline.push((bin_edge(b + 1), count as f64));
+    }
+    outline.push((bin_edge(last + 1), 0.0));
+    (outline, bin_edge(first)..bin_edge(last + 1).min(180.0))
+}
+
 impl Figures {
     /// The data of every figure that applies to this campaign.
     pub fn new(campaign: &Campaign, rows: &[RunRow], summaries: &[GroupSummary]) -> Self {
-        let duration = campaign.base.file.duration_s;
-        let seeds = campaign.seeds();
-        let subtitle = format!(
-            "{seeds} seed{} per group; success: {}",
-            if seeds == 1 { "" } else { "s" },
-            campaign.success.describe()
-        );
-        let mut by_group: Vec<Vec<&RunRow>> = vec![Vec::new(); campaign.groups.len()];
-        for r in rows {
-            if let Some(v) = by_group.get_mut(r.group as usize) {
-                v.push(r);
-            }
-        }
-        let describe = |g: usize, axes: &Axes| {
-            let group = &campaign.groups[g];
-            label(&group.controller, group.describe(axes))
-        };
-
-        let noise = campaign.axes.noise_level.then(|| {
-            let axes = Axes {
-                noise_level: false,
-                ..campaign.axes
-            };
-            let mut keyed = Keyed::new();
-            let mut curves: Vec<Curve> = Vec::new();
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for s in summaries {
-                let Some(level) = s.setting.noise_level else {
-                    continue;
-                };
-                let key = Setting {
-                    noise_level: None,
-                    ..s.setting
-                };
-                let i = keyed.index(&s.controller, key, || describe(s.group, &axes));
-                if i == curves.len() {
-                    curves.push(Curve {
-                        label: keyed.keys[i].2.clone(),
-                        colour: colour(i),
-                        line: Line::Solid,
-                        points: Vec::new(),
-                        markers: true,
-                    });
-                }
-                curves[i].points.push((level, 100.0 * s.success_rate));
-                lo = lo.min(level);
-                hi = hi.max(level);
-            }
-            let mut kinds: Vec<_> = summaries
-                .iter()
-                .filter_map(|s| s.setting.noise_kind)
-                .collect();
-            kinds.dedup();
-            let x_desc = match kinds.as_slice() {
-                [k] if *k == quad_sim::scenario::AttitudeNoiseKind::Adversarial => {
-                    "adversarial noise level α".to_string()
-                }
-                [k] => format!("{} noise level σ", k.name()),
-                _ => "noise level (σ; α for adversarial noise)".to_string(),
-            };
-            (curves, pad_range(lo, hi), x_desc)
-        });
-
-        let settle_times = |g: usize| -> Vec<f64> {
-            let mut t: Vec<f64> = by_group[g]
-                .iter()
-                .filter_map(|r| campaign.success.settle_time(&r.metrics))
-                .filter(|t| t.is_finite())
-                .collect();
-            t.sort_by(f64::total_cmp);
-            t
-        };
+        let by_group = rows_by_group(campaign, rows);
         let chosen = chosen_groups(campaign);
-        let cdf = chosen
-            .iter()
-            .map(|&(g, colour, line)| {
-                let n = by_group[g].len().max(1) as f64;
-                let times = settle_times(g);
-                let mut points = vec![(0.0, 0.0)];
-                let mut share = 0.0;
-                for (i, &t) in times.iter().enumerate() {
-                    points.push((t, share));
-                    share = 100.0 * (i + 1) as f64 / n;
-                    points.push((t, share));
-                }
-                points.push((duration, share));
-                Curve {
-                    label: describe(g, &campaign.axes),
-                    colour,
-                    line,
-                    points,
-                    markers: false,
-                }
-            })
-            .collect();
-
-        let tradeoff = campaign.axes.delta.then(|| {
-            let axes = Axes {
-                delta: false,
-                ..campaign.axes
-            };
-            let quantity = |s: &GroupSummary| -> [f64; 4] {
-                [
-                    s.jumps_mean,
-                    s.sign_changes_median,
-                    s.unwinding_p95_deg,
-                    100.0 * s.long_way_share,
-                ]
-            };
-            let mut keyed = Keyed::new();
-            let mut curves: [Vec<Curve>; 4] = Default::default();
-            let mut slots: Vec<Option<usize>> = Vec::new(); // key -> curve index
-            let mut references = Vec::new();
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for s in summaries {
-                let key = Setting {
-                    delta: None,
-                    ..s.setting
-                };
-                let i = keyed.index(&s.controller, key, || describe(s.group, &axes));
-                let values = quantity(s);
-                match s.setting.delta {
-                    Some(d) => {
-                        lo = lo.min(d);
-                        hi = hi.max(d);
-                        if i >= slots.len() {
-                            slots.resize(i + 1, None);
-                        }
-                        let slot = *slots[i].get_or_insert_with(|| {
-                            for c in curves.iter_mut() {
-                                c.push(Curve {
-                                    label: keyed.keys[i].2.clone(),
-                                    colour: colour(i),
-                                    line: Line::Solid,
-                                    points: Vec::new(),
-                                    markers: true,
-                                });
-                            }
-                            curves[0].len() - 1
-                        });
-                        for (q, v) in values.iter().enumerate() {
-                            if v.is_finite() {
-                                curves[q][slot].points.push((d, *v));
-                            }
-                        }
-                    }
-                    None => {
-                        if i >= slots.len() {
-                            slots.resize(i + 1, None);
-                        }
-                        references.push(Reference {
-                            label: format!("{} (no delta)", keyed.keys[i].2),
-                            colour: colour(i),
-                            values: values.to_vec(),
-                        });
-                    }
-                }
-            }
-            Tradeoff {
-                curves,
-                references,
-                x: pad_range(lo, hi),
-            }
-        });
-
-        let physical = |a: f64| a.min(360.0 - a);
-        let varies = rows.windows(2).any(|w| {
-            (physical(w[0].initial_error_deg) - physical(w[1].initial_error_deg)).abs() > 1e-9
-        });
-        let n_bins = (180.0 / ERROR_BIN_DEG).ceil() as usize;
-        // a hair above the edge: a grid value of 30 deg (29.999999... after the simulation's
-        // rounding) belongs to the 30-40 deg bin
-        let bin = |a: f64| ((physical(a) / ERROR_BIN_DEG + 1e-6).floor() as usize).min(n_bins - 1);
-        let centre = |b: usize| (b as f64 + 0.5) * ERROR_BIN_DEG;
-        let error_bins = varies.then(|| {
-            let n_curves = chosen.len();
-            let curves = chosen
-                .iter()
-                .enumerate()
-                .map(|(k, &(g, colour, line))| {
-                    // dodged within the bin, so equal rates of several curves all show
-                    let dodge = (k as f64 - (n_curves as f64 - 1.0) / 2.0)
-                        * (0.5 * ERROR_BIN_DEG / n_curves.max(1) as f64);
-                    let mut runs = vec![0_u64; n_bins];
-                    let mut ok = vec![0_u64; n_bins];
-                    for r in &by_group[g] {
-                        let b = bin(r.initial_error_deg);
-                        runs[b] += 1;
-                        ok[b] += u64::from(r.success);
-                    }
-                    let points = (0..n_bins)
-                        .filter(|&b| runs[b] > 0)
-                        .map(|b| (centre(b) + dodge, 100.0 * ok[b] as f64 / runs[b] as f64))
-                        .collect();
-                    Curve {
-                        label: describe(g, &campaign.axes),
-                        colour,
-                        line,
-                        points,
-                        markers: true,
-                    }
-                })
-                .collect();
-            // every run of the plotted groups (a yaw grid puts each group in its own bin)
-            let mut counts = vec![0_u64; n_bins];
-            for &(g, _, _) in &chosen {
-                for r in &by_group[g] {
-                    counts[bin(r.initial_error_deg)] += 1;
-                }
-            }
-            let used: Vec<usize> = (0..n_bins).filter(|&b| counts[b] > 0).collect();
-            let (first, last) = (
-                used.first().copied().unwrap_or(0),
-                used.last().copied().unwrap_or(n_bins - 1),
-            );
-            let edge = |b: usize| b as f64 * ERROR_BIN_DEG;
-            let mut outline = vec![(edge(first), 0.0)];
-            for (b, &count) in counts.iter().enumerate().take(last + 1).skip(first) {
-                outline.push((edge(b), count as f64));
-                outline.push((edge(b + 1), count as f64));
-            }
-            outline.push((edge(last + 1), 0.0));
-            ErrorBins {
-                curves,
-                counts: outline,
-                x: edge(first)..edge(last + 1).min(180.0),
-            }
-        });
-
+        let axes = &campaign.axes;
         Self {
             name: campaign.name().to_string(),
-            subtitle,
-            duration,
+            subtitle: subtitle(campaign),
+            duration: campaign.base.file.duration_s,
             by_s: campaign.success.by_s,
-            noise,
-            cdf,
-            tradeoff,
-            error_bins,
+            noise: axes
+                .noise_level
+                .then(|| NoiseSweep::new(campaign, summaries)),
+            cdf: settle_cdf_curves(campaign, &by_group, &chosen),
+            tradeoff: axes.delta.then(|| Tradeoff::new(campaign, summaries)),
+            error_bins: initial_error_varies(rows)
+                .then(|| ErrorBins::new(campaign, &by_group, &chosen)),
         }
     }
 
@@ -485,7 +580,7 @@ impl Figures {
     }
 
     fn success_vs_noise<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
-        let Some((curves, x, x_desc)) = &self.noise else {
+        let Some(NoiseSweep { curves, x, x_desc }) = &self.noise else {
             return Ok(());
         };
         let mut panel = Panel::new("success [% of runs]");
