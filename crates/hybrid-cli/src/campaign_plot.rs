@@ -19,8 +19,8 @@
 
 use crate::plot::PlotFormat;
 use crate::plot::kit::{
-    Drawn, KEY, LegendEntry, Line, Panel, Render, Series, colour, draw_panel, ensure_font, frame,
-    pad_range, solid_width, write_image,
+    Canvas, Drawn, KEY, LegendEntry, Line, Panel, Render, Series, colour, draw_panel, ensure_font,
+    frame, pad_range, solid_width, write_image,
 };
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
@@ -579,7 +579,7 @@ impl Figures {
         format!("{}: {what}\n{}", self.name, self.subtitle)
     }
 
-    fn success_vs_noise<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn success_vs_noise<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let Some(NoiseSweep { curves, x, x_desc }) = &self.noise else {
             return Ok(());
         };
@@ -597,7 +597,7 @@ impl Figures {
         draw_panel(&body, &panel, x.clone(), Some(x_desc))
     }
 
-    fn settle_cdf<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn settle_cdf<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let mut panel = Panel::new("settled [% of runs]");
         panel.y_range = Some(PERCENT);
         for (k, c) in self.cdf.iter().enumerate() {
@@ -629,7 +629,7 @@ impl Figures {
         )
     }
 
-    fn delta_tradeoff<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn delta_tradeoff<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let Some(t) = &self.tradeoff else {
             return Ok(());
         };
@@ -687,7 +687,7 @@ impl Figures {
         Ok(())
     }
 
-    fn error_vs_initial<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn error_vs_initial<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let Some(e) = &self.error_bins else {
             return Ok(());
         };
@@ -724,7 +724,7 @@ impl Figures {
 }
 
 impl Render for (&Figures, Figure) {
-    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn render<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let (f, figure) = *self;
         root.fill(&WHITE).drawn()?;
         match figure {

@@ -22,9 +22,10 @@
 //!
 //! Text uses DejaVu Sans, embedded in the binary (`assets/DejaVuSans.ttf`, see
 //! `assets/README.md`), so no system font is needed. Long records are decimated for drawing
-//! (min/max per bucket, at most [`MAX_POINTS`](kit::MAX_POINTS) points a series, so noise envelopes and
-//! chattering stay visible); non-finite samples are left out; each file is written to a
-//! temporary file in the output directory and renamed into place.
+//! (min/max per bucket, at most [`MAX_POINTS`](kit::MAX_POINTS) points a series, so noise
+//! envelopes and chattering stay visible); non-finite samples are left out; every series is
+//! clipped to its panel; each file is written to a temporary file in the output directory
+//! and renamed into place.
 //!
 //! The [`kit`] draws panels, legends and files; [`signals`] turns records into series;
 //! [`figures`] has one function per figure.

@@ -2,8 +2,8 @@
 //! the series of [`signals`](super::signals).
 
 use super::kit::{
-    Drawn, KEY, LegendEntry, Line, Panel, Render, Series, YTicks, colour, draw_map, draw_stacked,
-    draw_time_panel, frame, solid_width,
+    Canvas, Drawn, KEY, LegendEntry, Line, Panel, Render, Series, YTicks, colour, draw_map,
+    draw_stacked, draw_time_panel, frame, solid_width,
 };
 use super::signals::{
     AngleCurve, Look, Run, angle_panel, jump_markers, path_en, scalar, setpoint_entry,
@@ -61,7 +61,7 @@ pub(super) struct Plot<'a> {
 }
 
 impl Render for (&Plot<'_>, Figure) {
-    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn render<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let (plot, figure) = *self;
         root.fill(&WHITE).drawn()?;
         match figure {
@@ -153,7 +153,7 @@ impl<'a> Plot<'a> {
     }
 
     /// `quat-error`: the scalar part of the true (solid) and measured (faint) error.
-    fn quat_error<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn quat_error<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let mut panel = Panel::new("η_e (scalar part of q_e)");
         panel.y_range = Some(-1.05..1.05);
         for run in &self.runs {
@@ -176,7 +176,7 @@ impl<'a> Plot<'a> {
 
     /// `euler`: roll, pitch and yaw with the setpoint, wrapped into a band when they cross
     /// +-180 deg.
-    fn euler<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn euler<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let names = ["roll φ [deg]", "pitch θ [deg]", "yaw ψ [deg]"];
         let setpoints = setpoint_runs(&self.runs, |r| &r.q_d);
         let mut panels = Vec::new();
@@ -216,7 +216,7 @@ impl<'a> Plot<'a> {
     }
 
     /// `rates`: body rates with the cascade's rate setpoint (of the runs that have one).
-    fn rates<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn rates<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let names = [
             "ω_x (roll) [rad/s]",
             "ω_y (pitch) [rad/s]",
@@ -262,7 +262,7 @@ impl<'a> Plot<'a> {
 
     /// `command`: the command to the plant per axis, in the unit of its kind when every
     /// run shares it.
-    fn command<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn command<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let mut kinds = self.runs.iter().filter_map(|run| run.record().command_kind);
         let kind = match kinds.next() {
             Some(first) if kinds.all(|k| k == first) => Some(first),
@@ -297,7 +297,7 @@ impl<'a> Plot<'a> {
 
     /// `logic`: the logic variable `h` (a step plot per run, offset, a marker per jump)
     /// above the attitude error angle.
-    fn logic<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn logic<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let mut h_panel = Panel::new("logic variable h");
         h_panel.y_range = Some(-1.5..1.5);
         h_panel.ticks = YTicks::PlusMinusOne;
@@ -340,7 +340,7 @@ impl<'a> Plot<'a> {
     }
 
     /// `position`: N, E, D with the position setpoint (quadrotor runs).
-    fn position<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn position<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let runs = self.positioned();
         let setpoints = setpoint_runs(&runs, |r| &r.position_sp);
         let names = ["N (north) [m]", "E (east) [m]", "D (down) [m]"];
@@ -366,7 +366,7 @@ impl<'a> Plot<'a> {
     }
 
     /// `ne-trajectory`: the N-E path seen from above, with the setpoint path.
-    fn ne_trajectory<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn ne_trajectory<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let runs = self.positioned();
         let setpoints = setpoint_runs(&runs, |r| &r.position_sp);
         let mut series = Vec::new();

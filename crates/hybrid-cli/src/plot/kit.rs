@@ -1,6 +1,12 @@
 //! The plotting kit every figure is drawn with: image files and fonts, colours and line
 //! styles, series and legend entries, panels (frame, axes, stacked panels, an equal-scale
 //! map), series clipped to their panel, tick labels and decimation.
+//!
+//! Every series is clipped to its panel's x and y ranges before it is drawn, cut exactly
+//! where it leaves the range (plotters itself moves a point outside the plotting area onto
+//! its edge, which would draw out-of-range data as a flat line along the edge). On
+//! bitmaps, lines wider than 1 px are drawn segment by segment (see [`Canvas`]), so no
+//! stroke reaches past its panel by more than its width.
 
 use anyhow::{Context, Result, anyhow, bail};
 use plotters::coord::Shift;
@@ -34,10 +40,29 @@ impl PlotFormat {
     }
 }
 
+/// A drawing backend the figures are drawn on, and how it strokes wide lines.
+pub(crate) trait Canvas: DrawingBackend {
+    /// Whether a polyline wider than 1 px is filled as one polygon. Plotters' bitmap
+    /// backend does so: its joins are not limited on the inner side of a turn, so a sharp
+    /// turn (every sample of a chattering signal) throws a spike hundreds of pixels long,
+    /// across the neighbouring panels, and where the polygon overlaps itself the even-odd
+    /// fill leaves holes. On such a canvas wide lines are drawn one segment at a time.
+    const FILLS_WIDE_LINES: bool;
+}
+
+impl Canvas for BitMapBackend<'_> {
+    const FILLS_WIDE_LINES: bool = true;
+}
+
+impl Canvas for SVGBackend<'_> {
+    // SVG viewers stroke polylines themselves (miter joins, limited)
+    const FILLS_WIDE_LINES: bool = false;
+}
+
 /// Something drawn on a whole figure, whatever the backend.
 pub(crate) trait Render {
     /// Draw on `root` (white background included).
-    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>;
+    fn render<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>;
 }
 
 /// Draw `image` (`size` in pixels) into `path`, atomically: a temporary file in `dir`
@@ -394,7 +419,7 @@ fn draw_key<DB: DrawingBackend>(
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Panels stacked top to bottom against time; the bottom one describes the time axis.
-pub(crate) fn draw_stacked<DB: DrawingBackend>(
+pub(crate) fn draw_stacked<DB: Canvas>(
     body: &DrawingArea<DB, Shift>,
     panels: &[Panel],
     t: Range<f64>,
@@ -408,7 +433,7 @@ pub(crate) fn draw_stacked<DB: DrawingBackend>(
 }
 
 /// One panel against time; `bottom` adds the time axis description.
-pub(crate) fn draw_time_panel<DB: DrawingBackend>(
+pub(crate) fn draw_time_panel<DB: Canvas>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
     t: Range<f64>,
@@ -419,7 +444,7 @@ pub(crate) fn draw_time_panel<DB: DrawingBackend>(
 
 /// One panel against `x`; `x_desc` (the bottom panel's) describes the x axis. Its series
 /// are clipped to `x` and to its y range.
-pub(crate) fn draw_panel<DB: DrawingBackend>(
+pub(crate) fn draw_panel<DB: Canvas>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
     x: Range<f64>,
@@ -467,10 +492,7 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
 
 /// A map panel: x east, y north, one metre the same length on both axes, fitted to the
 /// series (the N-E path).
-pub(crate) fn draw_map<DB: DrawingBackend>(
-    body: &DrawingArea<DB, Shift>,
-    series: &[Series],
-) -> Result<()> {
+pub(crate) fn draw_map<DB: Canvas>(body: &DrawingArea<DB, Shift>, series: &[Series]) -> Result<()> {
     let (mut e0, mut e1, mut n0, mut n1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -532,79 +554,91 @@ fn equal_scale(x: Range<f64>, y: Range<f64>, (w, h): (f64, f64)) -> (Range<f64>,
     )
 }
 
-/// Draw the series on `chart`, in the order of [`Line::ORDER`].
-fn draw_series<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, series: &[Series]) -> Result<()> {
+/// Draw the series on `chart`, in the order of [`Line::ORDER`], each clipped to the chart's
+/// x and y ranges.
+fn draw_series<DB: Canvas>(chart: &mut Chart<'_, DB>, series: &[Series]) -> Result<()> {
+    let (x, y) = (chart.x_range(), chart.y_range());
     for pass in Line::ORDER {
         for s in series.iter().filter(|s| s.line == pass) {
-            let c = s.colour;
-            for seg in s
-                .segments
-                .iter()
-                .filter(|seg| seg.len() > 1 || pass == Line::Marker)
-            {
-                let points = seg.iter().copied();
-                match s.line {
-                    Line::Solid => chart
-                        .draw_series(LineSeries::new(points, c.stroke_width(s.width)))
-                        .map(|_| ()),
-                    Line::Faint => chart
-                        .draw_series(LineSeries::new(points, c.mix(0.45).stroke_width(1)))
-                        .map(|_| ()),
-                    Line::Guide => chart
-                        .draw_series(LineSeries::new(points, c.mix(0.6).stroke_width(1)))
-                        .map(|_| ()),
-                    Line::Dashed => chart
-                        .draw_series(DashedLineSeries::new(points, 7, 4, c.stroke_width(2)))
-                        .map(|_| ()),
-                    Line::Dotted => chart
-                        .draw_series(DashedLineSeries::new(points, 2, 4, c.stroke_width(2)))
-                        .map(|_| ()),
-                    Line::Thin => chart
-                        .draw_series(LineSeries::new(points, c.mix(0.5).stroke_width(1)))
-                        .map(|_| ()),
-                    Line::Marker => chart
-                        .draw_series(points.map(|p| Circle::new(p, 4, c.stroke_width(2))))
-                        .map(|_| ()),
+            if pass == Line::Marker {
+                let inside = s.points().copied().filter(|p| contains(&x, &y, *p));
+                let style = s.colour.stroke_width(2);
+                chart
+                    .draw_series(inside.map(|p| Circle::new(p, 4, style)))
+                    .drawn()?;
+                continue;
+            }
+            for segment in s.segments.iter().flat_map(|seg| clip(seg, &x, &y)) {
+                if segment.len() > 1 {
+                    draw_line(chart, s, segment)?;
                 }
-                .drawn()?;
             }
         }
     }
     Ok(())
 }
 
+/// Draw one polyline of `series` (not a marker series).
+fn draw_line<DB: Canvas>(
+    chart: &mut Chart<'_, DB>,
+    series: &Series,
+    points: Vec<(f64, f64)>,
+) -> Result<()> {
+    let c = series.colour;
+    match series.line {
+        Line::Solid if DB::FILLS_WIDE_LINES && series.width > 1 => {
+            // one polygon per segment: no joins, so no spikes and no holes
+            let style = c.stroke_width(series.width);
+            let pieces = points
+                .windows(2)
+                .map(|w| PathElement::new(w.to_vec(), style));
+            chart.draw_series(pieces).map(|_| ())
+        }
+        Line::Solid => chart
+            .draw_series(LineSeries::new(points, c.stroke_width(series.width)))
+            .map(|_| ()),
+        Line::Faint => chart
+            .draw_series(LineSeries::new(points, c.mix(0.45).stroke_width(1)))
+            .map(|_| ()),
+        Line::Guide => chart
+            .draw_series(LineSeries::new(points, c.mix(0.6).stroke_width(1)))
+            .map(|_| ()),
+        Line::Dashed => chart
+            .draw_series(DashedLineSeries::new(points, 7, 4, c.stroke_width(2)))
+            .map(|_| ()),
+        Line::Dotted => chart
+            .draw_series(DashedLineSeries::new(points, 2, 4, c.stroke_width(2)))
+            .map(|_| ()),
+        Line::Thin => chart
+            .draw_series(LineSeries::new(points, c.mix(0.5).stroke_width(1)))
+            .map(|_| ()),
+        Line::Marker => Ok(()),
+    }
+    .drawn()
+}
+
 // ---------------------------------------------------------------------------------------
 // Clipping
 
-/// The parts of a polyline within `lo <= y <= hi`, cut exactly at the band's edges.
-pub(crate) fn clip_band(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
-    let inside = |y: f64| (lo..=hi).contains(&y);
+/// Whether `p` lies in the box `x` by `y` (edges included).
+fn contains(x: &Range<f64>, y: &Range<f64>, p: (f64, f64)) -> bool {
+    (x.start..=x.end).contains(&p.0) && (y.start..=y.end).contains(&p.1)
+}
+
+/// The parts of a polyline within the box `x` by `y` (edges included), cut exactly where
+/// it crosses an edge (the crossing point interpolated).
+pub(crate) fn clip(points: &[(f64, f64)], x: &Range<f64>, y: &Range<f64>) -> Vec<Vec<(f64, f64)>> {
     if let [p] = points {
-        return if inside(p.1) {
+        return if contains(x, y, *p) {
             vec![vec![*p]]
         } else {
             Vec::new()
         };
     }
-    let lerp =
-        |a: (f64, f64), b: (f64, f64), s: f64| (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1));
     let mut segments = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
     for pair in points.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let clipped = if a.1 == b.1 {
-            inside(a.1).then_some((a, b))
-        } else {
-            let (s_lo, s_hi) = ((lo - a.1) / (b.1 - a.1), (hi - a.1) / (b.1 - a.1));
-            let s0 = s_lo.min(s_hi).max(0.0);
-            let s1 = s_lo.max(s_hi).min(1.0);
-            (s0 <= s1).then(|| {
-                let start = if s0 == 0.0 { a } else { lerp(a, b, s0) };
-                let end = if s1 == 1.0 { b } else { lerp(a, b, s1) };
-                (start, end)
-            })
-        };
-        match clipped {
+        match clip_segment(pair[0], pair[1], x, y) {
             Some((start, end)) => {
                 if current.last() != Some(&start) {
                     if !current.is_empty() {
@@ -625,6 +659,42 @@ pub(crate) fn clip_band(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64
         segments.push(current);
     }
     segments
+}
+
+/// The parts of a polyline within `lo <= y <= hi`, cut exactly at the band's edges.
+pub(crate) fn clip_band(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    clip(points, &(f64::NEG_INFINITY..f64::INFINITY), &(lo..hi))
+}
+
+/// The part of the segment `a`-`b` within the box (Liang-Barsky), or `None`; an end inside
+/// the box is returned exactly as given.
+fn clip_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    x: &Range<f64>,
+    y: &Range<f64>,
+) -> Option<((f64, f64), (f64, f64))> {
+    let (x0, x1) = within(a.0, b.0, x)?;
+    let (y0, y1) = within(a.1, b.1, y)?;
+    let (s0, s1) = (x0.max(y0), x1.min(y1));
+    if s0 > s1 {
+        return None;
+    }
+    let lerp = |s: f64| (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1));
+    let start = if s0 == 0.0 { a } else { lerp(s0) };
+    let end = if s1 == 1.0 { b } else { lerp(s1) };
+    Some((start, end))
+}
+
+/// The interval of `s` in `[0, 1]` for which `a + s (b - a)` lies in `range`, or `None`.
+fn within(a: f64, b: f64, range: &Range<f64>) -> Option<(f64, f64)> {
+    if a == b {
+        return (range.start..=range.end).contains(&a).then_some((0.0, 1.0));
+    }
+    let (s_lo, s_hi) = ((range.start - a) / (b - a), (range.end - a) / (b - a));
+    let s0 = s_lo.min(s_hi).max(0.0);
+    let s1 = s_lo.max(s_hi).min(1.0);
+    (s0 <= s1).then_some((s0, s1))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -767,6 +837,110 @@ mod tests {
             ]
         );
         assert!(clip_band(&[(0.0, 300.0), (1.0, 400.0)], -200.0, 200.0).is_empty());
+    }
+
+    #[test]
+    fn clipping_keeps_every_point_within_the_panel() {
+        let (x, y) = (0.0..10.0, -1.0..1.0);
+        // spikes far past both edges, a run along the top edge, a start left of the panel
+        let points = [
+            (-5.0, 0.0),
+            (1.0, 0.0),
+            (2.0, 100.0),
+            (3.0, 0.0),
+            (4.0, -300.0),
+            (5.0, 1.0),
+            (6.0, 1.0),
+            (7.0, 0.0),
+            (8.0, 50.0),
+            (9.0, 0.0),
+            (15.0, 0.0),
+        ];
+        let segments = clip(&points, &x, &y);
+        for p in segments.iter().flatten() {
+            assert!(contains(&x, &y, *p), "{p:?} outside");
+        }
+        // cut where the polyline crosses an edge, the crossing interpolated
+        let expected = [
+            vec![(0.0, 0.0), (1.0, 0.0), (1.01, 1.0)],
+            vec![(2.99, 1.0), (3.0, 0.0), (3.0 + 1.0 / 300.0, -1.0)],
+            vec![
+                (4.0 + 299.0 / 301.0, -1.0),
+                (5.0, 1.0),
+                (6.0, 1.0),
+                (7.0, 0.0),
+                (7.02, 1.0),
+            ],
+            vec![(8.98, 1.0), (9.0, 0.0), (10.0, 0.0)],
+        ];
+        assert_eq!(segments.len(), expected.len(), "{segments:?}");
+        for (got, want) in segments.iter().zip(&expected) {
+            assert_eq!(got.len(), want.len(), "{got:?}");
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
+                    "{g:?} {w:?}"
+                );
+            }
+        }
+        // a polyline wholly outside leaves nothing; a point inside stays
+        assert!(clip(&[(1.0, 2.0), (2.0, 3.0)], &x, &y).is_empty());
+        assert_eq!(clip(&[(1.0, 0.0)], &x, &y), vec![vec![(1.0, 0.0)]]);
+    }
+
+    /// The pixels of `colour` in a bitmap buffer (RGB) `width` px wide, as `(x, y)`.
+    fn pixels_of(buffer: &[u8], width: u32, colour: RGBColor) -> Vec<(u32, u32)> {
+        let RGBColor(r, g, b) = colour;
+        buffer
+            .chunks(3)
+            .enumerate()
+            .filter(|(_, p)| *p == [r, g, b])
+            .map(|(k, _)| (k as u32 % width, k as u32 / width))
+            .collect()
+    }
+
+    #[test]
+    fn wide_lines_stay_within_their_panel_on_bitmaps() {
+        let (w, h) = (600_u32, 400_u32);
+        let magenta = RGBColor(255, 0, 255);
+        // chattering (sharp turns at every sample, as the noisy command figure): each
+        // turn used to throw a spike across the panel below
+        let mut seed = 12345_u64;
+        let chatter: Vec<(f64, f64)> = (0..3000)
+            .map(|k| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let amplitude = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                (f64::from(k) * 1e-3, sign * amplitude)
+            })
+            .collect();
+        let mut top = Panel::new("chatter");
+        top.series
+            .push(Series::new(chatter, magenta, Line::Solid).width(3));
+        let bottom = Panel::new("empty");
+        ensure_font().unwrap();
+        let mut buffer = vec![0_u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            draw_stacked(&root, &[top, bottom], 0.0..3.0).unwrap();
+            root.present().unwrap();
+        }
+        let drawn = pixels_of(&buffer, w, magenta);
+        assert!(drawn.len() > 1000, "{}", drawn.len());
+        // the top panel's plotting area: rows 8 (top margin) to 200 - 2 - 30 (bottom margin,
+        // x labels), columns 12 + 96 (left margin, y labels) to 600 - 28; a 3 px stroke may
+        // pass an edge by 2 px
+        let outside: Vec<&(u32, u32)> = drawn
+            .iter()
+            .filter(|(x, y)| !(106..=574).contains(x) || !(6..=170).contains(y))
+            .collect();
+        assert!(
+            outside.is_empty(),
+            "{} pixels outside, e.g. {:?}",
+            outside.len(),
+            &outside[..outside.len().min(5)]
+        );
     }
 
     #[test]
