@@ -13,13 +13,18 @@
 //! | `position` | PX4's position loop (100 Hz) |
 //! | `mixer` | the quad X mixer |
 //!
+//! Group `sim_step`, ids `sim_step/<kind>`: every law of the simulator's registry
+//! (`ControllerKind::ALL`, file keys at their defaults) as the engine steps it
+//! (`SimController`, f64), on the first bundled plant it can drive: a new law is benchmarked
+//! by adding it to the registry.
+//!
 //! `cargo bench -p hybrid-benches --bench controllers`
 
 #![allow(clippy::expect_used)] // a benchmark with a bad config should stop loudly
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, criterion_group, criterion_main};
-use hybrid_benches::{attitude_inputs, desired, lit, reference_sample};
+use hybrid_benches::{attitude_inputs, bundled, desired, lit, reference_sample};
 use hybrid_core::nalgebra::Vector3;
 use hybrid_core::{
     AntxHybridPid, AntxHybridPidConfig, Cascade, CascadeConfig, Controller, FilterDiscretization,
@@ -27,6 +32,10 @@ use hybrid_core::{
     PositionController, PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real,
     ReferenceFilter, ReferenceFilterConfig, SamplePeriod, SignRule,
 };
+use quad_sim::control::registry::{
+    ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
+};
+use quad_sim::controllers::SimController;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -133,12 +142,48 @@ fn steps<T: Real>(g: &mut BenchmarkGroup<'_, WallTime>) {
     });
 }
 
+/// `sim_step/<kind>`: every law of the registry through the engine's adapter.
+fn registry_steps(g: &mut BenchmarkGroup<'_, WallTime>) {
+    let scenario = |name: &str| bundled(name).expect("bundled scenario");
+    let scenarios = [scenario("yaw180_noise"), scenario("mayhew_stabilization")];
+    let timing = scenarios[0].timing;
+    let (meas, _) = attitude_inputs::<f64>();
+    let sample = reference_sample::<f64>();
+    for kind in ControllerKind::ALL {
+        let spec = ControllerSpec::of_kind(kind);
+        let (plant, config) = scenarios
+            .iter()
+            .map(|s| &s.plant)
+            .find_map(|plant| {
+                let config = spec.config(&LawContext::of(plant, &timing)).ok()?;
+                check_command(kind, config.command_on(plant), plant).ok()?;
+                Some((plant, config))
+            })
+            .expect("a bundled plant takes the law's command");
+        let setup = ControllerSetup {
+            label: kind.name().into(),
+            kind,
+            h0: spec.logic_var().expect("h0"),
+            config,
+        };
+        let mut ctrl = SimController::build(&setup, plant, &timing).expect("builds");
+        g.bench_function(kind.name(), |b| {
+            b.iter(|| ctrl.step(black_box(&meas), black_box(&sample), true))
+        });
+    }
+}
+
 fn controllers(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     g.warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(2));
     steps::<f64>(&mut g);
     steps::<f32>(&mut g);
+    g.finish();
+    let mut g = c.benchmark_group("sim_step");
+    g.warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2));
+    registry_steps(&mut g);
     g.finish();
 }
 

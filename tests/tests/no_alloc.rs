@@ -3,7 +3,8 @@
 //! - Every controller of hybrid-core, in f64 and f32, over 10,000 steps with inputs that
 //!   sweep the attitude error through 180 deg (so the hybrid logic jumps), saturate the
 //!   outputs, and every so often carry a NaN (the fault paths): zero allocations. The same for
-//!   the engine's `SimController` wrapper of every controller of every bundled scenario.
+//!   the engine's `SimController` wrapper of every controller of every bundled scenario, and
+//!   of every law of the registry (`ControllerKind::ALL`) at its defaults.
 //! - Every plant step (kinematic, rigid body, ANT-X attitude, full quadrotor), 10,000 each:
 //!   zero.
 //! - The sensors (`quad_sim::Sensors`: delay line, every attitude noise, gyro noise and bias
@@ -35,6 +36,9 @@ use hybrid_core::{
     HybridTorqueConfig, HybridTorqueLaw, Measurement, PositionConfig, PositionController,
     PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real, ReferenceFilter,
     ReferenceFilterConfig, ReferenceSample, SamplePeriod, SignRule, quat,
+};
+use quad_sim::control::registry::{
+    ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
 };
 use quad_sim::controllers::SimController;
 use quad_sim::scenario::SetpointSource;
@@ -313,6 +317,41 @@ fn the_engines_controller_wrapper_does_not_allocate() {
                 }
             });
         }
+    }
+}
+
+/// Every law of the registry, built the way the engine builds it (file keys at their
+/// defaults, validated, on the first plant it can drive): a new law is covered by adding it.
+#[test]
+fn every_law_of_the_registry_steps_without_allocating() {
+    let plants = [
+        bundled("yaw180_noise"),         // the identified ANT-X plant (moments)
+        bundled("mayhew_stabilization"), // a rigid body (torques)
+    ];
+    let timing = plants[0].timing;
+    for kind in ControllerKind::ALL {
+        let spec = ControllerSpec::of_kind(kind);
+        let (plant, config) = plants
+            .iter()
+            .map(|s| &s.plant)
+            .find_map(|plant| {
+                let config = spec.config(&LawContext::of(plant, &timing)).ok()?;
+                check_command(kind, config.command_on(plant), plant).ok()?;
+                Some((plant, config))
+            })
+            .unwrap_or_else(|| panic!("{kind}: no bundled plant takes its command"));
+        let setup = ControllerSetup {
+            label: kind.name().into(),
+            kind,
+            h0: spec.logic_var().unwrap(),
+            config,
+        };
+        let mut ctrl = SimController::build(&setup, plant, &timing).unwrap();
+        assert_no_alloc(&format!("registry {kind}"), || {
+            for k in 0..STEPS {
+                black_box(ctrl.step(&inputs(k), &reference(k), k % 4 == 0));
+            }
+        });
     }
 }
 

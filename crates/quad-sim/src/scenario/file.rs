@@ -58,7 +58,7 @@ pub enum ReferenceKind {
     SinusoidalRate,
 }
 
-/// `[reference.filter]`: the S^3 reference filter (2.35)-(2.38).
+/// `[attitude_filter]`: the S^3 reference filter (2.35)-(2.38) on the attitude setpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FilterSpec {

@@ -249,10 +249,10 @@ pub(super) fn position_control(
 pub(super) fn filter_config(f: &FilterSpec) -> Result<ReferenceFilterConfig<f64>, Problem> {
     let mut c = ReferenceFilterConfig::thesis();
     c.natural_frequency = positive(
-        "reference.filter.natural_frequency_rad_s",
+        "attitude_filter.natural_frequency_rad_s",
         f.natural_frequency_rad_s,
     )?;
-    c.damping = non_negative("reference.filter.damping", f.damping)?;
+    c.damping = non_negative("attitude_filter.damping", f.damping)?;
     c.discretization = f.discretization;
     Ok(c)
 }
