@@ -90,7 +90,7 @@ fn antx_identified_axes_follow_the_first_order_rate_model() {
 
 #[test]
 fn antx_identified_yaw_gain_is_the_specs_derivation() {
-    // B_z = 450.71 (0.047 / 0.166) (0.00307 / 0.00239) = 163.9 (SPEC section 4, our
+    // B_z = 450.71 (0.047 / 0.166) (0.00307 / 0.00239) = 163.9 (our
     // assumption for yaw).
     let b_z = quad_sim::plant::ANTX_MOMENT_GAIN[2];
     assert!((b_z - 163.9).abs() < 0.05, "{b_z}");

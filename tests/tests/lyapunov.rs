@@ -1,4 +1,4 @@
-//! The Lyapunov facts of SPEC section 2 on random initial states, closed loop:
+//! The Lyapunov facts on random initial states, closed loop:
 //! - kinematic loop (2.14), the hybrid attitude law at 1 kHz (zero-order hold) driving the
 //!   exact exponential map: `V = 2 (1 - h eta_e)` (2.17) never increases along flows (2.18)
 //!   and drops by at least `4 delta` at a jump (2.19);

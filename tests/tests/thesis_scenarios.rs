@@ -1,4 +1,4 @@
-//! The thesis' attitude results (SPEC section 5), asserted on the bundled scenario files.
+//! The thesis' attitude results, asserted on the bundled scenario files.
 //! Every figure quoted in a comment was measured on this model; where the model does not
 //! show the thesis' claim, the test asserts what it does show and says why.
 
@@ -71,7 +71,7 @@ fn mayhew_unwinding_hybrid_completes_the_turn_continuous_reverses() {
         final_eta(cont)
     );
     // The unwinding, measured: 533 deg of path for the hybrid against 609 deg for the
-    // continuous law over 30 s (SPEC guessed about 360 and 460; see the issue note).
+    // continuous law over 30 s (an earlier guess was about 360 and 460).
     let (ph, pc) = (hybrid.metrics.path_length_deg, cont.metrics.path_length_deg);
     assert!(
         pc > ph + 50.0,

@@ -31,7 +31,7 @@ pub struct CascadeConfig<T: Real> {
     /// The rate PID.
     pub rate: RatePidConfig<T>,
     /// The attitude law runs every this many rate-loop ticks (>= 1); 4 gives 250 Hz over a
-    /// 1 kHz rate loop (SPEC section 4 defaults).
+    /// 1 kHz rate loop (the ANT-X defaults).
     pub attitude_divider: u32,
 }
 

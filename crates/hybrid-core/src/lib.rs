@@ -195,7 +195,7 @@
 //! - **Baseline "jumps".** The baseline has no logic variable; it reports the sign PX4's
 //!   `canonical()` picked as `h`, and each change of it as a jump: the chattering count.
 //! - **Hysteresis at `delta = 0`** keeps `h` at `eta_e = 0` exactly, rather than taking
-//!   `sgn(0) = +1`; the two differ on a set of measure zero (SPEC section 2).
+//!   `sgn(0) = +1`; the two differ on a set of measure zero.
 //! - **Saturation flags** of the `+-1` clamp: positive where the PID output exceeds `+1`,
 //!   negative where it is below `-1`, merged with a mixer's flags
 //!   ([`Cascade::set_mixer_saturation`]); used at the next step, as PX4 does with the

@@ -1,5 +1,5 @@
 //! The hybrid logic: the logic variable `h`, its hysteresis, and the one "sign rule" every
-//! controller takes its sign from (SPEC section 2, thesis (2.13)-(2.19)).
+//! controller takes its sign from (thesis (2.13)-(2.19)).
 //!
 //! Vocabulary from hybrid systems (HyEQ): with `h in {-1, +1}` and half-width `delta`,
 //! the **flow set** is `h eta_e >= -delta` (keep `h`) and the **jump set** is

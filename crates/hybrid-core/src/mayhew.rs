@@ -30,7 +30,7 @@ pub struct HybridTorqueConfig<T: Real> {
 }
 
 impl<T: Real> HybridTorqueConfig<T> {
-    /// `mayhew_stabilization` (SPEC section 5): `c = 1`, `K_omega = 2 I`, `delta = 0.11`.
+    /// `mayhew_stabilization`: `c = 1`, `K_omega = 2 I`, `delta = 0.11`.
     pub fn thesis() -> Self {
         Self {
             c: T::one(),

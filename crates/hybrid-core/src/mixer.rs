@@ -88,7 +88,7 @@ pub struct QuadXMixerConfig<T: Real> {
 }
 
 impl<T: Real> QuadXMixerConfig<T> {
-    /// ANT-X (SPEC section 4): `b = 0.08` m, `T_max = 1.47` N, `k = 0.016` m.
+    /// ANT-X: `b = 0.08` m, `T_max = 1.47` N, `k = 0.016` m.
     pub fn antx() -> Self {
         Self {
             arm_length_m: lit(0.08),

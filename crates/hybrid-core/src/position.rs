@@ -44,7 +44,7 @@
 //!   tilt is within the limit; for tilts below about 0.02 deg its parallel-vector guard then
 //!   swaps the tilt direction for +x. Here a vector inside the limit is returned as is (the
 //!   same vector up to rounding everywhere else).
-//! - **Gravity** is [`GRAVITY`] = 9.81 m/s^2 (SPEC section 1), not PX4's 9.80665.
+//! - **Gravity** is [`GRAVITY`] = 9.81 m/s^2 (ARCHITECTURE.md, *Conventions*), not PX4's 9.80665.
 //! - **Quaternion sign.** The attitude is PX4's; of its two quaternions, the controller
 //!   outputs the one in the hemisphere of its previous output (identity at start), so a
 //!   hybrid attitude loop downstream never sees a double-cover flip that is not a rotation.
@@ -73,7 +73,7 @@ use crate::time::SamplePeriod;
 use crate::types::{AttitudeSetpoint, InputFault, all_finite};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector2, Vector3};
 
-/// Gravity [m/s^2], along +z of NED (SPEC section 1).
+/// Gravity [m/s^2], along +z of NED (ARCHITECTURE.md, *Conventions*).
 pub const GRAVITY: f64 = 9.81;
 
 /// PX4's floor on the minimum thrust (`setThrustLimits`): always enough thrust-vector length
@@ -170,7 +170,7 @@ impl<T: Real> PositionConfig<T> {
     }
 
     /// PX4's defaults with the ANT-X hover thrust `m g / (4 T_max)` = 0.24 kg * 9.81 m/s^2 /
-    /// (4 * 1.47 N) = 0.4004 (SPEC section 4).
+    /// (4 * 1.47 N) = 0.4004.
     pub fn antx() -> Self {
         Self {
             hover_thrust: lit(0.24 * GRAVITY / (4.0 * 1.47)),

@@ -1,6 +1,6 @@
 //! Attitude tools on nalgebra's quaternion types.
 //!
-//! **Convention (SPEC section 1, stated once here).** `q = [eta, eps] = [w, x, y, z]`, Hamilton
+//! **Convention (stated once here, and in ARCHITECTURE.md).** `q = [eta, eps] = [w, x, y, z]`, Hamilton
 //! product (1.15), unit norm, rotating body (FRD) vectors into the inertial NED frame:
 //! `v_ned = R(q) v_body`. nalgebra *constructs* quaternions as `Quaternion::new(w, x, y, z)`
 //! but *stores* them as `[x, y, z, w]` in `coords`; every function here works with the named

@@ -3,7 +3,7 @@
 //! `q_sp` (from a pilot or the position loop) into a smooth reference `(q_d, omega_d,
 //! omega_d_dot)` for the tracking laws of [`tracking`](crate::tracking).
 //!
-//! In our convention (SPEC section 3), with the filter state `(q_f, omega_f)`:
+//! In our convention, with the filter state `(q_f, omega_f)`:
 //!
 //! ```text
 //! q_e         = q_sp^-1 (x) q_f                                   (2.35)

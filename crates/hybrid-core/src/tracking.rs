@@ -4,7 +4,7 @@
 //! - [`HybridPidLikeLaw`]: Su's PID-like law (thesis 2.3, (2.30)-(2.32)), torque [N m];
 //! - [`AntxHybridPid`]: the ANT-X simplification (thesis 2.4.2, (2.34)), normalized moments.
 //!
-//! Errors (1.28), (2.28), in our convention (SPEC section 1):
+//! Errors (1.28), (2.28), in our convention (ARCHITECTURE.md, *Conventions*):
 //! `q_e = q_d^-1 (x) q = [eta_e, eps_e]`, `omega_e = omega - R(q_e)^T omega_d` [rad/s], body
 //! frame; `omega_d` and `omega_d_dot` are expressed in the desired frame.
 //!
@@ -18,7 +18,7 @@
 //!
 //! `Xi` is the feed-forward of the error dynamics `J omega_e_dot = Xi + tau` (2.29) of the
 //! rigid body `J omega_dot = S(J omega) omega + tau` (1.19); the thesis prints `R` where our
-//! convention needs `R^T` (SPEC section 3). With it the closed loop is
+//! convention needs `R^T`. With it the closed loop is
 //! `J omega_e_dot = -h (J C_i + c_p I) eps_e - C_d omega_e - C_d C_i I_e` (2.31), and with
 //! `s = omega_e + C_i I_e`,
 //! `V = 2 c_p (1 - h eta_e) + 1/2 s^T J s + 1/2 c_p I_e^T C_i I_e` has
@@ -35,7 +35,7 @@
 //!
 //! No `Xi` and no `omega_d_dot` term (thesis, text after (2.34): it needs fourth-order smooth
 //! trajectories and a good `J`); `omega_d` still enters `omega_e`. The thesis lists the three
-//! terms without signs; they enter with a minus, as in (2.30) (SPEC section 3). `J`, `C_i`,
+//! terms without signs; they enter with a minus, as in (2.30). `J`, `C_i`,
 //! `C_d` are diagonal (the thesis: "diagonal inertia matrix", `C_i, C_d in R^3`), stored as
 //! vectors, so every product is per axis. The sum is the **normalized** moment command,
 //! saturated to `[-1, 1]` per axis; the gains carry the scaling (the thesis tuned them on an
@@ -49,8 +49,8 @@
 //! `s^2 + c_p / (2 C_d) s + C_i / 2`. The thesis' values ([`AntxHybridPidConfig::antx`]) on
 //! our earlier physical ANT-X stand-in (`tau_max = (0.166, 0.166, 0.047) N m` on `J` of
 //! (3.7)) fail the first test on roll and pitch (`0.166 (18 + 2.6) < 18`: poles
-//! `0.47 +- 2.73j`). On the lab's identified axis model `omega_dot = M omega + B u` (SPEC
-//! section 4, `B = 450.71`, `M = -2.6478`) the loop is `s^3 + (B C_d - M) s^2 +
+//! `0.47 +- 2.73j`). On the lab's identified axis model `omega_dot = M omega + B u` (the
+//! default ANT-X plant, `B = 450.71`, `M = -2.6478`) the loop is `s^3 + (B C_d - M) s^2 +
 //! B (J C_i + c_p)/2 s + B C_i C_d / 2`: stable with the thesis' gains, roll and pitch poles
 //! `-47.6` and `-0.060 +- 2.92j` rad/s (damping 0.02). The constructor keeps the thesis'
 //! numbers.
@@ -187,7 +187,7 @@ pub struct HybridPidLikeConfig<T: Real> {
 }
 
 impl<T: Real> HybridPidLikeConfig<T> {
-    /// `su_tracking` (SPEC section 5, thesis 3.2.1, Table 3.3, (3.2)):
+    /// `su_tracking` (thesis 3.2.1, Table 3.3, (3.2)):
     /// `J = [[30, 10, 5], [10, 20, 3], [5, 3, 15]]`, `C_i = 0.1 I`, `C_d = 15 I`, `c_p = 25`,
     /// `delta = 0.11`.
     pub fn thesis() -> Self {
@@ -431,7 +431,7 @@ pub struct AntxHybridPidConfig<T: Real> {
 }
 
 impl<T: Real> AntxHybridPidConfig<T> {
-    /// `antx_tracking` (SPEC section 5, thesis 3.2.2, (3.5)-(3.7)):
+    /// `antx_tracking` (thesis 3.2.2, (3.5)-(3.7)):
     /// `J = diag(0.00307, 0.00307, 0.00239)`, `C_i = diag(18, 18, 0.003)`,
     /// `C_d = diag(0.1, 0.1, 0.2)`, `c_p = 0.008`, `delta = 0.11`; anti-windup on.
     pub fn antx() -> Self {

@@ -265,7 +265,7 @@ proptest! {
 
     #[test]
     fn with_yaw_weight_one_every_rule_is_the_plain_law(q in arb_quat(), q_d in arb_quat(), rule in 0usize..3) {
-        // omega_sp = sat(-2 K s eps_e) with s = h after the tick (SPEC section 3)
+        // omega_sp = sat(-2 K s eps_e) with s = h after the tick
         let rule = [SignRule::Px4Canonical, SignRule::thesis_hybrid(), SignRule::continuous()][rule];
         let cfg = AttitudeConfig::thesis(rule);
         let out = AttitudeLaw::new(cfg, period()).unwrap().step(&q, &AttitudeSetpoint::hold(q_d));
@@ -320,7 +320,7 @@ fn mayhew_hand_values() {
 
 #[test]
 fn mayhew_h_minus_one_jumps_once_at_the_first_tick() {
-    // SPEC mayhew_stabilization variant: h(0) = -1, q(0) = 1 -> h eta = -1 < -0.11
+    // mayhew_stabilization variant: h(0) = -1, q(0) = 1 -> h eta = -1 < -0.11
     let mut m = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
     m.reset(HybridTorqueState::new(LogicVar::Neg));
     let meas = Measurement::new(level(), Vector3::new(0.3, -0.4, 0.5));

@@ -16,7 +16,7 @@ use hybrid_core::{
 };
 use proptest::prelude::*;
 
-const DT: f64 = 0.01; // 100 Hz, SPEC section 4
+const DT: f64 = 0.01; // 100 Hz, the position loop's default
 const G: f64 = GRAVITY;
 
 fn controller() -> PositionController<f64> {

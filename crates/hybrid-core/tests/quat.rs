@@ -1,6 +1,6 @@
 //! Tests of `hybrid_core::quat` against hand-computed and analytic values.
 //!
-//! Convention under test (SPEC section 1): `q = [w, x, y, z]`, Hamilton product (1.15), unit
+//! Convention under test (ARCHITECTURE.md, *Conventions*): `q = [w, x, y, z]`, Hamilton product (1.15), unit
 //! norm, `v_ned = R(q) v_body` with `R(q) = I + 2 eta S(eps) + 2 S(eps)^2` (1.25),
 //! `A(q) = R(q)^T` (1.11), ZYX Euler angles with `R = Rz(yaw) Ry(pitch) Rx(roll)`.
 

@@ -1,6 +1,6 @@
 //! The tracking laws: Su's hybrid PID-like law (2.30) and the ANT-X hybrid PID (2.34). Hand
 //! values, the double-cover symmetry, the jump at the first tick, the integral, bad input,
-//! config errors, and closed loops on a rigid body (su_tracking of SPEC section 5, and an
+//! config errors, and closed loops on a rigid body (su_tracking, and an
 //! ANT-X-like attitude plant).
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
@@ -591,7 +591,7 @@ fn invalid_configs_are_errors_naming_the_field() {
         let e = AntxHybridPid::new(config, period()).unwrap_err();
         assert_eq!((e.field, e.problem, e.axis), (field, problem, axis));
     }
-    // the named constructors are valid, with the SPEC section 5 values
+    // the named constructors are valid, with the thesis values
     let s = HybridPidLikeConfig::<f64>::thesis();
     assert_eq!(
         s.inertia,
@@ -711,7 +711,7 @@ fn sine_reference(t: f64, a: f64, f: f64) -> ReferenceSample<f64> {
 
 #[test]
 fn su_tracking_jumps_once_and_tracks_minus_q_d() {
-    // SPEC section 5 su_tracking: J of (3.2), q(0) = (-0.5, 0, 0, 0.866) normalized,
+    // su_tracking: J of (3.2), q(0) = (-0.5, 0, 0, 0.866) normalized,
     // omega(0) = 0, q_d(0) = 1, omega_d = sin(0.1 t) (1, 1, 1), Table 3.3 gains, 1 kHz.
     // Measured: one jump, at t = 0; at t = 30 s 1 + eta_e = 8.3e-5, |omega_e| = 2.6e-3 rad/s,
     // |q + q_d| = 0.013; the Lyapunov function V of the tracking module docs never rises by
@@ -803,7 +803,7 @@ fn antx_loop(config: AntxHybridPidConfig<f64>, seconds: u32) -> Vec<(f64, f64, u
 
 #[test]
 fn antx_gains_of_the_thesis_do_not_stabilize_the_antx_like_plant() {
-    // What the model honestly shows (SPEC section 5: do not bend the model or the gains).
+    // What the model honestly shows (do not bend the model or the gains).
     // Linearized per axis, (2.34) on J theta'' = tau_max u is the cubic
     // s^3 + (k C_d/J) s^2 + k (C_i + c_p/J)/2 s + k C_i C_d/(2 J), k = tau_max, stable iff
     // k (C_i + c_p/J) > C_i. Roll/pitch: 0.166 (18 + 2.6) = 3.4 < 18, poles 0.47 +- 2.73j

@@ -270,7 +270,7 @@ pub struct RunResult {
     /// What `command` holds: `moments` (normalized), `torque` [N m] or `rate` [rad/s].
     #[pyo3(get)]
     command_kind: String,
-    /// The metrics (SPEC section 6), keyed as in `hybrid run --json`.
+    /// The metrics, keyed as in `hybrid run --json`.
     #[pyo3(get)]
     metrics: Py<PyDict>,
     /// Every recorded signal by name.

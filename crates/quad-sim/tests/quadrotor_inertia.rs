@@ -13,7 +13,7 @@ use std::f64::consts::{SQRT_2, TAU};
 
 /// Identified roll/pitch authority: rad/s^2 per unit normalized moment.
 const B_IDENTIFIED: f64 = 450.71;
-/// The SPEC's yaw assumption, rad/s^2 per unit normalized yaw moment.
+/// Our yaw assumption, rad/s^2 per unit normalized yaw moment.
 const B_YAW_ASSUMED: f64 = 163.9;
 
 /// Inertia `(J_xx, J_yy, J_zz)` [kg m^2] and mass [kg] of the breakdown, recomputed here from
@@ -97,7 +97,7 @@ fn the_inertia_gives_the_identified_authority() {
         );
     }
     // yaw: a flat quad X has J_zz near J_xx + J_yy (perpendicular axes), not (3.7)'s
-    // J_zz < J_xx; its unit yaw moment gives about 65 rad/s^2, well under the SPEC's assumed
+    // J_zz < J_xx; its unit yaw moment gives about 65 rad/s^2, well under the assumed
     // B_z = 163.9 (which scales (3.7)'s ratio)
     assert!((j[2] / (j[0] + j[1]) - 1.0).abs() < 0.05);
     let b_z = tau_max[2] / j[2];

@@ -288,7 +288,7 @@ fn antx_models_take_only_their_own_keys() {
             &format!("[plant]\nkind = \"antx_attitude\"\n{extra}"),
         )
     };
-    // The default model is the identified one, with SPEC section 4's parameters.
+    // The default model is the identified one, with the identified parameters.
     let s = Scenario::from_toml(GOOD).unwrap();
     assert_eq!(s.plant, quad_sim::Plant::antx());
     let s = Scenario::from_toml(&antx(

@@ -1,4 +1,4 @@
-//! Plants (SPEC section 4): the attitude of a rigid body under three kinds of input.
+//! Plants: the attitude of a rigid body under three kinds of input.
 //!
 //! | plant | input | model |
 //! |---|---|---|
@@ -8,7 +8,7 @@
 //! | [`Plant::AntxPhysical`] | normalized moments in `[-1, 1]` | our earlier stand-in: first-order actuator lag `tau_m`, then `tau = diag(tau_max) u`, then (1.19) |
 //! | [`Plant::Quadrotor`] | motor thrusts | the full 6-DOF quadrotor ([`crate::model::quadrotor`]) |
 //!
-//! **The ANT-X attitude plant** (SPEC section 4). The thesis simulates the lab's PBSID
+//! **The ANT-X attitude plant**. The thesis simulates the lab's PBSID
 //! "identified dynamics" (3.1.2, 3.2.2) without publishing them. Our default,
 //! [`Plant::AntxIdentified`], is the lab's own identified axis model from a public
 //! model-identification exercise of the same lab (single-axis ANT-X simulator, input the
@@ -41,19 +41,19 @@ use hybrid_core::quat::exp_map_step;
 /// ANT-X inertia, thesis (3.7) [kg m^2].
 pub const ANTX_INERTIA_DIAG: [f64; 3] = [0.00307, 0.00307, 0.00239];
 /// ANT-X torque for a normalized moment of 1 (half of `T_max` differential per motor)
-/// [N m] (SPEC section 4).
+/// [N m].
 pub const ANTX_TORQUE_MAX: [f64; 3] = [0.166, 0.166, 0.047];
-/// ANT-X physical attitude plant: actuator time constant \[s\] (SPEC section 4).
+/// ANT-X physical attitude plant: actuator time constant \[s\].
 pub const ANTX_ACTUATOR_TIME_CONSTANT: f64 = 0.02;
 /// ANT-X identified axis model: rate damping `d = -M` per axis (roll, pitch, yaw) \[1/s\]
-/// (SPEC section 4: `M = -2.6478 1/s`; yaw assumed equal to roll and pitch). The full
+/// (`M = -2.6478 1/s`; yaw assumed equal to roll and pitch). The full
 /// quadrotor preset uses it too.
 pub const ANTX_RATE_DAMPING: [f64; 3] = [2.6478, 2.6478, 2.6478];
 /// ANT-X identified axis model: moment effectiveness `B` per axis (roll, pitch, yaw)
-/// [rad/s^2 per unit normalized moment] (SPEC section 4; yaw
+/// [rad/s^2 per unit normalized moment] (yaw
 /// `450.71 (0.047 / 0.166) (0.00307 / 0.00239)`, our assumption).
 pub const ANTX_MOMENT_GAIN: [f64; 3] = [450.71, 450.71, ANTX_YAW_MOMENT_GAIN];
-/// ANT-X identified axis model: input delay [rate-loop samples] (SPEC section 4).
+/// ANT-X identified axis model: input delay [rate-loop samples].
 pub const ANTX_INPUT_DELAY_SAMPLES: u32 = 1;
 const ANTX_YAW_MOMENT_GAIN: f64 = 450.71 * (0.047 / 0.166) * (0.00307 / 0.00239);
 
@@ -218,7 +218,7 @@ impl Inertia {
     }
 }
 
-/// The identified ANT-X axis model (SPEC section 4): per body axis `i`,
+/// The identified ANT-X axis model: per body axis `i`,
 /// `omega_dot_i = M_i omega_i + B_i u_i(t - d T_rate)` with `M_i = -damping_i`, `u` the
 /// normalized moments clamped to `+-1`, `T_rate` the rate-loop period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -279,12 +279,12 @@ pub enum Plant {
 }
 
 impl Plant {
-    /// The ANT-X attitude plant of SPEC section 4: the identified model.
+    /// The ANT-X attitude plant: the identified model.
     pub fn antx() -> Self {
         Self::AntxIdentified(IdentifiedAxes::antx())
     }
 
-    /// The ANT-X physical stand-in with the parameters of SPEC section 4.
+    /// The ANT-X physical stand-in: `J` of (3.7), `tau_max`, a 20 ms actuator lag.
     pub fn antx_physical() -> Self {
         Self::AntxPhysical {
             inertia: Inertia::new(Matrix3::from_diagonal(&Vector3::from(ANTX_INERTIA_DIAG)))

@@ -1,4 +1,4 @@
-//! The full quadrotor (SPEC section 4): 6-DOF rigid body in NED with gravity, four motors
+//! The full quadrotor: 6-DOF rigid body in NED with gravity, four motors
 //! with first-order speed lag, `T_i = K_T Omega_i^2`, `Q_i = K_Q Omega_i^2`,
 //! `Omega_i in [0, Omega_max]`, the quad X geometry of (1.20)-(1.24) (PX4 numbering), a
 //! linear rate damping (the identified model's `M`) and an optional linear drag. It shares the rigid-body rotation code and the RK4 integrator with
@@ -41,7 +41,7 @@ pub struct QuadrotorParams {
 
 impl QuadrotorParams {
     /// The ANT-X quadrotor: thesis Table 4.1 (`m = 0.24 kg`, 16 cm motor to motor, so
-    /// `b = 0.08 m`; 70 g battery) and SPEC section 4 for the rest (`T_max = 1.47 N`,
+    /// `b = 0.08 m`; 70 g battery) and the lab's values for the rest (`T_max = 1.47 N`,
     /// thrust-to-weight 2.5, `K_Q / K_T = 0.016 m`, motor time constant 0.03 s;
     /// `Omega_max = 2000 rad/s` is ours, only `K_T` depends on it), with an inertia and a rate
     /// damping consistent with the lab's identified axis model; no linear drag.
@@ -63,7 +63,7 @@ impl QuadrotorParams {
     /// `J = tau_max / B = 0.166 / 450.71 = 3.68e-4 kg m^2` (`tau_max` of the mixer,
     /// `sqrt2 b T_max = 0.1663 N m`: 3.69e-4): the breakdown is within 3 % on both axes
     /// (roll -3.0 %, pitch +2.0 %: `B` = 464.6 and 442.0 rad/s^2; the battery's length makes
-    /// pitch the larger). Yaw departs from the SPEC's assumed
+    /// pitch the larger). Yaw departs from the assumed
     /// `B_z = 163.9` (`J_zz = 0.047 / 163.9 = 2.87e-4`): a flat quad X has `J_zz` close to
     /// `J_xx + J_yy` (perpendicular axes), 2.5 times that, so this airframe's unit yaw moment
     /// gives `0.047 / 7.25e-4 = 65 rad/s^2`. Against the thesis' (3.7),
@@ -75,7 +75,7 @@ impl QuadrotorParams {
     /// the table.
     ///
     /// **Rate damping** `d = (2.6478, 2.6478, 2.6478) 1/s`: the identified `M = -2.6478 1/s`
-    /// (roll/pitch; yaw the same, the SPEC's assumption), as a torque `-J (d (.) omega)`
+    /// (roll/pitch; yaw the same, our assumption), as a torque `-J (d (.) omega)`
     /// (rotor and aerodynamic damping; at hover it is 7 % of the thesis' rate P gain,
     /// `2.6478 J_yy = 1.0e-3 N m s` against `0.08 tau_max = 1.3e-2 N m s`). Kept because it is
     /// the identified model's other coefficient: with `B` matched and `M` dropped the open-loop

@@ -1,4 +1,4 @@
-//! Sensors and noise (SPEC section 4, thesis 3.1.2). One seeded RNG per run is passed in
+//! Sensors and noise (thesis 3.1.2). One seeded RNG per run is passed in
 //! explicitly; nothing here owns randomness or time.
 //!
 //! - **Attitude noise**: `q_meas = (q + e) / |q + e|`, the four components of `e` independent,

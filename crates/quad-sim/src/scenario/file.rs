@@ -7,7 +7,7 @@ use hybrid_core::reference::FilterDiscretization;
 
 use serde::{Deserialize, Serialize};
 
-/// Loop rates \[Hz\] (SPEC section 4 defaults).
+/// Loop rates \[Hz\] (the ANT-X defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RatesSpec {

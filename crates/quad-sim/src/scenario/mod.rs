@@ -27,7 +27,7 @@
 //! delta = 0.11
 //! ```
 //!
-//! Defaults are the values of SPEC section 4 (ANT-X parameters, rates) and, for controller
+//! Defaults are the ANT-X values (parameters, rates) and, for controller
 //! gains, the thesis' (see [`ControllerSpec`]).
 
 use crate::control::registry::{controller, unique_labels};

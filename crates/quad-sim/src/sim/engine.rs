@@ -110,7 +110,7 @@ pub struct RunResult {
     pub status: ExitStatus,
     /// Every signal.
     pub record: Record,
-    /// The metrics of SPEC section 6.
+    /// The metrics.
     pub metrics: Metrics,
 }
 

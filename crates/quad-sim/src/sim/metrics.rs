@@ -1,4 +1,4 @@
-//! The metrics of SPEC section 6, each defined once, here, with its unit in its name.
+//! The metrics, each defined once, here, with its unit in its name.
 //!
 //! All attitude errors are the *true* error angle `2 atan2(|eps_e|, |eta_e|)` between the
 //! attitude and the setpoint the controller was given (after the reference filter), in

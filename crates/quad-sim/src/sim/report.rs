@@ -65,7 +65,7 @@ pub struct RunReport<'a> {
     pub status: &'static str,
     /// Time of the last recorded row \[s\].
     pub end_s: f64,
-    /// The metrics (SPEC section 6).
+    /// The metrics.
     pub metrics: &'a Metrics,
 }
 
