@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use quad_sim::hybrid_core::nalgebra::Vector3;
+use quad_sim::hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use quad_sim::quadrotor::{
-    ANTX_QUADROTOR_INERTIA_DIAG, Quadrotor, QuadrotorParams, QuadrotorVector,
+    ANTX_QUADROTOR_INERTIA_DIAG, Quadrotor, QuadrotorParams, QuadrotorState,
 };
 use quad_sim::trajectory::{CircleEntry, Trajectory};
 use std::f64::consts::{SQRT_2, TAU};
@@ -109,18 +109,17 @@ fn the_inertia_gives_the_identified_authority() {
 fn spin_down(params: QuadrotorParams, omega0: Vector3<f64>, t: f64) -> Vector3<f64> {
     let quad = Quadrotor::new(params).unwrap();
     let hover = params.hover_thrust() * params.mixer.thrust_max_n;
-    let mut x = QuadrotorVector::zeros();
-    x[6] = 1.0;
-    for i in 0..3 {
-        x[10 + i] = omega0[i];
-    }
-    for i in 0..4 {
-        x[13 + i] = params.rotor_speed_for(hover);
-    }
+    let mut x = QuadrotorState {
+        position: Vector3::zeros(),
+        velocity: Vector3::zeros(),
+        q: UnitQuaternion::identity(),
+        omega: omega0,
+        rotor_speed: [params.rotor_speed_for(hover); 4],
+    };
     for _ in 0..(t * 1000.0).round() as usize {
         x = quad.step(&x, &[hover; 4], 1e-3);
     }
-    Vector3::new(x[10], x[11], x[12])
+    x.omega
 }
 
 #[test]

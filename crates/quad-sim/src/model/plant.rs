@@ -31,10 +31,8 @@
 //! quaternion components integrated and renormalized after the step (the attitude stays on
 //! the unit sphere to rounding).
 
-use crate::model::quadrotor::{Quadrotor, QuadrotorVector};
-use crate::model::rigid_body::{
-    self, quaternion_at, rk4_attitude, set_quaternion, set_vector, vector_at,
-};
+use crate::model::quadrotor::{Quadrotor, QuadrotorState};
+use crate::model::rigid_body::{self, rk4_attitude};
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::exp_map_step;
 
@@ -398,21 +396,20 @@ impl Plant {
 }
 
 fn quad_step(quad: &Quadrotor, s: &PlantState, thrust: &[f64; 4], dt: f64) -> PlantState {
-    let mut x = QuadrotorVector::zeros();
-    set_vector(&mut x, 0, &s.position);
-    set_vector(&mut x, 3, &s.velocity);
-    set_quaternion(&mut x, 6, s.q.quaternion());
-    set_vector(&mut x, 10, &s.omega);
-    for i in 0..4 {
-        x[13 + i] = s.rotor_speed[i];
-    }
-    let n = quad.step(&x, thrust, dt);
+    let start = QuadrotorState {
+        position: s.position,
+        velocity: s.velocity,
+        q: s.q,
+        omega: s.omega,
+        rotor_speed: s.rotor_speed,
+    };
+    let n = quad.step(&start, thrust, dt);
     PlantState {
-        q: UnitQuaternion::new_unchecked(quaternion_at(&n, 6)),
-        omega: vector_at(&n, 10),
+        q: n.q,
+        omega: n.omega,
         actuator: Vector3::zeros(),
-        position: vector_at(&n, 0),
-        velocity: vector_at(&n, 3),
-        rotor_speed: [n[13], n[14], n[15], n[16]],
+        position: n.position,
+        velocity: n.velocity,
+        rotor_speed: n.rotor_speed,
     }
 }

@@ -5,11 +5,9 @@
 //! the attitude plants ([`crate::model::rigid_body`]).
 
 use crate::model::plant::{ANTX_RATE_DAMPING, Inertia};
-use crate::model::rigid_body::{
-    quaternion_at, quaternion_rate, rk4, set_quaternion, set_vector, vector_at,
-};
+use crate::model::rigid_body::{quaternion_rate, rk4};
 use hybrid_core::mixer::{QuadXMixer, QuadXMixerConfig};
-use hybrid_core::nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3, Vector4};
+use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
 use hybrid_core::position::GRAVITY;
 use hybrid_core::quat::safe_normalize;
 use std::ops::{Add, Mul};
@@ -111,9 +109,20 @@ impl QuadrotorParams {
     }
 }
 
-/// Full state of a quadrotor, packed for the integrator:
-/// `[p (3), v (3), q (4, w x y z), omega (3), Omega (4)]`.
-pub type QuadrotorVector = SVector<f64, 17>;
+/// The state of a quadrotor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadrotorState {
+    /// Position in NED \[m\].
+    pub position: Vector3<f64>,
+    /// Velocity in NED \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Attitude, body (FRD) -> NED.
+    pub q: UnitQuaternion<f64>,
+    /// Body rate \[rad/s\].
+    pub omega: Vector3<f64>,
+    /// Rotor speeds \[rad/s\], PX4's motor order.
+    pub rotor_speed: [f64; 4],
+}
 
 /// The quadrotor plant with its mixer built once.
 #[derive(Debug, Clone)]
@@ -146,17 +155,17 @@ impl Quadrotor {
 
     /// Advance `(p, v, q, omega, Omega)` by `dt` \[s\] with the motor thrust commands
     /// `thrust_cmd` \[N\] held (each turned into a rotor-speed command).
-    pub fn step(&self, x: &QuadrotorVector, thrust_cmd: &[f64; 4], dt: f64) -> QuadrotorVector {
+    pub fn step(&self, x: &QuadrotorState, thrust_cmd: &[f64; 4], dt: f64) -> QuadrotorState {
         let p = &self.params;
         let k_t = p.thrust_coefficient();
         let omega_cmd = thrust_cmd.map(|t| p.rotor_speed_for(t));
         let inv_tau = 1.0 / p.motor_time_constant;
         let start = QuadState {
-            position: vector_at(x, 0),
-            velocity: vector_at(x, 3),
-            q: quaternion_at(x, 6),
-            omega: vector_at(x, 10),
-            rotor: Vector4::new(x[13], x[14], x[15], x[16]),
+            position: x.position,
+            velocity: x.velocity,
+            q: *x.q.quaternion(),
+            omega: x.omega,
+            rotor: Vector4::from(x.rotor_speed),
         };
         let omega_cmd = Vector4::from(omega_cmd);
         let next = rk4(&start, dt, |s| {
@@ -177,15 +186,13 @@ impl Quadrotor {
             }
         });
         let q = safe_normalize(&next.q).unwrap_or(UnitQuaternion::identity());
-        let mut out = QuadrotorVector::zeros();
-        set_vector(&mut out, 0, &next.position);
-        set_vector(&mut out, 3, &next.velocity);
-        set_quaternion(&mut out, 6, q.quaternion());
-        set_vector(&mut out, 10, &next.omega);
-        for i in 0..4 {
-            out[13 + i] = next.rotor[i].clamp(0.0, p.rotor_speed_max);
+        QuadrotorState {
+            position: next.position,
+            velocity: next.velocity,
+            q,
+            omega: next.omega,
+            rotor_speed: [0, 1, 2, 3].map(|i| next.rotor[i].clamp(0.0, p.rotor_speed_max)),
         }
-        out
     }
 
     /// The thrust of each motor at rotor speeds `rotor` \[N\].
@@ -195,7 +202,8 @@ impl Quadrotor {
     }
 }
 
-/// The quadrotor's state inside one RK4 step (the quaternion as integrated).
+/// The quadrotor's state inside one RK4 step (the quaternion as integrated, rotor speeds as
+/// a vector).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct QuadState {
     position: Vector3<f64>,

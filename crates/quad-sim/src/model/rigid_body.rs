@@ -1,7 +1,7 @@
 //! Rigid-body attitude dynamics (1.18)-(1.19) and the one RK4 integrator every attitude plant
 //! uses (the full quadrotor included).
 
-use hybrid_core::nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
+use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::quat::safe_normalize;
 use std::ops::{Add, Mul};
 
@@ -23,9 +23,8 @@ pub fn quaternion_rate(q: &Quaternion<f64>, omega_b: &Vector3<f64>) -> Quaternio
     q * Quaternion::from_parts(0.0, *omega_b) * 0.5
 }
 
-/// Classical RK4 over `dt` \[s\] of `x_dot = f(x)` for any state with `+` and `* f64`
-/// (a fixed-size vector, or a struct of quaternion and vectors): the one integrator of every
-/// plant.
+/// Classical RK4 over `dt` \[s\] of `x_dot = f(x)` for any state with `+` and `* f64` (a
+/// struct of quaternion and vectors): the one integrator of every plant.
 #[inline]
 pub fn rk4<S>(x: &S, dt: f64, f: impl Fn(&S) -> S) -> S
 where
@@ -73,35 +72,6 @@ impl Mul<f64> for AttitudeState {
             x: self.x * k,
         }
     }
-}
-
-/// The quaternion stored at `x[at..at + 4]` as `[w, x, y, z]`.
-#[inline]
-pub fn quaternion_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Quaternion<f64> {
-    Quaternion::new(x[at], x[at + 1], x[at + 2], x[at + 3])
-}
-
-/// Store `q` at `x[at..at + 4]` as `[w, x, y, z]`.
-#[inline]
-pub fn set_quaternion<const N: usize>(x: &mut SVector<f64, N>, at: usize, q: &Quaternion<f64>) {
-    x[at] = q.w;
-    x[at + 1] = q.i;
-    x[at + 2] = q.j;
-    x[at + 3] = q.k;
-}
-
-/// The 3-vector stored at `x[at..at + 3]`.
-#[inline]
-pub fn vector_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Vector3<f64> {
-    Vector3::new(x[at], x[at + 1], x[at + 2])
-}
-
-/// Store `v` at `x[at..at + 3]`.
-#[inline]
-pub fn set_vector<const N: usize>(x: &mut SVector<f64, N>, at: usize, v: &Vector3<f64>) {
-    x[at] = v.x;
-    x[at + 1] = v.y;
-    x[at + 2] = v.z;
 }
 
 /// RK4 over `dt` \[s\] of `(q, omega, x)`: `q_dot = 1/2 q (x) [0, omega]` and
