@@ -1,0 +1,190 @@
+//! The campaign file model: the serde types of a campaign file as written.
+
+use super::{Problem, problem};
+use crate::scenario::{AttitudeNoiseKind, ScenarioFile};
+use serde::{Deserialize, Serialize};
+
+/// A sweep: one value, a list, or `count` evenly spaced values from `from` to `to`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a number, a list of numbers, or { from = .., to = .., count = .. }"
+)]
+pub enum ValuesSpec {
+    /// One value.
+    One(f64),
+    /// These values, in this order.
+    List(Vec<f64>),
+    /// `count` values from `from` to `to`, both included.
+    Range(RangeSpec),
+}
+
+/// `{ from, to, count }`: inner values rounded to 12 significant digits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of values (1: just `from`).
+    pub count: u32,
+}
+
+impl ValuesSpec {
+    /// The values, or why not.
+    pub(super) fn values(&self, field: &str) -> Result<Vec<f64>, Problem> {
+        let v = match self {
+            Self::One(x) => vec![*x],
+            Self::List(v) => v.clone(),
+            Self::Range(r) => {
+                if r.count == 0 {
+                    return Err(problem(format!("{field}.count"), "must be >= 1"));
+                }
+                if r.count > 100_000 {
+                    return Err(problem(format!("{field}.count"), "must be <= 100000"));
+                }
+                let n = r.count;
+                (0..n)
+                    .map(|i| {
+                        if n == 1 {
+                            r.from
+                        } else if i == n - 1 {
+                            r.to
+                        } else {
+                            // 12 significant digits: 0.03, not 0.030000000000000006
+                            let x = r.from + (r.to - r.from) * f64::from(i) / f64::from(n - 1);
+                            format!("{x:.11e}").parse().unwrap_or(x)
+                        }
+                    })
+                    .collect()
+            }
+        };
+        if v.is_empty() {
+            return Err(problem(field, "must not be empty"));
+        }
+        for (i, x) in v.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(problem(
+                    format!("{field}[{i}]"),
+                    format!("must be finite (got {x})"),
+                ));
+            }
+        }
+        Ok(v)
+    }
+}
+
+/// One value or a list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, expecting = "a noise kind or a list of noise kinds")]
+pub enum OneOrMany<T> {
+    /// One.
+    One(T),
+    /// Several.
+    Many(Vec<T>),
+}
+
+/// The scenario a campaign runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a file name, a bundled scenario name, or a [scenario] table"
+)]
+pub enum ScenarioRef {
+    /// A file relative to the campaign file, or a bundled scenario's name.
+    Named(String),
+    /// The scenario itself.
+    Inline(Box<ScenarioFile>),
+}
+
+/// `[success]`: a run succeeds when it completes and its attitude error stays within
+/// `within_deg` from `by_s` (at the latest) to the end.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuccessSpec {
+    /// The band \[deg\]: 5 or 10, default 10.
+    pub within_deg: Option<f64>,
+    /// The latest settling time \[s\], default the scenario's duration.
+    pub by_s: Option<f64>,
+}
+
+/// How the initial attitude varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialAttitudeKind {
+    /// `q_e(0)` uniform on S^3 (every attitude, both quaternion signs).
+    Uniform,
+    /// Error angle uniform in a band, axis uniform.
+    ErrorBand,
+    /// A grid of yaw errors (a sweep).
+    YawGrid,
+}
+
+/// `[initial_attitude]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialAttitudeSpec {
+    /// How it varies.
+    pub kind: InitialAttitudeKind,
+    /// `error_band`: smallest angle of `q_e(0)` \[deg\], in [0, 360].
+    pub min_error_deg: Option<f64>,
+    /// `error_band`: largest angle of `q_e(0)` \[deg\], in [0, 360].
+    pub max_error_deg: Option<f64>,
+    /// `yaw_grid`: rotations of `q_e(0)` about body z \[deg\].
+    pub yaw_error_deg: Option<ValuesSpec>,
+}
+
+/// `[initial_rate]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialRateSpec {
+    /// `|omega(0)|` [rad/s] (a sweep); the direction is drawn per seed, uniform.
+    pub norm_rad_s: ValuesSpec,
+}
+
+/// `[noise]`: the attitude noise of every run (replaces the scenario's `[noise.attitude]`,
+/// keeping its `delay_s` and `lambda_s`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSweepSpec {
+    /// Kind(s), default the scenario's.
+    pub kind: Option<OneOrMany<AttitudeNoiseKind>>,
+    /// `sigma` (uniform, gaussian) or `alpha` (adversarial); default the scenario's.
+    pub level: Option<ValuesSpec>,
+}
+
+/// A campaign file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignFile {
+    /// Short name.
+    pub name: String,
+    /// One line for listings.
+    #[serde(default)]
+    pub description: String,
+    /// Number of seeds per group.
+    pub seeds: u64,
+    /// The first seed, default 0.
+    #[serde(default)]
+    pub first_seed: u64,
+    /// The controllers (labels) to run, default all of the scenario's.
+    pub controllers: Option<Vec<String>>,
+    /// Sweep of `delta` for the laws that have one.
+    pub delta: Option<ValuesSpec>,
+    /// The success criterion.
+    #[serde(default)]
+    pub success: SuccessSpec,
+    /// How the initial attitude varies (default: the scenario's, fixed).
+    pub initial_attitude: Option<InitialAttitudeSpec>,
+    /// How the initial rate varies (default: the scenario's, fixed).
+    pub initial_rate: Option<InitialRateSpec>,
+    /// How the attitude noise varies (default: the scenario's).
+    pub noise: Option<NoiseSweepSpec>,
+    /// Changes to the scenario: dotted paths (quote those with brackets,
+    /// `"controllers[1].h0" = -1`) and nested tables both work.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub overrides: toml::Table,
+    /// The scenario.
+    pub scenario: ScenarioRef,
+}

@@ -1,0 +1,197 @@
+//! Running a campaign (or a shard of it) and merging shards.
+
+use super::Campaign;
+use super::draws::representative_angle;
+use super::sweeps::Setting;
+use crate::ExitStatus;
+use crate::scenario::{ControllerKind, ScenarioError};
+use crate::sim::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};
+use crate::sim::metrics::Metrics;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::ops::{ControlFlow, Range};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Why a campaign run stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    /// Stopped by the caller.
+    #[error("cancelled")]
+    Cancelled,
+    /// Run ids outside the campaign.
+    #[error("runs {ids:?} are outside the campaign (0..{len})")]
+    Range {
+        /// What was asked.
+        ids: Range<u64>,
+        /// How many runs there are.
+        len: u64,
+    },
+    /// A run's scenario failed validation.
+    #[error("run {run}: {source}")]
+    Scenario {
+        /// The run.
+        run: u64,
+        /// Why.
+        source: ScenarioError,
+    },
+    /// A run could not start.
+    #[error("run {run}: {source}")]
+    Sim {
+        /// The run.
+        run: u64,
+        /// Why.
+        source: SimError,
+    },
+    /// The thread pool could not start.
+    #[error("cannot start the thread pool: {0}")]
+    Threads(String),
+    /// Shards that do not make up the campaign.
+    #[error("{0}")]
+    Merge(String),
+}
+
+/// One run of a campaign: its parameters and its metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// Run id.
+    pub run: u64,
+    /// Group index.
+    pub group: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Controller label.
+    pub controller: String,
+    /// Its law.
+    pub kind: ControllerKind,
+    /// The group's setting.
+    pub setting: Setting,
+    /// `q_e(0) = q_d(0)^-1 (x) q(0)`, `[w, x, y, z]`.
+    pub initial_q_e: [f64; 4],
+    /// Its angle \[deg\], in [0, 360] (above 180: `eta_e(0) < 0`).
+    pub initial_error_deg: f64,
+    /// `omega(0)` [rad/s], body.
+    pub initial_rate_rad_s: [f64; 3],
+    /// `completed`, `non_finite`.
+    pub status: String,
+    /// Whether the success criterion holds.
+    pub success: bool,
+    /// The run's metrics (`jump_times_s` left empty).
+    pub metrics: Metrics,
+}
+
+/// Join shards' rows into the whole campaign's, in id order; every run exactly once.
+pub fn merge(campaign: &Campaign, parts: Vec<Vec<RunRow>>) -> Result<Vec<RunRow>, CampaignError> {
+    let mut rows: Vec<RunRow> = parts.into_iter().flatten().collect();
+    rows.sort_by_key(|r| r.run);
+    let n = campaign.len();
+    if rows.len() as u64 != n || rows.iter().enumerate().any(|(i, r)| r.run != i as u64) {
+        let missing = (0..n)
+            .find(|&i| rows.binary_search_by_key(&i, |r| r.run).is_err())
+            .map(|i| format!("run {i} is missing"));
+        let dup = rows
+            .windows(2)
+            .find(|w| w[0].run == w[1].run)
+            .map(|w| format!("run {} is there twice", w[0].run));
+        return Err(CampaignError::Merge(format!(
+            "the shards do not make up campaign {} ({} runs, got {}): {}",
+            campaign.name(),
+            n,
+            rows.len(),
+            dup.or(missing)
+                .unwrap_or_else(|| "runs outside the campaign".into())
+        )));
+    }
+    Ok(rows)
+}
+
+impl Campaign {
+    /// Run the runs `ids` (all: `0..len()`) on `threads` threads, keeping metrics only, in
+    /// id order whatever the thread count. `on_done` is called from the worker threads
+    /// after each run; `Break` stops the campaign ([`CampaignError::Cancelled`]).
+    pub fn run(
+        &self,
+        ids: Range<u64>,
+        threads: usize,
+        on_done: &(dyn Fn(&RunRow) -> ControlFlow<()> + Sync),
+    ) -> Result<Vec<RunRow>, CampaignError> {
+        if ids.end > self.len() || ids.start > ids.end {
+            return Err(CampaignError::Range {
+                ids,
+                len: self.len(),
+            });
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .build()
+            .map_err(|e| CampaignError::Threads(e.to_string()))?;
+        let stop = AtomicBool::new(false);
+        let start = usize::try_from(ids.start).map_err(|_| CampaignError::Range {
+            ids: ids.clone(),
+            len: self.len(),
+        })?;
+        let end = usize::try_from(ids.end).map_err(|_| CampaignError::Range {
+            ids: ids.clone(),
+            len: self.len(),
+        })?;
+        let rows: Vec<Result<RunRow, CampaignError>> = pool.install(|| {
+            (start..end)
+                .into_par_iter()
+                .map(|i| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(CampaignError::Cancelled);
+                    }
+                    let row = self.run_one(i as u64, &stop)?;
+                    if on_done(&row).is_break() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                    Ok(row)
+                })
+                .collect()
+        });
+        if stop.load(Ordering::Relaxed) {
+            return Err(CampaignError::Cancelled);
+        }
+        rows.into_iter().collect()
+    }
+
+    /// Run one run (metrics only).
+    pub fn run_one(&self, id: u64, stop: &AtomicBool) -> Result<RunRow, CampaignError> {
+        let scenario = self
+            .scenario(id)
+            .map_err(|e| CampaignError::Scenario { run: id, source: e })?;
+        let (group, seed) = self.run_key(id).ok_or(CampaignError::Range {
+            ids: id..id + 1,
+            len: self.len(),
+        })?;
+        let r = run_with(&scenario, 0, RunOptions { record: false }, &mut |_| {
+            if stop.load(Ordering::Relaxed) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .map_err(|e| CampaignError::Sim { run: id, source: e })?;
+        if matches!(r.status, ExitStatus::Cancelled { .. }) {
+            return Err(CampaignError::Cancelled);
+        }
+        let g = &self.groups[group];
+        let q_e0 = initial_attitude_setpoint(&scenario).inverse() * scenario.initial.q;
+        let completed = r.status == ExitStatus::Completed;
+        let mut metrics = r.metrics;
+        metrics.jump_times_s = Vec::new(); // a campaign keeps counts, not times
+        Ok(RunRow {
+            run: id,
+            group: group as u32,
+            seed,
+            controller: g.controller.clone(),
+            kind: g.kind,
+            setting: g.setting,
+            initial_q_e: [q_e0.w, q_e0.i, q_e0.j, q_e0.k],
+            initial_error_deg: representative_angle(&q_e0).to_degrees(),
+            initial_rate_rad_s: scenario.initial.omega.into(),
+            status: r.status.name().to_string(),
+            success: self.success.holds(completed, &metrics),
+            metrics,
+        })
+    }
+}

@@ -1,0 +1,146 @@
+//! The sweeps: the setting of each group, its identity and its description, the swept axes
+//! and the noise of a setting.
+
+use crate::scenario::{AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, ScenarioFile};
+use serde::{Deserialize, Serialize};
+
+/// The parameters of one group as applied to its controller: the attitude noise kind and
+/// level and the `delta` in force (swept or the scenario's; `None`: no noise level for this
+/// kind, no `delta` for this law), and the swept yaw error and rate norm (`None`: not
+/// swept).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Setting {
+    /// Attitude noise kind in force.
+    pub noise_kind: Option<AttitudeNoiseKind>,
+    /// Its level: `sigma` (uniform, gaussian) or `alpha` (adversarial).
+    pub noise_level: Option<f64>,
+    /// The controller's `delta` in force (laws that have one).
+    pub delta: Option<f64>,
+    /// `yaw_grid`: the initial yaw error \[deg\].
+    pub yaw_error_deg: Option<f64>,
+    /// Swept `|omega(0)|` [rad/s].
+    pub rate_norm_rad_s: Option<f64>,
+}
+
+/// One controller under one setting; every group runs every seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// The controller's label.
+    pub controller: String,
+    /// Its law.
+    pub kind: ControllerKind,
+    /// The setting.
+    pub setting: Setting,
+    /// The one-controller scenario file of this group (seed and initial state per run).
+    pub(super) template: ScenarioFile,
+}
+
+impl Setting {
+    /// A hashable identity (bit patterns of the values).
+    pub(super) fn key(&self) -> [Option<u64>; 5] {
+        [
+            self.noise_kind.map(|k| k as u64),
+            self.noise_level.map(f64::to_bits),
+            self.delta.map(f64::to_bits),
+            self.yaw_error_deg.map(f64::to_bits),
+            self.rate_norm_rad_s.map(f64::to_bits),
+        ]
+    }
+}
+
+impl Group {
+    /// The swept values of this group, e.g. `sigma 0.05, delta 0.3` (`axes` says which are
+    /// swept; empty when nothing is).
+    pub fn describe(&self, axes: &Axes) -> String {
+        let s = &self.setting;
+        let mut parts = Vec::new();
+        if axes.noise_kind {
+            parts.push(
+                s.noise_kind
+                    .map_or("none".to_string(), |k| k.name().to_string()),
+            );
+        }
+        if axes.noise_level
+            && let (Some(k), Some(x)) = (s.noise_kind, s.noise_level)
+        {
+            let name = if k == AttitudeNoiseKind::Adversarial {
+                "alpha"
+            } else {
+                "sigma"
+            };
+            parts.push(format!("{name} {x}"));
+        }
+        if axes.delta
+            && let Some(d) = s.delta
+        {
+            parts.push(format!("delta {d}"));
+        }
+        if axes.yaw_error
+            && let Some(y) = s.yaw_error_deg
+        {
+            parts.push(format!("yaw error {y} deg"));
+        }
+        if axes.rate_norm
+            && let Some(r) = s.rate_norm_rad_s
+        {
+            parts.push(format!("|omega0| {r} rad/s"));
+        }
+        parts.join(", ")
+    }
+}
+
+/// Which parameters a campaign sweeps (more than one value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Axes {
+    /// Noise kind.
+    pub noise_kind: bool,
+    /// Noise level.
+    pub noise_level: bool,
+    /// `delta`.
+    pub delta: bool,
+    /// Initial yaw error (yaw grid).
+    pub yaw_error: bool,
+    /// Initial rate norm.
+    pub rate_norm: bool,
+}
+
+pub(super) fn noise_spec(
+    kind: AttitudeNoiseKind,
+    level: Option<f64>,
+    base: Option<AttitudeNoiseSpec>,
+) -> Result<Option<AttitudeNoiseSpec>, String> {
+    let same = base.filter(|b| b.kind == kind);
+    let delay_s = base.and_then(|b| b.delay_s);
+    Ok(Some(match kind {
+        AttitudeNoiseKind::None => {
+            if base.is_none() && level.is_none() {
+                return Ok(None);
+            }
+            AttitudeNoiseSpec {
+                kind,
+                sigma: None,
+                alpha: None,
+                lambda_s: None,
+                delay_s,
+            }
+        }
+        AttitudeNoiseKind::Uniform | AttitudeNoiseKind::Gaussian => AttitudeNoiseSpec {
+            kind,
+            sigma: Some(
+                level
+                    .or(same.and_then(|b| b.sigma))
+                    .ok_or("give noise.level (the sigma)")?,
+            ),
+            alpha: None,
+            lambda_s: None,
+            delay_s,
+        },
+        AttitudeNoiseKind::Adversarial => AttitudeNoiseSpec {
+            kind,
+            sigma: None,
+            alpha: level.or(same.and_then(|b| b.alpha)),
+            lambda_s: same.and_then(|b| b.lambda_s),
+            delay_s,
+        },
+    }))
+}
