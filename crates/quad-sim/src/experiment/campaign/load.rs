@@ -1,13 +1,11 @@
-//! Loading and validating a campaign: the scenario, the overrides, the checks, the sweeps
-//! expanded into groups.
+//! Loading and validating a campaign: the scenario and its overrides, the checks of the
+//! file's own fields, then the sweeps expanded into groups ([`super::sweeps`]).
 
-use super::draws::AttitudeDraw;
-use super::file::{CampaignFile, InitialAttitudeKind, OneOrMany, ScenarioRef};
-use super::sweeps::{Axes, Group, Setting, noise_spec};
-use super::{Campaign, MAX_GROUPS, MAX_RUNS, Problem, SuccessCriterion, problem};
+use super::file::{CampaignFile, ScenarioRef, SuccessSpec};
+use super::sweeps::Sweeps;
+use super::{Campaign, MAX_RUNS, Problem, SuccessCriterion, problem};
 use crate::experiment::bundled;
-use crate::model::sensors::AttitudeNoise;
-use crate::scenario::{AttitudeNoiseKind, Scenario, ScenarioError};
+use crate::scenario::{Scenario, ScenarioError};
 use std::path::Path;
 
 pub(super) fn invalid(file: &str) -> impl Fn(Problem) -> ScenarioError + '_ {
@@ -67,374 +65,34 @@ impl Campaign {
         file: &str,
         dir: Option<&Path>,
     ) -> Result<Self, ScenarioError> {
-        let err = invalid(file);
-        let (scenario, scenario_source) = match &model.scenario {
-            ScenarioRef::Inline(s) => (
-                Scenario::from_file_model((**s).clone()).map_err(|e| in_campaign(file, e))?,
-                "inline".to_string(),
-            ),
-            ScenarioRef::Named(name) => {
-                let local = dir.map(|d| d.join(name)).filter(|p| p.is_file());
-                if let Some(p) = local {
-                    (Scenario::load(&p)?, p.display().to_string())
-                } else if let Some(found) = bundled::scenario(name) {
-                    found?
-                } else {
-                    return Err(err(problem(
-                        "scenario",
-                        format!(
-                            "`{name}`: no such file{} and no bundled scenario of that name",
-                            dir.map(|d| format!(" in {}", d.display()))
-                                .unwrap_or_default()
-                        ),
-                    )));
-                }
-            }
-        };
-        let mut pairs = Vec::new();
-        leaves("", &model.overrides, &mut pairs);
-        let base = if pairs.is_empty() {
-            scenario
-        } else {
-            scenario
-                .with_overrides(
-                    pairs.iter().map(|(k, v)| (k.as_str(), v.clone())),
-                    &format!("{file}: overrides"),
-                )
-                .map_err(|e| match e {
-                    ScenarioError::Invalid { field, reason, .. } => {
-                        err(problem(format!("overrides.{field}"), reason))
-                    }
-                    other => other,
-                })?
-        };
-        Self::build(model, base, scenario_source, file).map_err(err)
+        let (scenario, scenario_source) = resolve_scenario(&model.scenario, file, dir)?;
+        let base = apply_overrides(scenario, &model.overrides, file)?;
+        Self::build(model, base, scenario_source, file).map_err(invalid(file))
     }
 
+    /// Validate `model` on its scenario `base` (overrides applied): the file's own fields,
+    /// then the sweeps expanded into settings and groups (each group's scenario checked
+    /// once), then the run count; the checks in this order, the first failing one reported.
     pub(super) fn build(
         model: CampaignFile,
         base: Scenario,
         scenario_source: String,
         file: &str,
     ) -> Result<Self, Problem> {
-        let name_ok = !model.name.is_empty()
-            && !model.name.starts_with('.')
-            && model
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
-        if !name_ok {
-            return Err(problem(
-                "name",
-                format!(
-                    "must be letters, digits, `_`, `-` or `.`, not starting with `.` (it names \
-                     the results directory; got {:?})",
-                    model.name
-                ),
-            ));
-        }
-        if model.seeds == 0 {
-            return Err(problem("seeds", "must be >= 1"));
-        }
-        if model.seeds > 10_000_000 {
-            return Err(problem("seeds", "must be <= 10000000"));
-        }
-        if model.first_seed.checked_add(model.seeds - 1).is_none() {
-            return Err(problem(
-                "first_seed",
-                "the last seed, first_seed + seeds - 1, does not fit in 64 bits",
-            ));
-        }
-        let listed: &[String] = model.controllers.as_deref().unwrap_or(&[]);
-        if model.controllers.as_ref().is_some_and(Vec::is_empty) {
-            return Err(problem(
-                "controllers",
-                "must not be empty (leave it out to run every controller)",
-            ));
-        }
-        for (i, name) in listed.iter().enumerate() {
-            if listed[..i].contains(name) {
-                return Err(problem(
-                    format!("controllers[{i}]"),
-                    format!("`{name}` is listed twice"),
-                ));
-            }
-        }
-        let controllers = crate::sim::engine::select_controllers(&base, listed).map_err(|e| {
-            problem(
-                "controllers",
-                e.replace("--controller ", "")
-                    .replace(&format!("{}: ", base.file.name), ""),
-            )
-        })?;
-        let duration = base.timing.time(base.timing.steps);
-        let within = model.success.within_deg.unwrap_or(10.0);
-        if within != 5.0 && within != 10.0 {
-            return Err(problem(
-                "success.within_deg",
-                format!("must be 5 or 10 (the bands the metrics keep; got {within})"),
-            ));
-        }
-        let by_s = model.success.by_s.unwrap_or(duration);
-        if !(0.0..=duration).contains(&by_s) {
-            return Err(problem(
-                "success.by_s",
-                format!("must be in [0, duration_s = {duration}] (got {by_s})"),
-            ));
-        }
-        let success = SuccessCriterion {
-            within_deg: within,
-            by_s,
-        };
-
-        // The sweeps.
-        let base_noise = base.file.noise.attitude;
-        let kinds: Vec<AttitudeNoiseKind> = match model.noise.as_ref().and_then(|n| n.kind.clone())
-        {
-            Some(OneOrMany::One(k)) => vec![k],
-            Some(OneOrMany::Many(v)) if v.is_empty() => {
-                return Err(problem("noise.kind", "must not be empty"));
-            }
-            Some(OneOrMany::Many(v)) => v,
-            None => vec![base_noise.map_or(AttitudeNoiseKind::None, |a| a.kind)],
-        };
-        let levels: Vec<Option<f64>> = match model.noise.as_ref().and_then(|n| n.level.as_ref()) {
-            Some(v) => {
-                let v = v.values("noise.level")?;
-                for (i, x) in v.iter().enumerate() {
-                    if *x < 0.0 {
-                        return Err(problem(
-                            format!("noise.level[{i}]"),
-                            format!("must be >= 0 (got {x})"),
-                        ));
-                    }
-                }
-                v.into_iter().map(Some).collect()
-            }
-            None => vec![None],
-        };
-        if levels.iter().any(|l| l.is_some_and(|x| x > 1.0))
-            && kinds.contains(&AttitudeNoiseKind::Adversarial)
-        {
-            return Err(problem("noise.level", "an adversarial alpha must be <= 1"));
-        }
-        let deltas: Vec<Option<f64>> = match &model.delta {
-            Some(v) => {
-                let v = v.values("delta")?;
-                for (i, x) in v.iter().enumerate() {
-                    if *x < 0.0 {
-                        return Err(problem(
-                            format!("delta[{i}]"),
-                            format!("must be >= 0 (got {x})"),
-                        ));
-                    }
-                }
-                if !controllers
-                    .iter()
-                    .any(|&c| base.controllers[c].kind.has_delta())
-                {
-                    return Err(problem(
-                        "delta",
-                        "none of the campaign's controllers has a delta",
-                    ));
-                }
-                v.into_iter().map(Some).collect()
-            }
-            None => vec![None],
-        };
-        let (attitude, yaws) = match &model.initial_attitude {
-            None => (AttitudeDraw::Scenario, vec![None]),
-            Some(a) => {
-                let only = |present: bool, key: &str| {
-                    if present {
-                        Err(problem(
-                            format!("initial_attitude.{key}"),
-                            "not a parameter of this kind",
-                        ))
-                    } else {
-                        Ok(())
-                    }
-                };
-                match a.kind {
-                    InitialAttitudeKind::Uniform => {
-                        only(a.min_error_deg.is_some(), "min_error_deg")?;
-                        only(a.max_error_deg.is_some(), "max_error_deg")?;
-                        only(a.yaw_error_deg.is_some(), "yaw_error_deg")?;
-                        (AttitudeDraw::Uniform, vec![None])
-                    }
-                    InitialAttitudeKind::ErrorBand => {
-                        only(a.yaw_error_deg.is_some(), "yaw_error_deg")?;
-                        let get = |key: &str, v: Option<f64>| -> Result<f64, Problem> {
-                            let field = format!("initial_attitude.{key}");
-                            let x = v.ok_or_else(|| problem(&field, "missing"))?;
-                            if !(0.0..=360.0).contains(&x) {
-                                return Err(problem(
-                                    &field,
-                                    format!("must be in [0, 360] deg (got {x})"),
-                                ));
-                            }
-                            Ok(x)
-                        };
-                        let min = get("min_error_deg", a.min_error_deg)?;
-                        let max = get("max_error_deg", a.max_error_deg)?;
-                        if min > max {
-                            return Err(problem(
-                                "initial_attitude.max_error_deg",
-                                format!("must be >= min_error_deg = {min} (got {max})"),
-                            ));
-                        }
-                        (
-                            AttitudeDraw::Band {
-                                min: min.to_radians(),
-                                max: max.to_radians(),
-                            },
-                            vec![None],
-                        )
-                    }
-                    InitialAttitudeKind::YawGrid => {
-                        only(a.min_error_deg.is_some(), "min_error_deg")?;
-                        only(a.max_error_deg.is_some(), "max_error_deg")?;
-                        let v = a
-                            .yaw_error_deg
-                            .as_ref()
-                            .ok_or_else(|| problem("initial_attitude.yaw_error_deg", "missing"))?
-                            .values("initial_attitude.yaw_error_deg")?;
-                        (AttitudeDraw::YawGrid, v.into_iter().map(Some).collect())
-                    }
-                }
-            }
-        };
-        let rates: Vec<Option<f64>> = match &model.initial_rate {
-            Some(r) => {
-                let v = r.norm_rad_s.values("initial_rate.norm_rad_s")?;
-                for (i, x) in v.iter().enumerate() {
-                    if *x < 0.0 {
-                        return Err(problem(
-                            format!("initial_rate.norm_rad_s[{i}]"),
-                            format!("must be >= 0 (got {x})"),
-                        ));
-                    }
-                }
-                v.into_iter().map(Some).collect()
-            }
-            None => vec![None],
-        };
-        let axes = Axes {
-            noise_kind: kinds.len() > 1,
-            noise_level: levels.len() > 1,
-            delta: deltas.len() > 1,
-            yaw_error: yaws.len() > 1,
-            rate_norm: rates.len() > 1,
-        };
-
-        if levels.iter().any(Option::is_some) && kinds.iter().all(|k| *k == AttitudeNoiseKind::None)
-        {
-            return Err(problem("noise.level", "noise kind \"none\" takes no level"));
-        }
-        let product = [
-            kinds.len(),
-            levels.len(),
-            deltas.len(),
-            yaws.len(),
-            rates.len(),
-            controllers.len(),
-        ]
-        .iter()
-        .try_fold(1_u64, |acc, &n| acc.checked_mul(n as u64));
-        match product {
-            Some(n) if n <= MAX_GROUPS => {}
-            _ => {
-                return Err(problem(
-                    "noise, delta, initial_attitude, initial_rate",
-                    format!("the sweeps make more than {MAX_GROUPS} (controller, setting) groups"),
-                ));
-            }
-        }
-
-        // Groups: the product, applied per controller, each (controller, setting) once.
-        let mut groups: Vec<Group> = Vec::new();
-        let mut seen = std::collections::HashSet::new();
-        for &kind in &kinds {
-            for &level in &levels {
-                for &delta in &deltas {
-                    for &yaw in &yaws {
-                        for &rate in &rates {
-                            for &c in &controllers {
-                                let setup = &base.controllers[c];
-                                let mut spec = base.file.controllers[c].clone();
-                                spec.label = Some(setup.label.clone());
-                                if setup.kind.has_delta()
-                                    && let Some(d) = delta
-                                {
-                                    spec.delta = Some(d);
-                                }
-                                let mut template = base.file.clone();
-                                template.controllers = vec![spec];
-                                let noise = noise_spec(kind, level, base_noise).map_err(|r| {
-                                    problem("noise.level", format!("{}: {r}", kind.name()))
-                                })?;
-                                template.noise.attitude = noise;
-                                let validated = Scenario::from_file_model(template.clone())
-                                    .map_err(|e| {
-                                        problem("scenario", format!("a setting is invalid: {}", e))
-                                    })?;
-                                // the values in force, as the validated scenario has them
-                                let (noise_kind, noise_level) = match validated.sensors.attitude {
-                                    AttitudeNoise::None => (noise.map(|n| n.kind), None),
-                                    AttitudeNoise::Uniform { sigma } => {
-                                        (Some(AttitudeNoiseKind::Uniform), Some(sigma))
-                                    }
-                                    AttitudeNoise::Gaussian { sigma } => {
-                                        (Some(AttitudeNoiseKind::Gaussian), Some(sigma))
-                                    }
-                                    AttitudeNoise::Adversarial { alpha, .. } => {
-                                        (Some(AttitudeNoiseKind::Adversarial), Some(alpha))
-                                    }
-                                };
-                                let applied = Setting {
-                                    noise_kind,
-                                    noise_level,
-                                    delta: validated.controllers[0].delta(),
-                                    yaw_error_deg: yaw,
-                                    rate_norm_rad_s: rate,
-                                };
-                                if seen.insert((c, applied.key())) {
-                                    groups.push(Group {
-                                        controller: setup.label.clone(),
-                                        kind: setup.kind,
-                                        setting: applied,
-                                        template,
-                                    });
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        let runs = (groups.len() as u64).saturating_mul(model.seeds);
-        if runs > MAX_RUNS {
-            return Err(problem(
-                "seeds",
-                format!(
-                    "{} groups x {} seeds = {runs} runs: at most {MAX_RUNS} per campaign (their \
-                     rows are kept in memory, about 0.5 kB each); split it with first_seed",
-                    groups.len(),
-                    model.seeds
-                ),
-            ));
-        }
-        let mut inline = model.clone();
-        inline.scenario = ScenarioRef::Inline(Box::new(base.file.clone()));
-        inline.overrides = toml::Table::new();
-        let text = toml::to_string(&inline)
-            .map_err(|e| problem("scenario", format!("cannot be written back as TOML: {e}")))?;
+        check_name(&model.name)?;
+        check_seeds(model.seeds, model.first_seed)?;
+        let controllers = selected_controllers(model.controllers.as_deref(), &base)?;
+        let success = success_criterion(&model.success, &base)?;
+        let (sweeps, attitude) = Sweeps::from_file(&model, &base, &controllers)?;
+        let groups = sweeps.groups(&base, &controllers)?;
+        check_run_count(groups.len(), model.seeds)?;
+        let text = self_contained_text(&model, &base)?;
         Ok(Self {
             file: model,
             base,
             scenario_source,
             groups,
-            axes,
+            axes: sweeps.axes(),
             success,
             origin: file.to_string(),
             attitude,
@@ -443,6 +101,176 @@ impl Campaign {
     }
 }
 
+/// The campaign's scenario and where it came from (`the/path.toml`, `bundled:NAME` or
+/// `inline`): a named one is looked up in `dir`, then among the bundled ones.
+fn resolve_scenario(
+    scenario: &ScenarioRef,
+    file: &str,
+    dir: Option<&Path>,
+) -> Result<(Scenario, String), ScenarioError> {
+    match scenario {
+        ScenarioRef::Inline(s) => Ok((
+            Scenario::from_file_model((**s).clone()).map_err(|e| in_campaign(file, e))?,
+            "inline".to_string(),
+        )),
+        ScenarioRef::Named(name) => {
+            let local = dir.map(|d| d.join(name)).filter(|p| p.is_file());
+            if let Some(p) = local {
+                Ok((Scenario::load(&p)?, p.display().to_string()))
+            } else if let Some(found) = bundled::scenario(name) {
+                found
+            } else {
+                Err(invalid(file)(problem(
+                    "scenario",
+                    format!(
+                        "`{name}`: no such file{} and no bundled scenario of that name",
+                        dir.map(|d| format!(" in {}", d.display()))
+                            .unwrap_or_default()
+                    ),
+                )))
+            }
+        }
+    }
+}
+
+/// The scenario with the campaign's `[overrides]` applied (errors name `overrides.PATH`).
+fn apply_overrides(
+    scenario: Scenario,
+    overrides: &toml::Table,
+    file: &str,
+) -> Result<Scenario, ScenarioError> {
+    let mut pairs = Vec::new();
+    leaves("", overrides, &mut pairs);
+    if pairs.is_empty() {
+        return Ok(scenario);
+    }
+    scenario
+        .with_overrides(
+            pairs.iter().map(|(k, v)| (k.as_str(), v.clone())),
+            &format!("{file}: overrides"),
+        )
+        .map_err(|e| match e {
+            ScenarioError::Invalid { field, reason, .. } => {
+                invalid(file)(problem(format!("overrides.{field}"), reason))
+            }
+            other => other,
+        })
+}
+
+/// The name names the results directory: letters, digits, `_`, `-`, `.`, not starting
+/// with `.`.
+fn check_name(name: &str) -> Result<(), Problem> {
+    let name_ok = !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if !name_ok {
+        return Err(problem(
+            "name",
+            format!(
+                "must be letters, digits, `_`, `-` or `.`, not starting with `.` (it names \
+                 the results directory; got {name:?})"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// 1 to 10 000 000 seeds, the last one within 64 bits.
+fn check_seeds(seeds: u64, first_seed: u64) -> Result<(), Problem> {
+    if seeds == 0 {
+        return Err(problem("seeds", "must be >= 1"));
+    }
+    if seeds > 10_000_000 {
+        return Err(problem("seeds", "must be <= 10000000"));
+    }
+    if first_seed.checked_add(seeds - 1).is_none() {
+        return Err(problem(
+            "first_seed",
+            "the last seed, first_seed + seeds - 1, does not fit in 64 bits",
+        ));
+    }
+    Ok(())
+}
+
+/// The indices of the controllers `listed` (all of the scenario's when `None`), each
+/// listed once.
+fn selected_controllers(listed: Option<&[String]>, base: &Scenario) -> Result<Vec<usize>, Problem> {
+    if listed.is_some_and(<[String]>::is_empty) {
+        return Err(problem(
+            "controllers",
+            "must not be empty (leave it out to run every controller)",
+        ));
+    }
+    let listed = listed.unwrap_or(&[]);
+    for (i, name) in listed.iter().enumerate() {
+        if listed[..i].contains(name) {
+            return Err(problem(
+                format!("controllers[{i}]"),
+                format!("`{name}` is listed twice"),
+            ));
+        }
+    }
+    crate::sim::engine::select_controllers(base, listed).map_err(|e| {
+        problem(
+            "controllers",
+            e.replace("--controller ", "")
+                .replace(&format!("{}: ", base.file.name), ""),
+        )
+    })
+}
+
+/// `[success]` with its defaults: the 10 deg band (or 5) from the end of the scenario (or
+/// `by_s`, within it).
+fn success_criterion(spec: &SuccessSpec, base: &Scenario) -> Result<SuccessCriterion, Problem> {
+    let duration = base.timing.time(base.timing.steps);
+    let within = spec.within_deg.unwrap_or(10.0);
+    if within != 5.0 && within != 10.0 {
+        return Err(problem(
+            "success.within_deg",
+            format!("must be 5 or 10 (the bands the metrics keep; got {within})"),
+        ));
+    }
+    let by_s = spec.by_s.unwrap_or(duration);
+    if !(0.0..=duration).contains(&by_s) {
+        return Err(problem(
+            "success.by_s",
+            format!("must be in [0, duration_s = {duration}] (got {by_s})"),
+        ));
+    }
+    Ok(SuccessCriterion {
+        within_deg: within,
+        by_s,
+    })
+}
+
+/// At most [`MAX_RUNS`] runs: groups times seeds.
+fn check_run_count(groups: usize, seeds: u64) -> Result<(), Problem> {
+    let runs = (groups as u64).saturating_mul(seeds);
+    if runs > MAX_RUNS {
+        return Err(problem(
+            "seeds",
+            format!(
+                "{groups} groups x {seeds} seeds = {runs} runs: at most {MAX_RUNS} per campaign \
+                 (their rows are kept in memory, about 0.5 kB each); split it with first_seed",
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The campaign as a self-contained file ([`Campaign::to_toml`]): the scenario inline,
+/// overrides applied.
+fn self_contained_text(model: &CampaignFile, base: &Scenario) -> Result<String, Problem> {
+    let mut inline = model.clone();
+    inline.scenario = ScenarioRef::Inline(Box::new(base.file.clone()));
+    inline.overrides = toml::Table::new();
+    toml::to_string(&inline)
+        .map_err(|e| problem("scenario", format!("cannot be written back as TOML: {e}")))
+}
+
+/// A scenario error inside an inline `[scenario]`: its field under `scenario.`.
 fn in_campaign(file: &str, e: ScenarioError) -> ScenarioError {
     match e {
         ScenarioError::Invalid { field, reason, .. } => ScenarioError::Invalid {

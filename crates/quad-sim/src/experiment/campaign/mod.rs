@@ -58,6 +58,7 @@
 mod columns;
 mod draws;
 mod file;
+mod groups;
 mod load;
 mod run;
 mod stats;
@@ -72,9 +73,10 @@ pub use file::{
     CampaignFile, InitialAttitudeKind, InitialAttitudeSpec, InitialRateSpec, NoiseSweepSpec,
     OneOrMany, RangeSpec, ScenarioRef, SuccessSpec, ValuesSpec,
 };
+pub use groups::{Group, Setting};
 pub use run::{CampaignError, RunRow, merge};
 pub use stats::{GroupSummary, quantile};
-pub use sweeps::{Axes, Group, Setting};
+pub use sweeps::Axes;
 
 use crate::experiment::bundled;
 use crate::scenario::{Scenario, ScenarioError};

@@ -2,7 +2,7 @@
 
 use super::Campaign;
 use super::draws::representative_angle;
-use super::sweeps::Setting;
+use super::groups::Setting;
 use crate::ExitStatus;
 use crate::scenario::{ControllerKind, ScenarioError};
 use crate::sim::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};

@@ -1,7 +1,8 @@
 //! Statistics per group.
 
+use super::groups::{Group, Setting};
 use super::run::RunRow;
-use super::sweeps::{Axes, Group, Setting};
+use super::sweeps::Axes;
 use super::{Campaign, LONG_WAY_RISE_DEG, SuccessCriterion};
 use crate::scenario::ControllerKind;
 use serde::Serialize;

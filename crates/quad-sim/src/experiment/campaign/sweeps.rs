@@ -1,93 +1,16 @@
-//! The sweeps: the setting of each group, its identity and its description, the swept axes
-//! and the noise of a setting.
+//! The sweeps: the values each swept parameter takes, their Cartesian product (the
+//! settings asked for) and the groups it makes, each (controller, setting in force) once.
 
-use crate::scenario::{AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, ScenarioFile};
-use serde::{Deserialize, Serialize};
-
-/// The parameters of one group as applied to its controller: the attitude noise kind and
-/// level and the `delta` in force (swept or the scenario's; `None`: no noise level for this
-/// kind, no `delta` for this law), and the swept yaw error and rate norm (`None`: not
-/// swept).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Setting {
-    /// Attitude noise kind in force.
-    pub noise_kind: Option<AttitudeNoiseKind>,
-    /// Its level: `sigma` (uniform, gaussian) or `alpha` (adversarial).
-    pub noise_level: Option<f64>,
-    /// The controller's `delta` in force (laws that have one).
-    pub delta: Option<f64>,
-    /// `yaw_grid`: the initial yaw error \[deg\].
-    pub yaw_error_deg: Option<f64>,
-    /// Swept `|omega(0)|` [rad/s].
-    pub rate_norm_rad_s: Option<f64>,
-}
-
-/// One controller under one setting; every group runs every seed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Group {
-    /// The controller's label.
-    pub controller: String,
-    /// Its law.
-    pub kind: ControllerKind,
-    /// The setting.
-    pub setting: Setting,
-    /// The one-controller scenario file of this group (seed and initial state per run).
-    pub(super) template: ScenarioFile,
-}
-
-impl Setting {
-    /// A hashable identity (bit patterns of the values).
-    pub(super) fn key(&self) -> [Option<u64>; 5] {
-        [
-            self.noise_kind.map(|k| k as u64),
-            self.noise_level.map(f64::to_bits),
-            self.delta.map(f64::to_bits),
-            self.yaw_error_deg.map(f64::to_bits),
-            self.rate_norm_rad_s.map(f64::to_bits),
-        ]
-    }
-}
-
-impl Group {
-    /// The swept values of this group, e.g. `sigma 0.05, delta 0.3` (`axes` says which are
-    /// swept; empty when nothing is).
-    pub fn describe(&self, axes: &Axes) -> String {
-        let s = &self.setting;
-        let mut parts = Vec::new();
-        if axes.noise_kind {
-            parts.push(
-                s.noise_kind
-                    .map_or("none".to_string(), |k| k.name().to_string()),
-            );
-        }
-        if axes.noise_level
-            && let (Some(k), Some(x)) = (s.noise_kind, s.noise_level)
-        {
-            let name = if k == AttitudeNoiseKind::Adversarial {
-                "alpha"
-            } else {
-                "sigma"
-            };
-            parts.push(format!("{name} {x}"));
-        }
-        if axes.delta
-            && let Some(d) = s.delta
-        {
-            parts.push(format!("delta {d}"));
-        }
-        if axes.yaw_error
-            && let Some(y) = s.yaw_error_deg
-        {
-            parts.push(format!("yaw error {y} deg"));
-        }
-        if axes.rate_norm
-            && let Some(r) = s.rate_norm_rad_s
-        {
-            parts.push(format!("|omega0| {r} rad/s"));
-        }
-        parts.join(", ")
-    }
-}
+use super::draws::AttitudeDraw;
+use super::file::{
+    CampaignFile, InitialAttitudeKind, InitialAttitudeSpec, InitialRateSpec, NoiseSweepSpec,
+    OneOrMany, ValuesSpec,
+};
+use super::groups::Group;
+use super::{MAX_GROUPS, Problem, problem};
+use crate::scenario::{AttitudeNoiseKind, AttitudeNoiseSpec, Scenario};
+use serde::Serialize;
+use std::collections::HashSet;
 
 /// Which parameters a campaign sweeps (more than one value).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -104,43 +27,280 @@ pub struct Axes {
     pub rate_norm: bool,
 }
 
-pub(super) fn noise_spec(
-    kind: AttitudeNoiseKind,
-    level: Option<f64>,
-    base: Option<AttitudeNoiseSpec>,
-) -> Result<Option<AttitudeNoiseSpec>, String> {
-    let same = base.filter(|b| b.kind == kind);
-    let delay_s = base.and_then(|b| b.delay_s);
-    Ok(Some(match kind {
-        AttitudeNoiseKind::None => {
-            if base.is_none() && level.is_none() {
-                return Ok(None);
-            }
-            AttitudeNoiseSpec {
-                kind,
-                sigma: None,
-                alpha: None,
-                lambda_s: None,
-                delay_s,
+/// The values of every sweep, in sweep order; a parameter the file leaves to the scenario
+/// takes the one value `None`.
+#[derive(Debug, Clone)]
+pub(super) struct Sweeps {
+    kinds: Vec<AttitudeNoiseKind>,
+    levels: Vec<Option<f64>>,
+    deltas: Vec<Option<f64>>,
+    yaws: Vec<Option<f64>>,
+    rates: Vec<Option<f64>>,
+    /// The scenario's `[noise.attitude]`, which a setting's noise starts from.
+    base_noise: Option<AttitudeNoiseSpec>,
+}
+
+/// One point of the sweeps' product: the values asked for (a [`super::Setting`] has the
+/// values in force).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Point {
+    /// Attitude noise kind.
+    pub kind: AttitudeNoiseKind,
+    /// Its level (`None`: the scenario's).
+    pub level: Option<f64>,
+    /// `delta` (`None`: the scenario's).
+    pub delta: Option<f64>,
+    /// `yaw_grid`: the initial yaw error \[deg\].
+    pub yaw: Option<f64>,
+    /// `|omega(0)|` [rad/s].
+    pub rate: Option<f64>,
+}
+
+impl Sweeps {
+    /// The sweeps of `model` on `base` for the selected `controllers`, and how the initial
+    /// attitude is drawn; checked in the file's order, then the product's size.
+    pub(super) fn from_file(
+        model: &CampaignFile,
+        base: &Scenario,
+        controllers: &[usize],
+    ) -> Result<(Self, AttitudeDraw), Problem> {
+        let base_noise = base.file.noise.attitude;
+        let kinds = noise_kinds(model.noise.as_ref(), base_noise)?;
+        let levels = noise_levels(model.noise.as_ref(), &kinds)?;
+        let deltas = deltas(model.delta.as_ref(), base, controllers)?;
+        let (attitude, yaws) = initial_attitude(model.initial_attitude.as_ref())?;
+        let rates = rate_norms(model.initial_rate.as_ref())?;
+        let sweeps = Self {
+            kinds,
+            levels,
+            deltas,
+            yaws,
+            rates,
+            base_noise,
+        };
+        sweeps.check(controllers.len())?;
+        Ok((sweeps, attitude))
+    }
+
+    /// Which parameters take more than one value.
+    pub(super) fn axes(&self) -> Axes {
+        Axes {
+            noise_kind: self.kinds.len() > 1,
+            noise_level: self.levels.len() > 1,
+            delta: self.deltas.len() > 1,
+            yaw_error: self.yaws.len() > 1,
+            rate_norm: self.rates.len() > 1,
+        }
+    }
+
+    /// A level needs a noise kind that takes one, and the product at most [`MAX_GROUPS`]
+    /// groups.
+    fn check(&self, controllers: usize) -> Result<(), Problem> {
+        if self.levels.iter().any(Option::is_some)
+            && self.kinds.iter().all(|k| *k == AttitudeNoiseKind::None)
+        {
+            return Err(problem("noise.level", "noise kind \"none\" takes no level"));
+        }
+        let product = [
+            self.kinds.len(),
+            self.levels.len(),
+            self.deltas.len(),
+            self.yaws.len(),
+            self.rates.len(),
+            controllers,
+        ]
+        .iter()
+        .try_fold(1_u64, |acc, &n| acc.checked_mul(n as u64));
+        match product {
+            Some(n) if n <= MAX_GROUPS => Ok(()),
+            _ => Err(problem(
+                "noise, delta, initial_attitude, initial_rate",
+                format!("the sweeps make more than {MAX_GROUPS} (controller, setting) groups"),
+            )),
+        }
+    }
+
+    /// The Cartesian product in sweep order: noise kind, noise level, delta, yaw error,
+    /// rate norm, the last varying fastest.
+    fn points(&self) -> Vec<Point> {
+        let mut out = Vec::new();
+        for &kind in &self.kinds {
+            for &level in &self.levels {
+                for &delta in &self.deltas {
+                    for &yaw in &self.yaws {
+                        for &rate in &self.rates {
+                            out.push(Point {
+                                kind,
+                                level,
+                                delta,
+                                yaw,
+                                rate,
+                            });
+                        }
+                    }
+                }
             }
         }
-        AttitudeNoiseKind::Uniform | AttitudeNoiseKind::Gaussian => AttitudeNoiseSpec {
-            kind,
-            sigma: Some(
-                level
-                    .or(same.and_then(|b| b.sigma))
-                    .ok_or("give noise.level (the sigma)")?,
-            ),
-            alpha: None,
-            lambda_s: None,
-            delay_s,
-        },
-        AttitudeNoiseKind::Adversarial => AttitudeNoiseSpec {
-            kind,
-            sigma: None,
-            alpha: level.or(same.and_then(|b| b.alpha)),
-            lambda_s: same.and_then(|b| b.lambda_s),
-            delay_s,
-        },
-    }))
+        out
+    }
+
+    /// The groups: every point applied to every controller (in the given order within a
+    /// point), each (controller, setting in force) once, in first-seen order. A point
+    /// whose value does not apply to a controller (a `delta` for the baseline) gives the
+    /// same setting as its neighbours and is run once.
+    pub(super) fn groups(
+        &self,
+        base: &Scenario,
+        controllers: &[usize],
+    ) -> Result<Vec<Group>, Problem> {
+        let mut groups: Vec<Group> = Vec::new();
+        let mut seen = HashSet::new();
+        for point in self.points() {
+            for &c in controllers {
+                let group = Group::new(base, c, point, self.base_noise)?;
+                if seen.insert((c, group.setting.key())) {
+                    groups.push(group);
+                }
+            }
+        }
+        Ok(groups)
+    }
+}
+
+/// `noise.kind`: the listed kinds, default the scenario's (`none` without noise).
+fn noise_kinds(
+    noise: Option<&NoiseSweepSpec>,
+    base_noise: Option<AttitudeNoiseSpec>,
+) -> Result<Vec<AttitudeNoiseKind>, Problem> {
+    match noise.and_then(|n| n.kind.clone()) {
+        Some(OneOrMany::One(k)) => Ok(vec![k]),
+        Some(OneOrMany::Many(v)) if v.is_empty() => Err(problem("noise.kind", "must not be empty")),
+        Some(OneOrMany::Many(v)) => Ok(v),
+        None => Ok(vec![base_noise.map_or(AttitudeNoiseKind::None, |a| a.kind)]),
+    }
+}
+
+/// `noise.level`: values >= 0, at most 1 when a kind is adversarial (an alpha).
+fn noise_levels(
+    noise: Option<&NoiseSweepSpec>,
+    kinds: &[AttitudeNoiseKind],
+) -> Result<Vec<Option<f64>>, Problem> {
+    let levels = optional_sweep(noise.and_then(|n| n.level.as_ref()), "noise.level")?;
+    if levels.iter().any(|l| l.is_some_and(|x| x > 1.0))
+        && kinds.contains(&AttitudeNoiseKind::Adversarial)
+    {
+        return Err(problem("noise.level", "an adversarial alpha must be <= 1"));
+    }
+    Ok(levels)
+}
+
+/// `delta`: values >= 0, for a campaign with at least one controller that has a delta.
+fn deltas(
+    delta: Option<&ValuesSpec>,
+    base: &Scenario,
+    controllers: &[usize],
+) -> Result<Vec<Option<f64>>, Problem> {
+    let deltas = optional_sweep(delta, "delta")?;
+    if delta.is_some()
+        && !controllers
+            .iter()
+            .any(|&c| base.controllers[c].kind.has_delta())
+    {
+        return Err(problem(
+            "delta",
+            "none of the campaign's controllers has a delta",
+        ));
+    }
+    Ok(deltas)
+}
+
+/// `initial_rate.norm_rad_s`: values >= 0.
+fn rate_norms(rate: Option<&InitialRateSpec>) -> Result<Vec<Option<f64>>, Problem> {
+    optional_sweep(rate.map(|r| &r.norm_rad_s), "initial_rate.norm_rad_s")
+}
+
+/// The values of a sweep of non-negative numbers, `[None]` when it is not given.
+fn optional_sweep(spec: Option<&ValuesSpec>, field: &str) -> Result<Vec<Option<f64>>, Problem> {
+    let Some(spec) = spec else {
+        return Ok(vec![None]);
+    };
+    let v = spec.values(field)?;
+    for (i, x) in v.iter().enumerate() {
+        if *x < 0.0 {
+            return Err(problem(
+                format!("{field}[{i}]"),
+                format!("must be >= 0 (got {x})"),
+            ));
+        }
+    }
+    Ok(v.into_iter().map(Some).collect())
+}
+
+/// `[initial_attitude]`: how the initial attitude is drawn, and the yaw errors swept
+/// (`[None]` unless `yaw_grid`); each kind takes only its own keys.
+fn initial_attitude(
+    spec: Option<&InitialAttitudeSpec>,
+) -> Result<(AttitudeDraw, Vec<Option<f64>>), Problem> {
+    let Some(a) = spec else {
+        return Ok((AttitudeDraw::Scenario, vec![None]));
+    };
+    let only = |present: bool, key: &str| {
+        if present {
+            Err(problem(
+                format!("initial_attitude.{key}"),
+                "not a parameter of this kind",
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    match a.kind {
+        InitialAttitudeKind::Uniform => {
+            only(a.min_error_deg.is_some(), "min_error_deg")?;
+            only(a.max_error_deg.is_some(), "max_error_deg")?;
+            only(a.yaw_error_deg.is_some(), "yaw_error_deg")?;
+            Ok((AttitudeDraw::Uniform, vec![None]))
+        }
+        InitialAttitudeKind::ErrorBand => {
+            only(a.yaw_error_deg.is_some(), "yaw_error_deg")?;
+            Ok((error_band(a)?, vec![None]))
+        }
+        InitialAttitudeKind::YawGrid => {
+            only(a.min_error_deg.is_some(), "min_error_deg")?;
+            only(a.max_error_deg.is_some(), "max_error_deg")?;
+            let v = a
+                .yaw_error_deg
+                .as_ref()
+                .ok_or_else(|| problem("initial_attitude.yaw_error_deg", "missing"))?
+                .values("initial_attitude.yaw_error_deg")?;
+            Ok((AttitudeDraw::YawGrid, v.into_iter().map(Some).collect()))
+        }
+    }
+}
+
+/// `error_band`: `min_error_deg <= max_error_deg`, both in [0, 360] deg.
+fn error_band(a: &InitialAttitudeSpec) -> Result<AttitudeDraw, Problem> {
+    let get = |key: &str, v: Option<f64>| -> Result<f64, Problem> {
+        let field = format!("initial_attitude.{key}");
+        let x = v.ok_or_else(|| problem(&field, "missing"))?;
+        if !(0.0..=360.0).contains(&x) {
+            return Err(problem(
+                &field,
+                format!("must be in [0, 360] deg (got {x})"),
+            ));
+        }
+        Ok(x)
+    };
+    let min = get("min_error_deg", a.min_error_deg)?;
+    let max = get("max_error_deg", a.max_error_deg)?;
+    if min > max {
+        return Err(problem(
+            "initial_attitude.max_error_deg",
+            format!("must be >= min_error_deg = {min} (got {max})"),
+        ));
+    }
+    Ok(AttitudeDraw::Band {
+        min: min.to_radians(),
+        max: max.to_radians(),
+    })
 }
