@@ -1,5 +1,6 @@
 //! The results as tables: one row per run, one row per group.
 
+use super::groups::Setting;
 use super::run::RunRow;
 use super::stats::GroupSummary;
 use crate::sim::metrics::{MetricValue, Metrics};
@@ -30,50 +31,25 @@ pub struct Column {
 /// its `--json` name (per-axis metrics split into `_roll`, `_pitch`, `_yaw`; undefined
 /// values NaN). What the CLI writes to CSV and Parquet and Python returns.
 pub fn columns(rows: &[RunRow]) -> Vec<Column> {
-    let mut out = Vec::new();
-    let mut push = |name: &str, values: ColumnValues| {
-        out.push(Column {
-            name: name.to_string(),
-            values,
-        });
-    };
-    let u = |f: &dyn Fn(&RunRow) -> u64| ColumnValues::U64(rows.iter().map(f).collect());
-    let x = |f: &dyn Fn(&RunRow) -> f64| ColumnValues::F64(rows.iter().map(f).collect());
-    let s = |f: &dyn Fn(&RunRow) -> String| ColumnValues::Str(rows.iter().map(f).collect());
-    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    push("run", u(&|r| r.run));
-    push("group", u(&|r| u64::from(r.group)));
-    push("seed", u(&|r| r.seed));
-    push("controller", s(&|r| r.controller.clone()));
-    push("kind", s(&|r| r.kind.name().to_string()));
-    push(
-        "noise_kind",
-        s(&|r| {
-            r.setting
-                .noise_kind
-                .map_or("none", |k| k.name())
-                .to_string()
-        }),
-    );
-    push("noise_level", x(&|r| opt(r.setting.noise_level)));
-    push("delta", x(&|r| opt(r.setting.delta)));
-    push("yaw_error_deg", x(&|r| opt(r.setting.yaw_error_deg)));
-    push("rate_norm_rad_s", x(&|r| opt(r.setting.rate_norm_rad_s)));
+    let mut t = Table::new(rows);
+    t.u64("run", |r| r.run);
+    t.u64("group", |r| u64::from(r.group));
+    t.u64("seed", |r| r.seed);
+    t.str("controller", |r| r.controller.clone());
+    t.str("kind", |r| r.kind.name().to_string());
+    t.setting(|r| &r.setting);
     for (i, c) in ["w", "x", "y", "z"].iter().enumerate() {
-        push(&format!("initial_q_e_{c}"), x(&|r| r.initial_q_e[i]));
+        t.f64(&format!("initial_q_e_{c}"), |r| r.initial_q_e[i]);
     }
-    push("initial_error_deg", x(&|r| r.initial_error_deg));
+    t.f64("initial_error_deg", |r| r.initial_error_deg);
     for (i, c) in ["x", "y", "z"].iter().enumerate() {
-        push(
-            &format!("initial_rate_{c}_rad_s"),
-            x(&|r| r.initial_rate_rad_s[i]),
-        );
+        t.f64(&format!("initial_rate_{c}_rad_s"), |r| {
+            r.initial_rate_rad_s[i]
+        });
     }
-    push("status", s(&|r| r.status.clone()));
-    out.push(Column {
-        name: "success".into(),
-        values: ColumnValues::Bool(rows.iter().map(|r| r.success).collect()),
-    });
+    t.str("status", |r| r.status.clone());
+    t.bool("success", |r| r.success);
+    let mut out = t.columns;
     out.extend(metric_columns(
         &rows.iter().map(|r| &r.metrics).collect::<Vec<_>>(),
     ));
@@ -124,68 +100,100 @@ pub const FAILED_SEEDS_LISTED: usize = 20;
 /// first [`FAILED_SEEDS_LISTED`] seeds, space-separated). What the CLI writes to
 /// `summary.csv` and Python returns.
 pub fn summary_columns(summaries: &[GroupSummary]) -> Vec<Column> {
-    let mut out = Vec::new();
-    let mut push = |name: &str, values: ColumnValues| {
-        out.push(Column {
+    let mut t = Table::new(summaries);
+    t.u64("group", |g| g.group as u64);
+    t.str("controller", |g| g.controller.clone());
+    t.str("kind", |g| g.kind.name().to_string());
+    t.setting(|g| &g.setting);
+    t.str("describe", |g| g.describe.clone());
+    t.u64("runs", |g| g.runs);
+    t.u64("successes", |g| g.successes);
+    t.f64("success_rate", |g| g.success_rate);
+    t.f64("settle_median_s", |g| g.settle_median_s);
+    t.f64("settle_p95_s", |g| g.settle_p95_s);
+    t.f64("settle_max_s", |g| g.settle_max_s);
+    t.f64("final_err_max_deg", |g| g.final_err_max_deg);
+    t.u64("worst_run", |g| g.worst_run);
+    t.u64("worst_seed", |g| g.worst_seed);
+    t.f64("jumps_mean", |g| g.jumps_mean);
+    t.f64("jumps_median", |g| g.jumps_median);
+    t.u64("jumps_max", |g| u64::from(g.jumps_max));
+    t.f64("jumped_share", |g| g.jumped_share);
+    t.f64("sign_changes_median", |g| g.sign_changes_median);
+    t.f64("total_variation_median", |g| g.total_variation_median);
+    t.f64("effort_median", |g| g.effort_median);
+    t.f64("unwinding_median_deg", |g| g.unwinding_median_deg);
+    t.f64("unwinding_p95_deg", |g| g.unwinding_p95_deg);
+    t.f64("unwinding_max_deg", |g| g.unwinding_max_deg);
+    t.f64("error_rise_median_deg", |g| g.error_rise_median_deg);
+    t.f64("error_rise_p95_deg", |g| g.error_rise_p95_deg);
+    t.f64("long_way_share", |g| g.long_way_share);
+    t.u64("failed_runs", |g| g.failed.len() as u64);
+    t.str("failed_seeds", failed_seeds);
+    t.columns
+}
+
+/// The first [`FAILED_SEEDS_LISTED`] failed seeds of a group, space-separated.
+fn failed_seeds(g: &GroupSummary) -> String {
+    g.failed
+        .iter()
+        .take(FAILED_SEEDS_LISTED)
+        .map(|(_, seed)| seed.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A table built column by column, each column one value per row of `rows`.
+struct Table<'a, R> {
+    rows: &'a [R],
+    columns: Vec<Column>,
+}
+
+impl<'a, R> Table<'a, R> {
+    fn new(rows: &'a [R]) -> Self {
+        Self {
+            rows,
+            columns: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, name: &str, values: ColumnValues) {
+        self.columns.push(Column {
             name: name.to_string(),
             values,
         });
-    };
-    let s = summaries;
-    let u = |f: &dyn Fn(&GroupSummary) -> u64| ColumnValues::U64(s.iter().map(f).collect());
-    let x = |f: &dyn Fn(&GroupSummary) -> f64| ColumnValues::F64(s.iter().map(f).collect());
-    let t = |f: &dyn Fn(&GroupSummary) -> String| ColumnValues::Str(s.iter().map(f).collect());
-    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    push("group", u(&|g| g.group as u64));
-    push("controller", t(&|g| g.controller.clone()));
-    push("kind", t(&|g| g.kind.name().to_string()));
-    push(
-        "noise_kind",
-        t(&|g| {
-            g.setting
-                .noise_kind
-                .map_or("none", |k| k.name())
-                .to_string()
-        }),
-    );
-    push("noise_level", x(&|g| opt(g.setting.noise_level)));
-    push("delta", x(&|g| opt(g.setting.delta)));
-    push("yaw_error_deg", x(&|g| opt(g.setting.yaw_error_deg)));
-    push("rate_norm_rad_s", x(&|g| opt(g.setting.rate_norm_rad_s)));
-    push("describe", t(&|g| g.describe.clone()));
-    push("runs", u(&|g| g.runs));
-    push("successes", u(&|g| g.successes));
-    push("success_rate", x(&|g| g.success_rate));
-    push("settle_median_s", x(&|g| g.settle_median_s));
-    push("settle_p95_s", x(&|g| g.settle_p95_s));
-    push("settle_max_s", x(&|g| g.settle_max_s));
-    push("final_err_max_deg", x(&|g| g.final_err_max_deg));
-    push("worst_run", u(&|g| g.worst_run));
-    push("worst_seed", u(&|g| g.worst_seed));
-    push("jumps_mean", x(&|g| g.jumps_mean));
-    push("jumps_median", x(&|g| g.jumps_median));
-    push("jumps_max", u(&|g| u64::from(g.jumps_max)));
-    push("jumped_share", x(&|g| g.jumped_share));
-    push("sign_changes_median", x(&|g| g.sign_changes_median));
-    push("total_variation_median", x(&|g| g.total_variation_median));
-    push("effort_median", x(&|g| g.effort_median));
-    push("unwinding_median_deg", x(&|g| g.unwinding_median_deg));
-    push("unwinding_p95_deg", x(&|g| g.unwinding_p95_deg));
-    push("unwinding_max_deg", x(&|g| g.unwinding_max_deg));
-    push("error_rise_median_deg", x(&|g| g.error_rise_median_deg));
-    push("error_rise_p95_deg", x(&|g| g.error_rise_p95_deg));
-    push("long_way_share", x(&|g| g.long_way_share));
-    push("failed_runs", u(&|g| g.failed.len() as u64));
-    push(
-        "failed_seeds",
-        t(&|g| {
-            g.failed
-                .iter()
-                .take(FAILED_SEEDS_LISTED)
-                .map(|(_, seed)| seed.to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
-        }),
-    );
-    out
+    }
+
+    fn u64(&mut self, name: &str, f: impl Fn(&R) -> u64) {
+        let values = ColumnValues::U64(self.rows.iter().map(f).collect());
+        self.push(name, values);
+    }
+
+    fn f64(&mut self, name: &str, f: impl Fn(&R) -> f64) {
+        let values = ColumnValues::F64(self.rows.iter().map(f).collect());
+        self.push(name, values);
+    }
+
+    fn bool(&mut self, name: &str, f: impl Fn(&R) -> bool) {
+        let values = ColumnValues::Bool(self.rows.iter().map(f).collect());
+        self.push(name, values);
+    }
+
+    fn str(&mut self, name: &str, f: impl Fn(&R) -> String) {
+        let values = ColumnValues::Str(self.rows.iter().map(f).collect());
+        self.push(name, values);
+    }
+
+    /// The setting's columns: `noise_kind` (`none` without noise), `noise_level`,
+    /// `delta`, `yaw_error_deg`, `rate_norm_rad_s` (NaN where not in force).
+    fn setting(&mut self, f: impl Fn(&R) -> &Setting) {
+        let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        self.str("noise_kind", |r| {
+            f(r).noise_kind.map_or("none", |k| k.name()).to_string()
+        });
+        self.f64("noise_level", |r| opt(f(r).noise_level));
+        self.f64("delta", |r| opt(f(r).delta));
+        self.f64("yaw_error_deg", |r| opt(f(r).yaw_error_deg));
+        self.f64("rate_norm_rad_s", |r| opt(f(r).rate_norm_rad_s));
+    }
 }

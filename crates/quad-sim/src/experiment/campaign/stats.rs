@@ -109,6 +109,7 @@ pub fn quantile(v: &mut [f64], q: f64) -> f64 {
     }
 }
 
+/// The statistics of group `index` (`g`) from its rows.
 fn summarize_group(
     index: usize,
     g: &Group,
@@ -116,56 +117,42 @@ fn summarize_group(
     success: &SuccessCriterion,
     rows: &[&RunRow],
 ) -> GroupSummary {
-    let col = |f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> { rows.iter().map(|r| f(r)).collect() };
-    let mut settle = col(&|r| success.settle_time(&r.metrics).unwrap_or(f64::INFINITY));
-    let mut unwinding = col(&|r| r.metrics.unwinding_deg);
-    let mut rise = col(&|r| r.metrics.error_rise_deg);
-    let mut jumps = col(&|r| f64::from(r.metrics.jumps));
-    let mut signs = col(&|r| {
+    let mut settle = column(rows, |r| {
+        success.settle_time(&r.metrics).unwrap_or(f64::INFINITY)
+    });
+    let mut unwinding = column(rows, |r| r.metrics.unwinding_deg);
+    let mut rise = column(rows, |r| r.metrics.error_rise_deg);
+    let mut jumps = column(rows, |r| f64::from(r.metrics.jumps));
+    let mut signs = column(rows, |r| {
         r.metrics
             .moment_sign_changes
             .iter()
             .map(|&x| f64::from(x))
             .sum()
     });
-    let mut variation = col(&|r| r.metrics.moment_total_variation.iter().sum());
-    let mut effort = col(&|r| r.metrics.effort);
-    let worst = rows.iter().copied().fold(None::<&RunRow>, |w, r| match w {
-        Some(w) if w.metrics.final_att_err_deg >= r.metrics.final_att_err_deg => Some(w),
-        _ => Some(r),
-    });
-    let n = rows.len() as u64;
+    let mut variation = column(rows, |r| r.metrics.moment_total_variation.iter().sum());
+    let mut effort = column(rows, |r| r.metrics.effort);
+    let worst = worst_run(rows);
     let successes = rows.iter().filter(|r| r.success).count() as u64;
-    let share = |k: u64| {
-        if n == 0 {
-            f64::NAN
-        } else {
-            k as f64 / n as f64
-        }
-    };
     GroupSummary {
         group: index,
         controller: g.controller.clone(),
         kind: g.kind,
         setting: g.setting,
         describe: g.describe(axes),
-        runs: n,
+        runs: rows.len() as u64,
         successes,
-        success_rate: share(successes),
+        success_rate: share(rows, |r| r.success),
         settle_median_s: quantile(&mut settle, 0.5),
         settle_p95_s: quantile(&mut settle, 0.95),
         settle_max_s: quantile(&mut settle, 1.0),
         final_err_max_deg: worst.map_or(f64::NAN, |w| w.metrics.final_att_err_deg),
         worst_run: worst.map_or(0, |w| w.run),
         worst_seed: worst.map_or(0, |w| w.seed),
-        jumps_mean: if n == 0 {
-            f64::NAN
-        } else {
-            jumps.iter().sum::<f64>() / n as f64
-        },
+        jumps_mean: mean(&jumps),
         jumps_median: quantile(&mut jumps, 0.5),
         jumps_max: rows.iter().map(|r| r.metrics.jumps).max().unwrap_or(0),
-        jumped_share: share(rows.iter().filter(|r| r.metrics.jumps > 0).count() as u64),
+        jumped_share: share(rows, |r| r.metrics.jumps > 0),
         sign_changes_median: quantile(&mut signs, 0.5),
         total_variation_median: quantile(&mut variation, 0.5),
         effort_median: quantile(&mut effort, 0.5),
@@ -174,15 +161,44 @@ fn summarize_group(
         unwinding_max_deg: quantile(&mut unwinding, 1.0),
         error_rise_median_deg: quantile(&mut rise, 0.5),
         error_rise_p95_deg: quantile(&mut rise, 0.95),
-        long_way_share: share(
-            rows.iter()
-                .filter(|r| r.metrics.error_rise_deg > LONG_WAY_RISE_DEG)
-                .count() as u64,
-        ),
+        long_way_share: share(rows, |r| r.metrics.error_rise_deg > LONG_WAY_RISE_DEG),
         failed: rows
             .iter()
             .filter(|r| !r.success)
             .map(|r| (r.run, r.seed))
             .collect(),
     }
+}
+
+/// One value per row.
+fn column(rows: &[&RunRow], f: impl Fn(&RunRow) -> f64) -> Vec<f64> {
+    rows.iter().map(|r| f(r)).collect()
+}
+
+/// The share of `rows` for which `pred` holds (NaN for no rows).
+fn share(rows: &[&RunRow], pred: impl Fn(&RunRow) -> bool) -> f64 {
+    let k = rows.iter().filter(|r| pred(r)).count() as u64;
+    let n = rows.len() as u64;
+    if n == 0 {
+        f64::NAN
+    } else {
+        k as f64 / n as f64
+    }
+}
+
+/// The mean of `v` (NaN for no values).
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// The run with the largest final attitude error (the first of equals).
+fn worst_run<'a>(rows: &[&'a RunRow]) -> Option<&'a RunRow> {
+    rows.iter().copied().fold(None::<&RunRow>, |w, r| match w {
+        Some(w) if w.metrics.final_att_err_deg >= r.metrics.final_att_err_deg => Some(w),
+        _ => Some(r),
+    })
 }
