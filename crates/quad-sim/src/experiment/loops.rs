@@ -105,7 +105,7 @@
 //!   Python and in the plots.
 
 use crate::model::plant::{Command, Plant};
-use crate::scenario::{ControllerConfig, ControllerKind, Scenario};
+use crate::scenario::{ControllerConfig, ControllerKind, ControllerSetup, Scenario};
 use crate::sim::engine::adapt;
 use hybrid_core::nalgebra::{Complex, DMatrix, DVector, Matrix3, Schur, Vector3};
 use std::f64::consts::PI;
@@ -323,25 +323,78 @@ pub struct StepResponse {
 #[derive(Debug, Clone, PartialEq)]
 enum Law {
     /// Attitude P -> rate PID.
-    Cascade {
-        kp: Vector3<f64>,
-        p: Vector3<f64>,
-        i: Vector3<f64>,
-        d: Vector3<f64>,
-        ff: Vector3<f64>,
-        /// Attitude law every this many rate ticks.
-        divider: u64,
-    },
+    Cascade(CascadeLaw),
     /// The attitude law alone, a rate command on attitude ticks (kinematic plant).
     AttitudeOnly { kp: Vector3<f64> },
     /// `u = S (-(K_eps eps + K_omega omega + K_i I_e))`, `I_e <- I_e + T eps`.
-    Torque {
-        k_eps: Matrix3<f64>,
-        k_omega: Matrix3<f64>,
-        k_i: Option<Matrix3<f64>>,
-        /// The engine's map from the law's output to the plant input.
-        scale: Matrix3<f64>,
-    },
+    Torque(TorqueLaw),
+}
+
+/// Attitude P -> rate PID, per axis.
+#[derive(Debug, Clone, PartialEq)]
+struct CascadeLaw {
+    kp: Vector3<f64>,
+    p: Vector3<f64>,
+    i: Vector3<f64>,
+    d: Vector3<f64>,
+    ff: Vector3<f64>,
+    /// Attitude law every this many rate ticks.
+    divider: u64,
+}
+
+/// `u = S (-(K_eps eps + K_omega omega + K_i I_e))`, `I_e <- I_e + T eps`.
+#[derive(Debug, Clone, PartialEq)]
+struct TorqueLaw {
+    k_eps: Matrix3<f64>,
+    k_omega: Matrix3<f64>,
+    k_i: Option<Matrix3<f64>>,
+    /// The engine's map from the law's output to the plant input.
+    scale: Matrix3<f64>,
+}
+
+impl Law {
+    /// The linearized law of `setup` on `plant` (on the kinematic plant, cascades only).
+    fn of(setup: &ControllerSetup, plant: &Plant) -> Result<Self, LoopError> {
+        let kinematic = matches!(plant, Plant::Kinematic);
+        Ok(match &setup.config {
+            ControllerConfig::Cascade(c) if kinematic => Law::AttitudeOnly {
+                kp: linear_attitude_gain(&c.attitude),
+            },
+            ControllerConfig::Cascade(c) => Law::Cascade(CascadeLaw {
+                kp: linear_attitude_gain(&c.attitude),
+                p: c.rate.gain_p,
+                i: c.rate.gain_i,
+                d: c.rate.gain_d,
+                ff: c.rate.gain_ff,
+                divider: u64::from(c.attitude_divider),
+            }),
+            _ if kinematic => {
+                return Err(LoopError::Unsupported {
+                    label: setup.label.clone(),
+                    kind: setup.kind.name(),
+                });
+            }
+            ControllerConfig::Mayhew(c) => Law::Torque(TorqueLaw {
+                k_eps: Matrix3::identity() * c.c,
+                k_omega: c.k_omega,
+                k_i: None,
+                scale: engine_scale(plant),
+            }),
+            ControllerConfig::HybridPidLike(c) => Law::Torque(TorqueLaw {
+                k_eps: c.inertia * c.c_i + Matrix3::identity() * c.c_p,
+                k_omega: c.c_d,
+                k_i: Some(c.c_d * c.c_i),
+                scale: engine_scale(plant),
+            }),
+            ControllerConfig::AntxHybridPid(c) => Law::Torque(TorqueLaw {
+                k_eps: Matrix3::from_diagonal(&c.inertia.component_mul(&c.c_i).add_scalar(c.c_p)),
+                k_omega: Matrix3::from_diagonal(&c.c_d),
+                k_i: Some(Matrix3::from_diagonal(&c.c_i.component_mul(&c.c_d))),
+                // The ANT-X law outputs normalized moments: the engine passes them through.
+                scale: Matrix3::identity(),
+            }),
+        })
+    }
 }
 
 /// Where the loop is broken.
@@ -396,6 +449,84 @@ impl Alloc {
     fn three(&mut self) -> Ix3 {
         [self.one(0), self.one(1), self.one(2)]
     }
+}
+
+impl Layout {
+    /// Every state of the model, allocated in this order: the plant's (`theta`, `omega`,
+    /// the actuator's), the applied command and its delay line, the attitude sensor's delay
+    /// line (`attitude_delay` steps), the held attitude sample, then the law's own; at most
+    /// [`MAX_LOOP_STATES`].
+    fn new(cp: &ContinuousPlant, attitude_delay: usize, law: &Law) -> Result<Self, LoopError> {
+        let mut al = Alloc {
+            axis_of: Vec::new(),
+        };
+        let theta = al.three();
+        let omega = cp.has_omega.then(|| al.three());
+        let act = cp.has_act.then(|| al.three());
+        let u_app = al.three();
+        let u_delay = (0..cp.input_delay).map(|_| al.three()).collect();
+        let th_delay = (0..attitude_delay).map(|_| al.three()).collect();
+        let theta_s = al.three();
+        let (rate_sp, integ, alpha, i_e) = match law {
+            Law::Cascade(c) => {
+                let rate_sp = Some(al.three());
+                let integ = [0, 1, 2].map(|a| (c.i[a] > 0.0).then(|| al.one(a)));
+                let alpha = [0, 1, 2].map(|a| (c.d[a] > 0.0).then(|| (al.one(a), al.one(a))));
+                (rate_sp, integ, alpha, None)
+            }
+            Law::AttitudeOnly { .. } => (None, [None; 3], [None; 3], None),
+            Law::Torque(t) => (None, [None; 3], [None; 3], t.k_i.map(|_| al.three())),
+        };
+        if al.axis_of.len() > MAX_LOOP_STATES {
+            return Err(LoopError::TooLarge {
+                states: al.axis_of.len(),
+                max: MAX_LOOP_STATES,
+            });
+        }
+        Ok(Self {
+            n: al.axis_of.len(),
+            theta,
+            omega,
+            act,
+            u_app,
+            u_delay,
+            th_delay,
+            theta_s,
+            rate_sp,
+            integ,
+            alpha,
+            i_e,
+            axis_of: al.axis_of,
+        })
+    }
+
+    /// The plant's states in the order of the plant's matrices: `theta`, `omega`, actuator.
+    fn plant_states(&self) -> Vec<usize> {
+        let mut plant_ix: Vec<usize> = self.theta.to_vec();
+        if let Some(o) = self.omega {
+            plant_ix.extend(o);
+        }
+        if let Some(a) = self.act {
+            plant_ix.extend(a);
+        }
+        plant_ix
+    }
+}
+
+/// What the controller sees at a rate tick.
+struct RateTick {
+    /// The rate tick's index.
+    n: u64,
+    /// The rate-loop period \[s\].
+    rdt: f64,
+    /// The gyro sample (the injected signal on a broken rate axis).
+    gyro: Vector3<f64>,
+    /// The held attitude sample.
+    theta_s: Vector3<f64>,
+    /// The angular-acceleration estimate.
+    alpha: Vector3<f64>,
+    /// Whether the rate loop is broken (the attitude path frozen).
+    rate_break: bool,
 }
 
 /// The linearized sampled-data loop of one controller on the scenario's plant.
@@ -534,82 +665,11 @@ impl Model {
             .controllers
             .get(index)
             .ok_or(LoopError::NoController(index))?;
-        let unsupported = || LoopError::Unsupported {
-            label: setup.label.clone(),
-            kind: setup.kind.name(),
-        };
         let plant = &scenario.plant;
         let timing = &scenario.timing;
-        let kinematic = matches!(plant, Plant::Kinematic);
-        let law = match &setup.config {
-            ControllerConfig::Cascade(c) if kinematic => Law::AttitudeOnly {
-                kp: linear_attitude_gain(&c.attitude),
-            },
-            ControllerConfig::Cascade(c) => Law::Cascade {
-                kp: linear_attitude_gain(&c.attitude),
-                p: c.rate.gain_p,
-                i: c.rate.gain_i,
-                d: c.rate.gain_d,
-                ff: c.rate.gain_ff,
-                divider: u64::from(c.attitude_divider),
-            },
-            _ if kinematic => return Err(unsupported()),
-            ControllerConfig::Mayhew(c) => Law::Torque {
-                k_eps: Matrix3::identity() * c.c,
-                k_omega: c.k_omega,
-                k_i: None,
-                scale: engine_scale(plant),
-            },
-            ControllerConfig::HybridPidLike(c) => Law::Torque {
-                k_eps: c.inertia * c.c_i + Matrix3::identity() * c.c_p,
-                k_omega: c.c_d,
-                k_i: Some(c.c_d * c.c_i),
-                scale: engine_scale(plant),
-            },
-            ControllerConfig::AntxHybridPid(c) => Law::Torque {
-                k_eps: Matrix3::from_diagonal(&c.inertia.component_mul(&c.c_i).add_scalar(c.c_p)),
-                k_omega: Matrix3::from_diagonal(&c.c_d),
-                k_i: Some(Matrix3::from_diagonal(&c.c_i.component_mul(&c.c_d))),
-                // The ANT-X law outputs normalized moments: the engine passes them through.
-                scale: Matrix3::identity(),
-            },
-        };
+        let law = Law::of(setup, plant)?;
         let cp = continuous_plant(plant);
-        let mut al = Alloc {
-            axis_of: Vec::new(),
-        };
-        let theta = al.three();
-        let omega = cp.has_omega.then(|| al.three());
-        let act = cp.has_act.then(|| al.three());
-        let u_app = al.three();
-        let u_delay = (0..cp.input_delay).map(|_| al.three()).collect();
-        let th_delay = (0..scenario.sensors.attitude_delay_steps)
-            .map(|_| al.three())
-            .collect();
-        let theta_s = al.three();
-        let (rate_sp, integ, alpha, i_e) = match &law {
-            Law::Cascade { i, d, .. } => {
-                let rate_sp = Some(al.three());
-                let integ = [0, 1, 2].map(|a| (i[a] > 0.0).then(|| al.one(a)));
-                let alpha = [0, 1, 2].map(|a| (d[a] > 0.0).then(|| (al.one(a), al.one(a))));
-                (rate_sp, integ, alpha, None)
-            }
-            Law::AttitudeOnly { .. } => (None, [None; 3], [None; 3], None),
-            Law::Torque { k_i, .. } => (None, [None; 3], [None; 3], k_i.map(|_| al.three())),
-        };
-        if al.axis_of.len() > MAX_LOOP_STATES {
-            return Err(LoopError::TooLarge {
-                states: al.axis_of.len(),
-                max: MAX_LOOP_STATES,
-            });
-        }
-        let mut plant_ix: Vec<usize> = theta.to_vec();
-        if let Some(o) = omega {
-            plant_ix.extend(o);
-        }
-        if let Some(a) = act {
-            plant_ix.extend(a);
-        }
+        let layout = Layout::new(&cp, scenario.sensors.attitude_delay_steps, &law)?;
         let dt = timing.dt();
         let (ad, bd) = zoh(&cp.a, &cp.b, dt);
         let rate_dt = timing.rate_dt();
@@ -619,25 +679,10 @@ impl Model {
         } else {
             1.0
         };
-        let layout = Layout {
-            n: al.axis_of.len(),
-            theta,
-            omega,
-            act,
-            u_app,
-            u_delay,
-            th_delay,
-            theta_s,
-            rate_sp,
-            integ,
-            alpha,
-            i_e,
-            axis_of: al.axis_of,
-        };
         Ok(Self {
+            plant_ix: layout.plant_states(),
             layout,
             law,
-            plant_ix,
             ad,
             bd,
             dt,
@@ -654,131 +699,166 @@ impl Model {
     /// One plant step `k` of the engine, linear in `(x, w)`: the next state and the output
     /// `y` of the break (0 without one). `w` is injected at the break.
     fn step(&self, x0: &DVector<f64>, k: u64, brk: Break, w: f64) -> (DVector<f64>, f64) {
-        let l = &self.layout;
         let mut x = x0.clone();
         let mut y = 0.0;
         // 1. the attitude sensor's delay line: the truth of `delay` steps ago
-        let delayed: Vector3<f64> = match l.th_delay.last() {
-            Some(r) => Vector3::from_fn(|a, _| x0[r[a]]),
-            None => Vector3::from_fn(|a, _| x0[l.theta[a]]),
-        };
+        let delayed = self.delayed_attitude(x0);
         // 2. attitude tick: sample and hold
-        if k.is_multiple_of(self.att_div) {
-            for a in 0..3 {
-                match brk {
-                    Break::Rate(_) => {}
-                    Break::Attitude(b) if b == a => {
-                        y = delayed[a];
-                        x[l.theta_s[a]] = w;
-                    }
-                    _ => x[l.theta_s[a]] = delayed[a],
-                }
-            }
+        if k.is_multiple_of(self.att_div)
+            && let Some(v) = self.sample_attitude(&mut x, &delayed, brk, w)
+        {
+            y = v;
         }
         // 3. rate tick: gyro, angular acceleration, controller, held and delayed command
-        if k.is_multiple_of(self.rate_div) {
-            let n = k / self.rate_div;
-            let rdt = self.rate_dt();
-            let truth = |a: usize| match l.omega {
-                Some(o) => x0[o[a]],
-                // kinematic: the body turns at the applied rate command
-                None => x0[l.u_app[a]],
-            };
-            let gyro = Vector3::from_fn(|a, _| match brk {
-                Break::Rate(b) if b == a => {
-                    y = truth(a);
-                    w
-                }
-                _ => truth(a),
-            });
-            let theta_s = Vector3::from_fn(|a, _| x[l.theta_s[a]]);
-            let eps = theta_s * 0.5;
-            let mut alpha = Vector3::zeros();
-            for a in 0..3 {
-                if let Some((ia, il)) = l.alpha[a] {
-                    let raw = (gyro[a] - x0[il]) / rdt;
-                    x[ia] = x0[ia] + (raw - x0[ia]) * self.alpha_gain;
-                    x[il] = gyro[a];
-                    alpha[a] = x[ia];
-                }
-            }
-            let command: Option<Vector3<f64>> = match &self.law {
-                Law::Cascade {
-                    kp,
-                    p,
-                    i,
-                    d,
-                    ff,
-                    divider,
-                } => {
-                    let sp_ix = l.rate_sp.unwrap_or(l.u_app);
-                    if n.is_multiple_of(*divider) && !matches!(brk, Break::Rate(_)) {
-                        for a in 0..3 {
-                            x[sp_ix[a]] = -kp[a] * theta_s[a];
-                        }
-                    }
-                    let sp = Vector3::from_fn(|a, _| x[sp_ix[a]]);
-                    let e = sp - gyro;
-                    let mut u = Vector3::zeros();
-                    for a in 0..3 {
-                        let integ = l.integ[a].map_or(0.0, |ii| x0[ii]);
-                        u[a] = p[a] * e[a] + integ - d[a] * alpha[a] + ff[a] * sp[a];
-                        if let Some(ii) = l.integ[a] {
-                            x[ii] = x0[ii] + i[a] * e[a] * rdt;
-                        }
-                    }
-                    Some(u)
-                }
-                Law::AttitudeOnly { kp } => k
-                    .is_multiple_of(self.att_div)
-                    .then(|| -kp.component_mul(&theta_s)),
-                Law::Torque {
-                    k_eps,
-                    k_omega,
-                    k_i,
-                    scale,
-                } => {
-                    let integ = match (l.i_e, k_i) {
-                        (Some(ie), Some(ki)) => {
-                            let v = Vector3::from_fn(|a, _| x0[ie[a]]);
-                            for a in 0..3 {
-                                x[ie[a]] = v[a] + rdt * eps[a];
-                            }
-                            ki * v
-                        }
-                        _ => Vector3::zeros(),
-                    };
-                    Some(scale * (-(k_eps * eps + k_omega * gyro + integ)))
-                }
-            };
-            if let Some(u) = command {
-                let applied = match l.u_delay.last() {
-                    Some(r) => Vector3::from_fn(|a, _| x0[r[a]]),
-                    None => u,
-                };
-                for j in (1..l.u_delay.len()).rev() {
-                    for a in 0..3 {
-                        x[l.u_delay[j][a]] = x0[l.u_delay[j - 1][a]];
-                    }
-                }
-                if let Some(r) = l.u_delay.first() {
-                    for a in 0..3 {
-                        x[r[a]] = u[a];
-                    }
-                }
-                for a in 0..3 {
-                    x[l.u_app[a]] = applied[a];
-                }
-            }
+        if k.is_multiple_of(self.rate_div)
+            && let Some(v) = self.rate_tick(x0, &mut x, k, brk, w)
+        {
+            y = v;
         }
         // 4. the plant step with the held command
+        self.plant_step(x0, &mut x);
+        // 5. the delay line shifts (the truth of this step enters)
+        self.shift_attitude_delay(x0, &mut x);
+        (x, y)
+    }
+
+    /// The attitude the sensor hands over: the truth of `attitude_delay_steps` ago.
+    fn delayed_attitude(&self, x0: &DVector<f64>) -> Vector3<f64> {
+        let l = &self.layout;
+        match l.th_delay.last() {
+            Some(r) => Vector3::from_fn(|a, _| x0[r[a]]),
+            None => Vector3::from_fn(|a, _| x0[l.theta[a]]),
+        }
+    }
+
+    /// The held sample takes the delayed attitude (`w` on a broken attitude axis, frozen
+    /// when the rate loop is broken); the break's output, if it is an attitude break.
+    fn sample_attitude(
+        &self,
+        x: &mut DVector<f64>,
+        delayed: &Vector3<f64>,
+        brk: Break,
+        w: f64,
+    ) -> Option<f64> {
+        let l = &self.layout;
+        let mut y = None;
+        for a in 0..3 {
+            match brk {
+                Break::Rate(_) => {}
+                Break::Attitude(b) if b == a => {
+                    y = Some(delayed[a]);
+                    x[l.theta_s[a]] = w;
+                }
+                _ => x[l.theta_s[a]] = delayed[a],
+            }
+        }
+        y
+    }
+
+    /// A rate tick: the gyro, the angular-acceleration estimate, the law, the command into
+    /// the input delay line; the break's output, if it is a rate break.
+    fn rate_tick(
+        &self,
+        x0: &DVector<f64>,
+        x: &mut DVector<f64>,
+        k: u64,
+        brk: Break,
+        w: f64,
+    ) -> Option<f64> {
+        let l = &self.layout;
+        let truth = |a: usize| match l.omega {
+            Some(o) => x0[o[a]],
+            // kinematic: the body turns at the applied rate command
+            None => x0[l.u_app[a]],
+        };
+        let mut y = None;
+        let gyro = Vector3::from_fn(|a, _| match brk {
+            Break::Rate(b) if b == a => {
+                y = Some(truth(a));
+                w
+            }
+            _ => truth(a),
+        });
+        let rdt = self.rate_dt();
+        let tick = RateTick {
+            n: k / self.rate_div,
+            rdt,
+            gyro,
+            theta_s: Vector3::from_fn(|a, _| x[l.theta_s[a]]),
+            alpha: self.angular_acceleration(x0, x, &gyro, rdt),
+            rate_break: matches!(brk, Break::Rate(_)),
+        };
+        let command = match &self.law {
+            Law::Cascade(c) => Some(c.command(l, x0, x, &tick)),
+            Law::AttitudeOnly { kp } => k
+                .is_multiple_of(self.att_div)
+                .then(|| -kp.component_mul(&tick.theta_s)),
+            Law::Torque(t) => Some(t.command(l, x0, x, &tick)),
+        };
+        if let Some(u) = command {
+            self.hold_command(x0, x, &u);
+        }
+        y
+    }
+
+    /// The sensors' angular-acceleration estimate: the filtered difference of gyro samples
+    /// (axes with a D gain; 0 on the others).
+    fn angular_acceleration(
+        &self,
+        x0: &DVector<f64>,
+        x: &mut DVector<f64>,
+        gyro: &Vector3<f64>,
+        rdt: f64,
+    ) -> Vector3<f64> {
+        let mut alpha = Vector3::zeros();
+        for a in 0..3 {
+            if let Some((ia, il)) = self.layout.alpha[a] {
+                let raw = (gyro[a] - x0[il]) / rdt;
+                x[ia] = x0[ia] + (raw - x0[ia]) * self.alpha_gain;
+                x[il] = gyro[a];
+                alpha[a] = x[ia];
+            }
+        }
+        alpha
+    }
+
+    /// The command `u` enters the input delay line; the applied command is the oldest one
+    /// in it (`u` itself without a delay).
+    fn hold_command(&self, x0: &DVector<f64>, x: &mut DVector<f64>, u: &Vector3<f64>) {
+        let l = &self.layout;
+        let applied = match l.u_delay.last() {
+            Some(r) => Vector3::from_fn(|a, _| x0[r[a]]),
+            None => *u,
+        };
+        for j in (1..l.u_delay.len()).rev() {
+            for a in 0..3 {
+                x[l.u_delay[j][a]] = x0[l.u_delay[j - 1][a]];
+            }
+        }
+        if let Some(r) = l.u_delay.first() {
+            for a in 0..3 {
+                x[r[a]] = u[a];
+            }
+        }
+        for a in 0..3 {
+            x[l.u_app[a]] = applied[a];
+        }
+    }
+
+    /// The plant advances one step (exact ZOH) with the held command.
+    fn plant_step(&self, x0: &DVector<f64>, x: &mut DVector<f64>) {
+        let l = &self.layout;
         let u_app = DVector::from_fn(3, |a, _| x[l.u_app[a]]);
         let p = DVector::from_fn(self.plant_ix.len(), |r, _| x0[self.plant_ix[r]]);
         let p_next = &self.ad * p + &self.bd * u_app;
         for (r, &ix) in self.plant_ix.iter().enumerate() {
             x[ix] = p_next[r];
         }
-        // 5. the delay line shifts (the truth of this step enters)
+    }
+
+    /// The attitude sensor's delay line shifts; the truth of this step enters it.
+    fn shift_attitude_delay(&self, x0: &DVector<f64>, x: &mut DVector<f64>) {
+        let l = &self.layout;
         for j in (1..l.th_delay.len()).rev() {
             for a in 0..3 {
                 x[l.th_delay[j][a]] = x0[l.th_delay[j - 1][a]];
@@ -789,7 +869,6 @@ impl Model {
                 x[r[a]] = x0[l.theta[a]];
             }
         }
-        (x, y)
     }
 
     /// The matrices of one step: `x' = A x + B w`, `y = C x + D w`.
@@ -831,6 +910,60 @@ impl Model {
             }
         }
         x
+    }
+}
+
+impl CascadeLaw {
+    /// On every `divider`-th rate tick (unless the rate loop is broken) the rate setpoint
+    /// `-kp theta_s`, held; the rate PID's command, its integrator stepped.
+    fn command(
+        &self,
+        l: &Layout,
+        x0: &DVector<f64>,
+        x: &mut DVector<f64>,
+        tick: &RateTick,
+    ) -> Vector3<f64> {
+        let sp_ix = l.rate_sp.unwrap_or(l.u_app);
+        if tick.n.is_multiple_of(self.divider) && !tick.rate_break {
+            for a in 0..3 {
+                x[sp_ix[a]] = -self.kp[a] * tick.theta_s[a];
+            }
+        }
+        let sp = Vector3::from_fn(|a, _| x[sp_ix[a]]);
+        let e = sp - tick.gyro;
+        let mut u = Vector3::zeros();
+        for a in 0..3 {
+            let integ = l.integ[a].map_or(0.0, |ii| x0[ii]);
+            u[a] = self.p[a] * e[a] + integ - self.d[a] * tick.alpha[a] + self.ff[a] * sp[a];
+            if let Some(ii) = l.integ[a] {
+                x[ii] = x0[ii] + self.i[a] * e[a] * tick.rdt;
+            }
+        }
+        u
+    }
+}
+
+impl TorqueLaw {
+    /// The torque law's command, mapped to the plant input; the integral of `eps` stepped.
+    fn command(
+        &self,
+        l: &Layout,
+        x0: &DVector<f64>,
+        x: &mut DVector<f64>,
+        tick: &RateTick,
+    ) -> Vector3<f64> {
+        let eps = tick.theta_s * 0.5;
+        let integ = match (l.i_e, self.k_i) {
+            (Some(ie), Some(ki)) => {
+                let v = Vector3::from_fn(|a, _| x0[ie[a]]);
+                for a in 0..3 {
+                    x[ie[a]] = v[a] + tick.rdt * eps[a];
+                }
+                ki * v
+            }
+            _ => Vector3::zeros(),
+        };
+        self.scale * (-(self.k_eps * eps + self.k_omega * tick.gyro + integ))
     }
 }
 
