@@ -54,6 +54,12 @@
 //! gives run `id` as a plain one-controller scenario: run alone (`hybrid run`), it gives the
 //! same metrics, bit for bit (same build, same platform: the draws and the simulation use
 //! the platform's `sin`, `cos`, `exp` and `ln`), which is how a failed run is replayed.
+//!
+//! **Code.** In reading order: the campaign file as written (`file`), its validation
+//! (`load`: the scenario, the overrides, the file's own fields), the sweeps expanded into
+//! settings (`sweeps`) and groups (`groups`), the per-seed draws and run `id` as a scenario
+//! (`draws`), running and merging shards (`run`), the statistics per group (`stats`) and the
+//! tables (`columns`). Everything public is re-exported here.
 
 mod columns;
 mod draws;
