@@ -10,11 +10,12 @@
 //! in TOML (not JSON: TOML keeps NaN and infinities, which diverged runs may have).
 
 use crate::ScenarioError;
+use crate::convert::{optional_whole, type_name, whole};
 use crate::sim::{Scenario, scenario_error, toml_value};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quad_sim::bundled;
 use quad_sim::campaign::{self as qc, CampaignError, ColumnValues, RunRow};
 use std::ops::{ControlFlow, Range};
@@ -29,38 +30,6 @@ use std::time::Duration;
 const POLL: Duration = Duration::from_millis(100);
 
 // ------------------------------------------------------------------ arguments
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "object".to_string())
-}
-
-/// A whole number `>= min` named `name`: `TypeError` if not an int, `ValueError` if out of
-/// range.
-fn whole(obj: &Bound<'_, PyAny>, name: &str, min: u64) -> PyResult<u64> {
-    let not_int =
-        || PyTypeError::new_err(format!("{name}: expected an int, got {}", type_name(obj)));
-    if obj.is_instance_of::<PyBool>() {
-        return Err(not_int());
-    }
-    let v: i128 = obj.extract().map_err(|_| not_int())?;
-    if v < i128::from(min) {
-        return Err(PyValueError::new_err(format!(
-            "{name}: must be >= {min} (got {v})"
-        )));
-    }
-    u64::try_from(v).map_err(|_| PyValueError::new_err(format!("{name}: too large (got {v})")))
-}
-
-fn optional_whole(obj: Option<&Bound<'_, PyAny>>, name: &str, min: u64) -> PyResult<Option<u64>> {
-    match obj {
-        None => Ok(None),
-        Some(o) if o.is_none() => Ok(None),
-        Some(o) => whole(o, name, min).map(Some),
-    }
-}
 
 /// The thread count: `threads` (>= 1) or one per core.
 fn thread_count(threads: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {

@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 mod campaign;
 mod controllers;
+mod convert;
 mod loops;
 mod sim;
 

@@ -486,9 +486,9 @@ class HybridTorque:
     def __new__(
         cls,
         *,
-        c: float = 1.0,
+        c: Optional[float] = 1.0,
         k_omega: Optional[_MatrixLike] = 2.0,
-        delta: float = 0.11,
+        delta: Optional[float] = 0.11,
         h0: int = 1,
         rate_hz: float = 1000.0,
     ) -> "HybridTorque":
@@ -533,8 +533,8 @@ class HybridPidLike:
         inertia_kg_m2: Optional[_MatrixLike] = [[30.0, 10.0, 5.0], [10.0, 20.0, 3.0], [5.0, 3.0, 15.0]],
         c_i: Optional[_MatrixLike] = 0.1,
         c_d: Optional[_MatrixLike] = 15.0,
-        c_p: float = 25.0,
-        delta: float = 0.11,
+        c_p: Optional[float] = 25.0,
+        delta: Optional[float] = 0.11,
         h0: int = 1,
         rate_hz: float = 1000.0,
     ) -> "HybridPidLike":
@@ -584,9 +584,9 @@ class AntxHybridPid:
         inertia_kg_m2: Optional[_MatrixLike] = (0.00307, 0.00307, 0.00239),
         c_i: Optional[_MatrixLike] = (18.0, 18.0, 0.003),
         c_d: Optional[_MatrixLike] = (0.1, 0.1, 0.2),
-        c_p: float = 0.008,
-        delta: float = 0.11,
-        anti_windup: bool = True,
+        c_p: Optional[float] = 0.008,
+        delta: Optional[float] = 0.11,
+        anti_windup: Optional[bool] = True,
         h0: int = 1,
         rate_hz: float = 1000.0,
     ) -> "AntxHybridPid":
