@@ -13,7 +13,7 @@ use crate::ScenarioError;
 use crate::convert::{optional_whole, type_name, whole};
 use crate::sim::{Scenario, scenario_error, toml_value};
 use numpy::PyArray1;
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quad_sim::bundled;
@@ -386,7 +386,8 @@ impl Campaign {
 
     /// Run every run on `threads` threads (default: one per core) with the GIL released,
     /// keeping the metrics; the rows do not depend on `threads`. `progress`: show a
-    /// progress bar (tqdm if installed, else a line on stderr). Ctrl-C stops the campaign
+    /// progress bar (drawn by `hybrid_attitude._progress`: tqdm if installed, else a line
+    /// on stderr). Ctrl-C stops the campaign
     /// within a run or so and raises `KeyboardInterrupt`.
     #[pyo3(signature = (*, threads = None, progress = false))]
     fn run(
@@ -456,95 +457,90 @@ pub fn bundled_campaigns() -> PyResult<Vec<(String, String)>> {
 
 // ------------------------------------------------------------------ running
 
-/// A progress display: tqdm when importable, else one line on stderr rewritten in place.
+/// The progress display, in the Python package (`hybrid_attitude._progress.Progress`: tqdm
+/// or a line on stderr); this side only tells it the counts.
 struct Progress {
-    tqdm: Option<Py<PyAny>>,
-    name: String,
+    display: Py<PyAny>,
     total: u64,
-    shown: u64,
 }
 
 impl Progress {
-    fn new(py: Python<'_>, name: &str, total: u64) -> PyResult<Self> {
-        let tqdm = match py.import("tqdm") {
-            Ok(m) => {
-                let kwargs = PyDict::new(py);
-                kwargs.set_item("total", total)?;
-                kwargs.set_item("desc", name)?;
-                kwargs.set_item("unit", "run")?;
-                Some(m.getattr("tqdm")?.call((), Some(&kwargs))?.unbind())
-            }
-            Err(e) if e.is_instance_of::<pyo3::exceptions::PyImportError>(py) => None,
-            Err(e) => return Err(e),
-        };
-        let p = Self {
-            tqdm,
-            name: name.to_string(),
+    fn start(py: Python<'_>, name: &str, total: u64) -> PyResult<Self> {
+        let display = py
+            .import("hybrid_attitude._progress")?
+            .getattr("Progress")?
+            .call1((name, total))?;
+        Ok(Self {
+            display: display.unbind(),
             total,
-            shown: 0,
-        };
-        if p.tqdm.is_none() {
-            p.line(py, 0, false)?;
-        }
-        Ok(p)
+        })
     }
 
-    fn line(&self, py: Python<'_>, done: u64, end: bool) -> PyResult<()> {
-        let err = py.import("sys")?.getattr("stderr")?;
-        let pct = if self.total == 0 {
-            100.0
-        } else {
-            100.0 * done as f64 / self.total as f64
-        };
-        err.call_method1(
-            "write",
-            (format!(
-                "\r{}: {done}/{} runs ({pct:.0} %){}",
-                self.name,
-                self.total,
-                if end { "\n" } else { "" }
-            ),),
-        )?;
-        err.call_method0("flush")?;
-        Ok(())
+    /// `done` runs finished (`method` "update" while running, "close" at the end).
+    fn show(&self, py: Python<'_>, method: &str, done: u64) -> PyResult<()> {
+        self.display
+            .bind(py)
+            .call_method1(method, (done, self.total))
+            .map(drop)
     }
+}
 
-    fn update(&mut self, py: Python<'_>, done: u64) -> PyResult<()> {
-        if done == self.shown {
-            return Ok(());
-        }
-        match &self.tqdm {
-            Some(bar) => {
-                bar.bind(py).call_method1("update", (done - self.shown,))?;
-            }
-            None => self.line(py, done, false)?,
-        }
-        self.shown = done;
-        Ok(())
-    }
+/// What interrupted the wait for a campaign, kept to be raised once its thread has stopped.
+#[derive(Default)]
+struct Stops {
+    /// The first pending signal (Ctrl-C: `KeyboardInterrupt`).
+    signal: Option<PyErr>,
+    /// The first error of the progress display (not shown further).
+    display: Option<PyErr>,
+}
 
-    fn close(&mut self, py: Python<'_>, done: u64) -> PyResult<()> {
-        match &self.tqdm {
-            Some(bar) => {
-                if done > self.shown {
-                    bar.bind(py).call_method1("update", (done - self.shown,))?;
-                }
-                bar.bind(py).call_method0("close")?;
-            }
-            None if done != self.shown => self.line(py, done, true)?,
-            None => {
-                let err = py.import("sys")?.getattr("stderr")?;
-                err.call_method1("write", ("\n",))?;
+/// Wait for the campaign thread's result on `rx`, waking up every [`POLL`] (GIL released
+/// in between) to check for signals (the first sets `stop`, which ends the campaign within a
+/// run or so) and to show the `done` count on `bar` (a display error is raised at the end).
+fn wait(
+    py: Python<'_>,
+    mut rx: mpsc::Receiver<Result<Vec<RunRow>, CampaignError>>,
+    (done, stop): (&AtomicU64, &AtomicBool),
+    bar: Option<&Progress>,
+    stops: &mut Stops,
+) -> Result<Vec<RunRow>, CampaignError> {
+    loop {
+        let (back, got) = py.detach(move || {
+            let got = rx.recv_timeout(POLL);
+            (rx, got)
+        });
+        rx = back;
+        match got {
+            Ok(r) => return r,
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(CampaignError::Threads("the campaign thread failed".into()));
             }
         }
-        self.shown = done;
-        Ok(())
+        if stops.signal.is_none()
+            && let Err(e) = py.check_signals()
+        {
+            stop.store(true, Ordering::Relaxed);
+            stops.signal = Some(e);
+        }
+        if let Some(b) = bar
+            && stops.display.is_none()
+            && let Err(e) = b.show(py, "update", done.load(Ordering::Relaxed))
+        {
+            // Ctrl-C may land in the display's Python code: it stops the campaign too.
+            if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                stop.store(true, Ordering::Relaxed);
+                stops.signal.get_or_insert(e);
+            } else {
+                stops.display = Some(e);
+            }
+        }
     }
 }
 
 /// Run `ids` of `campaign` on `threads` threads: the campaign runs on a helper thread
-/// while this one, GIL released, wakes up every [`POLL`] to check for signals (Ctrl-C stops
-/// the campaign through `on_done`) and to update the progress display.
+/// while this one waits (see [`wait`]); Ctrl-C stops the campaign through `on_done` and
+/// raises `KeyboardInterrupt`.
 fn run_range(
     py: Python<'_>,
     campaign: &qc::Campaign,
@@ -553,15 +549,12 @@ fn run_range(
     progress: bool,
 ) -> PyResult<Vec<RunRow>> {
     let total = ids.end.saturating_sub(ids.start);
-    let mut bar = if progress {
-        Some(Progress::new(py, campaign.name(), total)?)
-    } else {
-        None
-    };
+    let bar = progress
+        .then(|| Progress::start(py, campaign.name(), total))
+        .transpose()?;
     let done = AtomicU64::new(0);
     let stop = AtomicBool::new(false);
-    let mut interrupted: Option<PyErr> = None;
-    let mut display_error: Option<PyErr> = None;
+    let mut stops = Stops::default();
     let result = std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel();
         let (done, stop) = (&done, &stop);
@@ -576,44 +569,18 @@ fn run_range(
             };
             let _ = tx.send(campaign.run(ids, threads, &on_done));
         });
-        let mut rx = rx;
-        loop {
-            let (back, got) = py.detach(move || {
-                let got = rx.recv_timeout(POLL);
-                (rx, got)
-            });
-            rx = back;
-            match got {
-                Ok(r) => break r,
-                Err(mpsc::RecvTimeoutError::Timeout) => {}
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    break Err(CampaignError::Threads("the campaign thread failed".into()));
-                }
-            }
-            if interrupted.is_none()
-                && let Err(e) = py.check_signals()
-            {
-                stop.store(true, Ordering::Relaxed);
-                interrupted = Some(e);
-            }
-            if let Some(b) = bar.as_mut()
-                && display_error.is_none()
-                && let Err(e) = b.update(py, done.load(Ordering::Relaxed))
-            {
-                display_error = Some(e);
-            }
-        }
+        wait(py, rx, (done, stop), bar.as_ref(), &mut stops)
     });
-    let closed = match bar.as_mut() {
-        Some(b) => b.close(py, done.load(Ordering::Relaxed)),
+    let closed = match &bar {
+        Some(b) => b.show(py, "close", done.load(Ordering::Relaxed)),
         None => Ok(()),
     };
-    if let Some(e) = interrupted {
+    if let Some(e) = stops.signal {
         return Err(e);
     }
     let rows = result.map_err(campaign_error)?;
     closed?;
-    if let Some(e) = display_error {
+    if let Some(e) = stops.display {
         return Err(e);
     }
     Ok(rows)
