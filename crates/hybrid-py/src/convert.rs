@@ -220,28 +220,10 @@ pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<MatrixSpec> {
     Ok(MatrixSpec::Rows(rows))
 }
 
-/// `m` if every entry is finite, else a `ValueError` at the first one, `name[row][column]`.
-fn finite_matrix(name: &str, m: MatrixSpec) -> PyResult<MatrixSpec> {
-    let mat = m.matrix();
-    match (0..9)
-        .map(|k| (k / 3, k % 3))
-        .find(|&ij| !mat[ij].is_finite())
-    {
-        Some((i, j)) => Err(PyValueError::new_err(format!(
-            "{name}[{i}][{j}]: must be finite (got {})",
-            mat[(i, j)]
-        ))),
-        None => Ok(m),
-    }
-}
-
 /// An optional matrix key of a law; `None` when absent, for the registry's default.
-///
-/// A non-finite entry is refused here, naming its component (`k_omega[1][1]`), as Python
-/// always has: the registry says only `k_omega: must be finite`.
 pub fn optional_matrix(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<MatrixSpec>> {
     obj.filter(|o| !o.is_none())
-        .map(|o| finite_matrix(name, matrix(name, o)?))
+        .map(|o| matrix(name, o))
         .transpose()
 }
 
@@ -364,4 +346,10 @@ pub fn common_last<'py>(
     d.set_item("fault", fault.any())?;
     d.set_item("fault_flags", fault_flags(py, fault)?)?;
     Ok(())
+}
+
+/// An error that cannot happen unless this crate and the registry disagree: a
+/// `RuntimeError` saying so, never a panic.
+pub fn internal(what: &str) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!("internal error, please report: {what}"))
 }

@@ -94,8 +94,14 @@ pub(crate) fn vector3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Problem>
 
 pub(crate) fn spd(field: &str, m: &MatrixSpec) -> Result<Matrix3<f64>, Problem> {
     let mat = m.matrix();
-    if mat.iter().any(|x| !x.is_finite()) {
-        return Err(problem(field, "must be finite"));
+    if let Some((i, j)) = (0..9)
+        .map(|k| (k / 3, k % 3))
+        .find(|&ij| !mat[ij].is_finite())
+    {
+        return Err(problem(
+            format!("{field}[{i}][{j}]"),
+            format!("must be finite (got {})", mat[(i, j)]),
+        ));
     }
     if !hybrid_core::mayhew::is_symmetric_positive_definite(&mat) {
         return Err(problem(
@@ -106,7 +112,8 @@ pub(crate) fn spd(field: &str, m: &MatrixSpec) -> Result<Matrix3<f64>, Problem> 
     Ok(mat)
 }
 
-/// A diagonal matrix's diagonal, each entry > 0.
+/// A diagonal matrix's diagonal (its signs are the core config's to check, with the core's
+/// field names).
 pub(crate) fn diagonal(field: &str, m: &MatrixSpec) -> Result<Vector3<f64>, Problem> {
     let mat = m.matrix();
     let d = mat.diagonal();
@@ -115,9 +122,6 @@ pub(crate) fn diagonal(field: &str, m: &MatrixSpec) -> Result<Vector3<f64>, Prob
             field,
             "must be diagonal (a scalar or three numbers)",
         ));
-    }
-    for i in 0..3 {
-        positive(&format!("{field}[{i}]"), d[i])?;
     }
     Ok(d)
 }

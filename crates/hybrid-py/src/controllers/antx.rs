@@ -12,46 +12,18 @@ use hybrid_core::{Controller, LogicVar, Measurement};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::control::registry::{
-    AntxPidKeys, ControllerConfig, ControllerSpec, CoreFields, core_error,
-};
-use quad_sim::fields::{MatrixSpec, Problem};
+use quad_sim::control::registry::{AntxPidKeys, ControllerConfig, ControllerSpec};
 
-/// The core's fields of the law's diagonals, for [`core_words`] only.
-const DIAGONALS: &CoreFields = &[
-    ("antx.inertia", "inertia_kg_m2", false),
-    ("antx.c_i", "c_i", false),
-    ("antx.c_d", "c_d", false),
-];
-
-/// The registry's validation of `keys`, with one interim: the registry checks the signs of
-/// the diagonals itself, before the core, so its words lack the core's field
-/// (`c_d[1]: must be > 0 (got 0)`), which Python has always given. A problem at a diagonal's
-/// component is therefore told in the core's words when the core finds the same one
-/// (`c_d[1]: must be > 0 (got 0; `antx.c_d` in the core config)`). To go once quad-sim's
-/// `fields::diagonal` leaves the signs to the core.
-fn antx_config(keys: AntxPidKeys) -> Result<(LogicVar, AntxHybridPidConfig<f64>), Problem> {
-    let core = core_words(&keys);
+/// The registry's validation of `keys`.
+fn antx_config(keys: AntxPidKeys) -> PyResult<(LogicVar, AntxHybridPidConfig<f64>)> {
     let spec = ControllerSpec::AntxHybridPid(keys);
-    let h0 = spec.logic_var()?;
-    match spec.config(&NO_PLANT) {
-        Ok(ControllerConfig::AntxHybridPid(config)) => Ok((h0, config)),
-        Ok(_) => unreachable!("an `antx_hybrid_pid` entry validates into an ANT-X config"),
-        Err(p) => Err(core.filter(|q| q.field == p.field).unwrap_or(p)),
+    let h0 = spec.logic_var().map_err(value_error)?;
+    match spec.config(&NO_PLANT).map_err(value_error)? {
+        ControllerConfig::AntxHybridPid(config) => Ok((h0, config)),
+        _ => Err(crate::convert::internal(
+            "an `antx_hybrid_pid` entry validates into an ANT-X config",
+        )),
     }
-}
-
-/// The core's own check of the diagonals as given (the other values at their defaults).
-fn core_words(keys: &AntxPidKeys) -> Option<Problem> {
-    let d = AntxHybridPidConfig::antx();
-    let diagonal = |m: Option<MatrixSpec>, default| m.map_or(default, |m| m.matrix().diagonal());
-    let config = AntxHybridPidConfig {
-        inertia: diagonal(keys.inertia_kg_m2, d.inertia),
-        c_i: diagonal(keys.c_i, d.c_i),
-        c_d: diagonal(keys.c_d, d.c_d),
-        ..d
-    };
-    config.validate().err().map(|e| core_error(e, DIAGONALS))
 }
 
 /// The ANT-X hybrid PID (thesis 2.4.2, (2.34); hybrid-core ``AntxHybridPid``), normalized
@@ -125,8 +97,7 @@ impl PyAntxHybridPid {
             c_p,
             inertia_kg_m2: optional_matrix("inertia_kg_m2", inertia_kg_m2.as_ref())?,
             anti_windup,
-        })
-        .map_err(value_error)?;
+        })?;
         let mut inner = CoreAntxHybridPid::new(config, period(rate_hz)?)
             .map_err(|e| core_value_error(e, &[]))?;
         let mut s = inner.state();

@@ -147,7 +147,9 @@ impl PyCascade {
         };
         let (h0, config) = validate(&spec, &context)?;
         let ControllerConfig::Cascade(config) = config else {
-            unreachable!("a cascade's entry validates into a cascade config")
+            return Err(crate::convert::internal(
+                "a cascade's entry validates into a cascade config",
+            ));
         };
         let mut inner =
             CoreCascade::new(config, period(rate_hz)?).map_err(|e| core_value_error(e, &[]))?;

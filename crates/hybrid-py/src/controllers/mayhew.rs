@@ -63,7 +63,9 @@ impl PyHybridTorque {
         });
         let (h0, config) = validate(&spec, &NO_PLANT)?;
         let ControllerConfig::Mayhew(config) = config else {
-            unreachable!("a `mayhew` entry validates into a torque-law config")
+            return Err(crate::convert::internal(
+                "a `mayhew` entry validates into a torque-law config",
+            ));
         };
         let mut inner =
             HybridTorqueLaw::new(config, period(rate_hz)?).map_err(|e| core_value_error(e, &[]))?;

@@ -88,7 +88,9 @@ impl PyHybridPidLike {
         };
         let (h0, config) = validate(&spec, &context)?;
         let ControllerConfig::HybridPidLike(config) = config else {
-            unreachable!("a `hybrid_pid_like` entry validates into a PID-like config")
+            return Err(crate::convert::internal(
+                "a `hybrid_pid_like` entry validates into a PID-like config",
+            ));
         };
         let mut inner = HybridPidLikeLaw::new(config, period(rate_hz)?)
             .map_err(|e| core_value_error(e, &[]))?;
