@@ -28,7 +28,7 @@ use hybrid_benches::{attitude_inputs, bundled, desired, lit, reference_sample};
 use hybrid_core::nalgebra::Vector3;
 use hybrid_core::{
     AntxHybridPid, AntxHybridPidConfig, Cascade, CascadeConfig, Controller, FilterDiscretization,
-    HybridPidLikeConfig, HybridPidLikeLaw, HybridTorqueConfig, HybridTorqueLaw, PositionConfig,
+    HybridPidLikeConfig, HybridPidLikeLaw, MayhewConfig, MayhewLaw, PositionConfig,
     PositionController, PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real,
     ReferenceFilter, ReferenceFilterConfig, SamplePeriod, SignRule,
 };
@@ -91,7 +91,7 @@ fn steps<T: Real>(g: &mut BenchmarkGroup<'_, WallTime>) {
     let ctrl = Cascade::new(rate_only, period()).expect("config");
     bench_controller(g, "cascade_rate_only", ctrl, &meas, &sp);
 
-    let ctrl = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).expect("config");
+    let ctrl = MayhewLaw::new(MayhewConfig::thesis(), period()).expect("config");
     bench_controller(g, "mayhew", ctrl, &meas, &sp.q_wb);
 
     let reference = reference_sample::<T>();

@@ -10,9 +10,9 @@
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::quat::{antipode, error_quaternion, exp_map_step, from_euler_zyx, safe_normalize};
 use hybrid_core::{
-    AttitudeConfig, AttitudeLaw, AttitudeLawState, AttitudeSetpoint, Controller,
-    HybridTorqueConfig, HybridTorqueLaw, HybridTorqueState, LogicState, LogicVar, Measurement,
-    SamplePeriod, SignRule, mayhew::hybrid_torque,
+    AttitudeConfig, AttitudeLaw, AttitudeLawState, AttitudeSetpoint, Controller, LogicState,
+    LogicVar, MayhewConfig, MayhewLaw, MayhewState, Measurement, SamplePeriod, SignRule,
+    mayhew::hybrid_torque,
 };
 use proptest::prelude::*;
 use quad_sim::rigid_body::rk4_step;
@@ -161,11 +161,11 @@ fn sampled_torque_law_decreases_v_d_overall() {
     // turnarounds of omega, but never by more than 1e-5, and it decays overall.
     let j = mayhew_inertia();
     let j_inv = j.try_inverse().unwrap();
-    let cfg = HybridTorqueConfig::thesis();
+    let cfg = MayhewConfig::thesis();
     let v_hat = Vector3::new(3.0, -4.0, 5.0) / 50f64.sqrt();
     for h0 in [LogicVar::Pos, LogicVar::Neg] {
-        let mut law = HybridTorqueLaw::new(cfg, SamplePeriod::new(DT).unwrap()).unwrap();
-        law.reset(HybridTorqueState::new(h0));
+        let mut law = MayhewLaw::new(cfg, SamplePeriod::new(DT).unwrap()).unwrap();
+        law.reset(MayhewState::new(h0));
         let (mut q, mut w) = (UnitQuaternion::identity(), v_hat * 2.0);
         let q_d = UnitQuaternion::identity();
         let mut worst_rise: f64 = 0.0;

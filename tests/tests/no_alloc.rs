@@ -33,9 +33,9 @@ use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::{
     AntxHybridPid, AntxHybridPidConfig, AttitudeConfig, AttitudeLaw, AttitudeSetpoint, Cascade,
     CascadeConfig, Controller, FilterDiscretization, HybridPidLikeConfig, HybridPidLikeLaw,
-    HybridTorqueConfig, HybridTorqueLaw, Measurement, PositionConfig, PositionController,
-    PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real, ReferenceFilter,
-    ReferenceFilterConfig, ReferenceSample, SamplePeriod, SignRule, quat,
+    MayhewConfig, MayhewLaw, Measurement, PositionConfig, PositionController, PositionMeasurement,
+    PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real, ReferenceFilter, ReferenceFilterConfig,
+    ReferenceSample, SamplePeriod, SignRule, quat,
 };
 use quad_sim::control::registry::{
     ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
@@ -215,7 +215,7 @@ fn every_controller<T: Real>() {
         });
     }
 
-    let law = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period).unwrap();
+    let law = MayhewLaw::new(MayhewConfig::thesis(), period).unwrap();
     let law = steps(&format!("mayhew {label}"), law, |_| desired::<T>());
     assert!(
         law.state().logic.jumps > 0,

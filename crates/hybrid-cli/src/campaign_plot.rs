@@ -11,7 +11,7 @@
 //! - `delta_tradeoff`: when `delta` is swept: four panels against `delta`, chattering on top
 //!   (jumps, mean; sign changes of the command, median) and unwinding below (95th percentile
 //!   \[deg\]; share of runs that went the long way round \[%\]); controllers without a `delta`
-//!   are dashed horizontal reference lines;
+//!   are dashed horizontal lines;
 //! - `error_vs_initial`: when the initial attitude varies: success rate per 10 deg bin of
 //!   the initial error (physical angle, `min(a, 360 - a)`), curves chosen as for the CDF,
 //!   their markers spread within the bin so equal rates all show, and the runs per bin
@@ -77,8 +77,9 @@ impl Curve {
     }
 }
 
-/// A horizontal reference line (a controller without the swept parameter).
-struct Reference {
+/// A horizontal line: a controller the swept parameter does not change (the baseline, the
+/// continuous cascade).
+struct FlatLine {
     label: String,
     colour: RGBColor,
     /// One value per quantity of the figure.
@@ -95,7 +96,7 @@ struct NoiseSweep {
 /// The `delta_tradeoff` data: four quantities against `delta`.
 struct Tradeoff {
     curves: [Vec<Curve>; 4],
-    references: Vec<Reference>,
+    flat_lines: Vec<FlatLine>,
     x: Range<f64>,
 }
 
@@ -358,7 +359,7 @@ fn empirical_cdf(times: &[f64], n: usize, end: f64) -> Vec<(f64, f64)> {
 
 impl Tradeoff {
     /// Chattering and unwinding against `delta`: a curve per controller and other setting;
-    /// groups without a `delta` become reference lines.
+    /// groups without a `delta` become flat lines.
     fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
         let axes = Axes {
             delta: false,
@@ -367,7 +368,7 @@ impl Tradeoff {
         let mut keyed = Keyed::new();
         let mut curves: [Vec<Curve>; 4] = Default::default();
         let mut slots: Vec<Option<usize>> = Vec::new(); // key -> curve index
-        let mut references = Vec::new();
+        let mut flat_lines = Vec::new();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in summaries {
             let key = Setting {
@@ -377,7 +378,7 @@ impl Tradeoff {
             let i = keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
             let values = tradeoff_quantities(s);
             let Some(d) = s.setting.delta else {
-                references.push(Reference {
+                flat_lines.push(FlatLine {
                     label: format!("{} (no delta)", keyed.label(i)),
                     colour: colour(i),
                     values: values.to_vec(),
@@ -403,7 +404,7 @@ impl Tradeoff {
         }
         Self {
             curves,
-            references,
+            flat_lines,
             x: pad_range(lo, hi),
         }
     }
@@ -646,7 +647,7 @@ impl Figures {
             for (k, c) in t.curves[q].iter().enumerate() {
                 c.series(&mut panel.series, k, t.curves[q].len());
             }
-            for r in &t.references {
+            for r in &t.flat_lines {
                 if r.values[q].is_finite() {
                     panel.series.push(Series::new(
                         vec![(t.x.start, r.values[q]), (t.x.end, r.values[q])],
@@ -659,7 +660,7 @@ impl Figures {
         panels[3].y_range = Some(PERCENT);
         let mut legend: Vec<LegendEntry> = t.curves[0].iter().map(Curve::entry).collect();
         legend.extend(
-            t.references
+            t.flat_lines
                 .iter()
                 .map(|r| LegendEntry::new(r.label.clone(), r.colour, Line::Dashed)),
         );

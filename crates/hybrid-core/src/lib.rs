@@ -10,7 +10,7 @@
 //! | baseline: PX4 attitude P (sign of `canonical()`) -> PX4 rate PID -> `+-1` | [`Cascade::baseline`] | 1.4.3, (1.34) |
 //! | hybrid kinematic: the same with the hysteretic `h` | [`Cascade::hybrid`] | 2.4.1, (2.33) |
 //! | continuous: the same with `+1` (unwinds) | [`Cascade::continuous`] | 1.4.2 |
-//! | Mayhew's hybrid torque law `tau = -c h eps_e - K_omega omega` | [`HybridTorqueLaw`] | 2.2, (2.23) |
+//! | Mayhew's hybrid torque law `tau = -c h eps_e - K_omega omega` | [`MayhewLaw`] | 2.2, (2.23) |
 //! | Su's hybrid PID-like tracking law `tau = -Xi - h (J C_i + c_p I) eps_e - C_d omega_e - C_d C_i I_e` | [`HybridPidLikeLaw`] | 2.3, (2.30) |
 //! | ANT-X hybrid PID `u = -(C_d omega_e + (J C_i + c_p I) h eps_e + C_i C_d I_e)` -> `+-1` | [`AntxHybridPid`] | 2.4.2, (2.34) |
 //!
@@ -239,7 +239,7 @@ pub use cascade::{Cascade, CascadeConfig, CascadeOutput, CascadeState};
 pub use controller::Controller;
 pub use error::{ConfigError, ConfigProblem};
 pub use logic::{LogicState, LogicVar, SignRule};
-pub use mayhew::{HybridTorqueConfig, HybridTorqueLaw, HybridTorqueState, TorqueOutput};
+pub use mayhew::{MayhewConfig, MayhewLaw, MayhewOutput, MayhewState};
 pub use mixer::{MixerOutput, QuadXMixer, QuadXMixerConfig};
 pub use position::{
     PositionConfig, PositionController, PositionMeasurement, PositionOutput, PositionSetpoint,

@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 /// Gains of the hybrid torque law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct HybridTorqueConfig<T: Real> {
+pub struct MayhewConfig<T: Real> {
     /// Attitude gain `c > 0` [N m].
     pub c: T,
     /// Rate damping `K_omega`, symmetric positive-definite [N m s/rad].
@@ -29,7 +29,7 @@ pub struct HybridTorqueConfig<T: Real> {
     pub sign_rule: SignRule<T>,
 }
 
-impl<T: Real> HybridTorqueConfig<T> {
+impl<T: Real> MayhewConfig<T> {
     /// `mayhew_stabilization`: `c = 1`, `K_omega = 2 I`, `delta = 0.11`.
     pub fn thesis() -> Self {
         Self {
@@ -90,7 +90,7 @@ pub fn hybrid_torque<T: Real>(
 /// Internal state of the hybrid torque law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct HybridTorqueState<T: Real> {
+pub struct MayhewState<T: Real> {
     /// `h` and the jump counter.
     pub logic: LogicState,
     /// The last torque [N m], held on a faulty tick.
@@ -99,7 +99,7 @@ pub struct HybridTorqueState<T: Real> {
     pub q_e: UnitQuaternion<T>,
 }
 
-impl<T: Real> HybridTorqueState<T> {
+impl<T: Real> MayhewState<T> {
     /// Zero torque, identity error, the given `h`.
     pub fn new(h: LogicVar) -> Self {
         Self {
@@ -110,7 +110,7 @@ impl<T: Real> HybridTorqueState<T> {
     }
 }
 
-impl<T: Real> Default for HybridTorqueState<T> {
+impl<T: Real> Default for MayhewState<T> {
     fn default() -> Self {
         Self::new(LogicVar::Pos)
     }
@@ -119,7 +119,7 @@ impl<T: Real> Default for HybridTorqueState<T> {
 /// What one tick of the torque law gives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct TorqueOutput<T: Real> {
+pub struct MayhewOutput<T: Real> {
     /// The torque `tau` [N m], body frame.
     pub torque_b: Vector3<T>,
     /// Its attitude part `-c h eps_e` [N m].
@@ -140,28 +140,25 @@ pub struct TorqueOutput<T: Real> {
 
 /// Mayhew's hybrid torque law; see the module docs.
 #[derive(Debug, Clone)]
-pub struct HybridTorqueLaw<T: Real> {
-    config: HybridTorqueConfig<T>,
+pub struct MayhewLaw<T: Real> {
+    config: MayhewConfig<T>,
     period: SamplePeriod<T>,
-    state: HybridTorqueState<T>,
+    state: MayhewState<T>,
 }
 
-impl<T: Real> HybridTorqueLaw<T> {
+impl<T: Real> MayhewLaw<T> {
     /// Build from a validated config, stepped every `period`; starts with `h = +1`.
-    pub fn new(
-        config: HybridTorqueConfig<T>,
-        period: SamplePeriod<T>,
-    ) -> Result<Self, ConfigError> {
+    pub fn new(config: MayhewConfig<T>, period: SamplePeriod<T>) -> Result<Self, ConfigError> {
         config.validate()?;
         Ok(Self {
             config,
             period,
-            state: HybridTorqueState::default(),
+            state: MayhewState::default(),
         })
     }
 
     /// The config.
-    pub fn config(&self) -> &HybridTorqueConfig<T> {
+    pub fn config(&self) -> &MayhewConfig<T> {
         &self.config
     }
 
@@ -171,14 +168,14 @@ impl<T: Real> HybridTorqueLaw<T> {
     }
 
     /// Retune in flight: validate and keep the state.
-    pub fn set_config(&mut self, config: HybridTorqueConfig<T>) -> Result<(), ConfigError> {
+    pub fn set_config(&mut self, config: MayhewConfig<T>) -> Result<(), ConfigError> {
         config.validate()?;
         self.config = config;
         Ok(())
     }
 
-    fn hold(&self, fault: InputFault) -> TorqueOutput<T> {
-        TorqueOutput {
+    fn hold(&self, fault: InputFault) -> MayhewOutput<T> {
+        MayhewOutput {
             torque_b: self.state.torque_b,
             proportional: Vector3::zeros(),
             damping: Vector3::zeros(),
@@ -194,14 +191,14 @@ impl<T: Real> HybridTorqueLaw<T> {
     }
 }
 
-impl<T: Real> Controller<T> for HybridTorqueLaw<T> {
+impl<T: Real> Controller<T> for MayhewLaw<T> {
     type Measurement = Measurement<T>;
     /// The attitude to stabilize, `q_d`.
     type Setpoint = UnitQuaternion<T>;
-    type Output = TorqueOutput<T>;
-    type State = HybridTorqueState<T>;
+    type Output = MayhewOutput<T>;
+    type State = MayhewState<T>;
 
-    fn step(&mut self, meas: &Measurement<T>, q_d: &UnitQuaternion<T>) -> TorqueOutput<T> {
+    fn step(&mut self, meas: &Measurement<T>, q_d: &UnitQuaternion<T>) -> MayhewOutput<T> {
         let q = renormalize(&meas.q_wb);
         let q_d = renormalize(q_d);
         let fault = InputFault {
@@ -234,7 +231,7 @@ impl<T: Real> Controller<T> for HybridTorqueLaw<T> {
         }
         self.state.torque_b = torque_b;
         self.state.q_e = q_e;
-        TorqueOutput {
+        MayhewOutput {
             torque_b,
             proportional,
             damping,
@@ -246,11 +243,11 @@ impl<T: Real> Controller<T> for HybridTorqueLaw<T> {
         }
     }
 
-    fn state(&self) -> HybridTorqueState<T> {
+    fn state(&self) -> MayhewState<T> {
         self.state
     }
 
-    fn reset(&mut self, state: HybridTorqueState<T>) {
+    fn reset(&mut self, state: MayhewState<T>) {
         self.state = state;
     }
 }

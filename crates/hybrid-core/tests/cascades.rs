@@ -8,8 +8,8 @@ use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::quat::{antipode, from_euler_zyx};
 use hybrid_core::{
     AttitudeConfig, AttitudeLaw, AttitudeLawState, AttitudeSetpoint, Cascade, CascadeConfig,
-    CascadeState, ConfigProblem, Controller, HybridTorqueConfig, HybridTorqueLaw,
-    HybridTorqueState, LogicVar, Measurement, SamplePeriod, Saturation, SignRule,
+    CascadeState, ConfigProblem, Controller, LogicVar, MayhewConfig, MayhewLaw, MayhewState,
+    Measurement, SamplePeriod, Saturation, SignRule,
 };
 use proptest::prelude::*;
 
@@ -169,7 +169,7 @@ fn bad_rates_hold_the_moments() {
 
 #[test]
 fn mayhew_bad_input_holds_the_torque() {
-    let mut m = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
+    let mut m = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
     let good = m.step(
         &Measurement::new(from_euler_zyx(0.5, 0.0, 0.0), Vector3::zeros()),
         &level(),
@@ -226,7 +226,7 @@ proptest! {
             prop_assert!(out.moments.iter().all(|u| u.is_finite() && u.abs() <= 1.0));
             prop_assert!(out.rate_sp_b.iter().all(|u| u.is_finite()));
         }
-        let mut m = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
+        let mut m = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
         let out = m.step(&meas, &sp.q_wb);
         prop_assert!(out.torque_b.iter().all(|u| u.is_finite()));
     }
@@ -282,10 +282,10 @@ proptest! {
     ) {
         let h = if neg { LogicVar::Neg } else { LogicVar::Pos };
         let omega = Vector3::new(wx, wy, 0.5);
-        let mut a = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
-        a.reset(HybridTorqueState::new(h));
-        let mut b = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
-        b.reset(HybridTorqueState::new(h.flipped()));
+        let mut a = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
+        a.reset(MayhewState::new(h));
+        let mut b = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
+        b.reset(MayhewState::new(h.flipped()));
         let ua = a.step(&Measurement::new(q, omega), &q_d);
         let ub = b.step(&Measurement::new(antipode(&q), omega), &q_d);
         prop_assert!((ua.torque_b - ub.torque_b).amax() < 1e-12);
@@ -297,7 +297,7 @@ proptest! {
 fn mayhew_hand_values() {
     // q = roll 90 deg, q_d = identity, h = +1: eps_e = (sin 45, 0, 0); omega = (1, 2, 3),
     // c = 1, K = 2 I: tau = (-sin 45 - 2, -4, -6).
-    let mut m = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
+    let mut m = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
     let out = m.step(
         &Measurement::new(
             from_euler_zyx(90f64.to_radians(), 0.0, 0.0),
@@ -321,8 +321,8 @@ fn mayhew_hand_values() {
 #[test]
 fn mayhew_h_minus_one_jumps_once_at_the_first_tick() {
     // mayhew_stabilization variant: h(0) = -1, q(0) = 1 -> h eta = -1 < -0.11
-    let mut m = HybridTorqueLaw::new(HybridTorqueConfig::thesis(), period()).unwrap();
-    m.reset(HybridTorqueState::new(LogicVar::Neg));
+    let mut m = MayhewLaw::new(MayhewConfig::thesis(), period()).unwrap();
+    m.reset(MayhewState::new(LogicVar::Neg));
     let meas = Measurement::new(level(), Vector3::new(0.3, -0.4, 0.5));
     let first = m.step(&meas, &level());
     assert!(first.jumped && first.h == LogicVar::Pos && first.jumps == 1);
@@ -331,9 +331,9 @@ fn mayhew_h_minus_one_jumps_once_at_the_first_tick() {
 
 #[test]
 fn mayhew_rejects_a_damping_that_is_not_spd() {
-    let mut cfg = HybridTorqueConfig::<f64>::thesis();
+    let mut cfg = MayhewConfig::<f64>::thesis();
     cfg.k_omega = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
-    let e = HybridTorqueLaw::new(cfg, period()).unwrap_err();
+    let e = MayhewLaw::new(cfg, period()).unwrap_err();
     assert_eq!(
         (e.field, e.problem),
         (
@@ -342,11 +342,8 @@ fn mayhew_rejects_a_damping_that_is_not_spd() {
         )
     );
     cfg.k_omega = Matrix3::new(2.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0);
-    assert!(HybridTorqueLaw::new(cfg, period()).is_err(), "asymmetric");
+    assert!(MayhewLaw::new(cfg, period()).is_err(), "asymmetric");
     cfg.k_omega = Matrix3::identity();
     cfg.c = 0.0;
-    assert_eq!(
-        HybridTorqueLaw::new(cfg, period()).unwrap_err().field,
-        "torque.c"
-    );
+    assert_eq!(MayhewLaw::new(cfg, period()).unwrap_err().field, "torque.c");
 }

@@ -5,15 +5,13 @@ use crate::convert::{
     array3, common_last, core_value_error, delta_of, h0 as h0_key, optional_matrix, period,
     quaternion, quaternion_or_identity, rows3, vector3,
 };
-use hybrid_core::{
-    Controller, HybridTorqueLaw, HybridTorqueState, LogicVar, Measurement, TorqueOutput,
-};
+use hybrid_core::{Controller, LogicVar, MayhewLaw, MayhewOutput, MayhewState, Measurement};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quad_sim::control::registry::{ControllerConfig, ControllerSpec, MayhewKeys};
 
-/// Mayhew's hybrid torque law (thesis 2.2, (2.23); hybrid-core ``HybridTorqueLaw``):
+/// Mayhew's hybrid torque law (thesis 2.2, (2.23); hybrid-core ``MayhewLaw``):
 ///
 /// ``tau = -c h eps_e - K_omega omega`` [N m], FRD body frame, with
 /// ``q_e = q_d^-1 (x) q = [eta_e, eps_e]`` (1.28) and the hysteresis (2.13): ``h <- -h``
@@ -36,10 +34,10 @@ use quad_sim::control::registry::{ControllerConfig, ControllerSpec, MayhewKeys};
 /// delta = 0.11.
 #[pyclass(name = "HybridTorque", module = "hybrid_attitude._core")]
 pub struct PyHybridTorque {
-    inner: HybridTorqueLaw<f64>,
+    inner: MayhewLaw<f64>,
     h0: LogicVar,
     rate_hz: f64,
-    last: Option<TorqueOutput<f64>>,
+    last: Option<MayhewOutput<f64>>,
 }
 
 #[pymethods]
@@ -68,8 +66,8 @@ impl PyHybridTorque {
             ));
         };
         let mut inner =
-            HybridTorqueLaw::new(config, period(rate_hz)?).map_err(|e| core_value_error(e, &[]))?;
-        inner.reset(HybridTorqueState::new(h0));
+            MayhewLaw::new(config, period(rate_hz)?).map_err(|e| core_value_error(e, &[]))?;
+        inner.reset(MayhewState::new(h0));
         Ok(Self {
             inner,
             h0,
@@ -110,7 +108,7 @@ impl PyHybridTorque {
     #[pyo3(signature = (h0 = None))]
     fn reset(&mut self, h0: Option<i64>) -> PyResult<()> {
         let h = logic_var_or(h0, self.h0)?;
-        self.inner.reset(HybridTorqueState::new(h));
+        self.inner.reset(MayhewState::new(h));
         self.last = None;
         Ok(())
     }

@@ -8,8 +8,8 @@ use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::reference::ReferenceSample;
 use hybrid_core::tracking::{AntxHybridPid, HybridPidLikeLaw};
 use hybrid_core::{
-    AttitudeLaw, AttitudeSetpoint, Cascade, ConfigError, Controller, HybridTorqueLaw,
-    HybridTorqueState, InputFault, LogicVar, Measurement, SamplePeriod, Saturation,
+    AttitudeLaw, AttitudeSetpoint, Cascade, ConfigError, Controller, InputFault, LogicVar,
+    MayhewLaw, MayhewState, Measurement, SamplePeriod, Saturation,
 };
 
 /// What a controller reports at a tick, whatever its law.
@@ -60,7 +60,7 @@ pub enum SimController {
     /// A cascade's attitude law alone, driving a kinematic plant with its rate setpoint.
     AttitudeOnly(AttitudeLaw<f64>),
     /// Mayhew's torque law.
-    Mayhew(HybridTorqueLaw<f64>),
+    Mayhew(MayhewLaw<f64>),
     /// Su's tracking law.
     HybridPidLike(Box<HybridPidLikeLaw<f64>>),
     /// The ANT-X hybrid PID.
@@ -89,8 +89,8 @@ impl SimController {
                 Self::Cascade(Box::new(cascade))
             }
             ControllerConfig::Mayhew(c) => {
-                let mut law = HybridTorqueLaw::new(c, rate_period)?;
-                law.reset(HybridTorqueState::new(setup.h0));
+                let mut law = MayhewLaw::new(c, rate_period)?;
+                law.reset(MayhewState::new(setup.h0));
                 Self::Mayhew(law)
             }
             ControllerConfig::HybridPidLike(c) => {

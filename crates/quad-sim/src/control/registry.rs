@@ -19,7 +19,7 @@ use crate::model::plant::{CommandKind, Plant};
 use hybrid_core::nalgebra::{Matrix3, Vector3};
 use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
 use hybrid_core::{
-    AttitudeConfig, CascadeConfig, ConfigError, ConfigProblem, HybridTorqueConfig, LogicVar,
+    AttitudeConfig, CascadeConfig, ConfigError, ConfigProblem, LogicVar, MayhewConfig,
     RatePidConfig, SignRule,
 };
 use serde::{Deserialize, Deserializer, Serialize};
@@ -448,8 +448,8 @@ const MAYHEW_FIELDS: &CoreFields = &[
 ];
 
 fn mayhew(k: &MayhewKeys) -> Result<ControllerConfig, Problem> {
-    let d = HybridTorqueConfig::thesis();
-    let config = HybridTorqueConfig {
+    let d = MayhewConfig::thesis();
+    let config = MayhewConfig {
         c: positive("c", k.c.unwrap_or(d.c))?,
         k_omega: k
             .k_omega
@@ -565,7 +565,7 @@ pub enum ControllerConfig {
     /// Baseline, hybrid or continuous cascade.
     Cascade(CascadeConfig<f64>),
     /// Mayhew's law.
-    Mayhew(HybridTorqueConfig<f64>),
+    Mayhew(MayhewConfig<f64>),
     /// Su's law.
     HybridPidLike(HybridPidLikeConfig<f64>),
     /// The ANT-X hybrid PID.

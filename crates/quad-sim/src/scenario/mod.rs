@@ -34,7 +34,7 @@ use crate::control::registry::{controller, unique_labels};
 use crate::fields::{Problem, non_negative, problem, vector3};
 use crate::model::plant::{Plant, PlantState};
 use crate::model::sensors::SensorConfig;
-use crate::setpoint::reference::Reference;
+use crate::setpoint::reference::AttitudeReference;
 use crate::setpoint::trajectory::Trajectory;
 use error::parse_file;
 use hybrid_core::position::{GRAVITY, PositionConfig};
@@ -65,7 +65,7 @@ pub use crate::fields::MatrixSpec;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SetpointSource {
     /// An attitude reference (attitude plants).
-    Attitude(Reference),
+    Attitude(AttitudeReference),
     /// A trajectory through PX4's position loop (the quadrotor).
     Position {
         /// The position and yaw setpoints.

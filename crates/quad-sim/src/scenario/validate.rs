@@ -6,7 +6,7 @@ use crate::control::timing::Timing;
 use crate::fields::{Problem, finite, from_config, non_negative, positive, problem, vector3};
 use crate::model::quadrotor::Quadrotor;
 use crate::model::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
-use crate::setpoint::reference::Reference;
+use crate::setpoint::reference::AttitudeReference;
 use crate::setpoint::trajectory::Trajectory;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::position::PositionConfig;
@@ -110,7 +110,7 @@ pub(super) fn timing(file: &ScenarioFile) -> Result<Timing, Problem> {
     })
 }
 
-pub(super) fn reference(spec: &ReferenceSpec) -> Result<Reference, Problem> {
+pub(super) fn reference(spec: &ReferenceSpec) -> Result<AttitudeReference, Problem> {
     let q = attitude(
         "reference",
         spec.attitude_euler_deg,
@@ -125,7 +125,7 @@ pub(super) fn reference(spec: &ReferenceSpec) -> Result<Reference, Problem> {
                     "only for kind = \"sinusoidal_rate\"",
                 ));
             }
-            Ok(Reference::Hold { q_d: q })
+            Ok(AttitudeReference::Hold { q_d: q })
         }
         ReferenceKind::SinusoidalRate => {
             let a = spec
@@ -134,7 +134,7 @@ pub(super) fn reference(spec: &ReferenceSpec) -> Result<Reference, Problem> {
             let f = spec
                 .rate_frequency_rad_s
                 .ok_or_else(|| problem("reference.rate_frequency_rad_s", "missing"))?;
-            Ok(Reference::SinusoidalRate {
+            Ok(AttitudeReference::SinusoidalRate {
                 q0: q,
                 amplitude: vector3("reference.rate_amplitude_rad_s", a)?,
                 frequency: positive("reference.rate_frequency_rad_s", f)?,

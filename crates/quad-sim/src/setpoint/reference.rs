@@ -1,4 +1,5 @@
-//! Reference trajectories: what the controllers are asked to follow, a pure function of time.
+//! Attitude references: what the controllers of an attitude plant are asked to follow, a pure
+//! function of time.
 
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
 use hybrid_core::quat::exp_map_step;
@@ -7,7 +8,7 @@ use hybrid_core::reference::ReferenceSample;
 /// A desired attitude motion `(q_d(t), omega_d(t), omega_d_dot(t))`, `omega_d` in the desired
 /// frame [rad/s].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Reference {
+pub enum AttitudeReference {
     /// A constant attitude, with an optional yaw-rate feed-forward for the cascades
     /// [rad/s] (PX4 `yawspeed`, about NED down; it does not move `q_d`).
     Hold {
@@ -27,7 +28,7 @@ pub enum Reference {
     },
 }
 
-impl Reference {
+impl AttitudeReference {
     /// The reference at time `t` \[s\].
     pub fn sample(&self, t: f64) -> ReferenceSample<f64> {
         match self {
