@@ -9,7 +9,7 @@ use clap::Args;
 use comfy_table::{CellAlignment, Table, presets};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use quad_sim::loops::{self, ControllerLoops, LoopAnalysis, Pole};
+use quad_sim::loops::{self, AxisLoops, ControllerLoops, LoopAnalysis, Pole};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -57,8 +57,8 @@ pub fn command(args: &LoopsArgs) -> Result<(), Failure> {
     } else {
         args.controllers.clone()
     };
-    let indices =
-        quad_sim::engine::select_controllers(scenario, &wanted).map_err(Failure::Input)?;
+    let indices = quad_sim::engine::select_controllers(scenario, &wanted)
+        .map_err(|e| Failure::Input(format!("{}: --controller {e}", scenario.file.name)))?;
     let results = loops::analyze_selected(scenario, &indices)
         .map_err(|e| Failure::Input(format!("{}: {e}", scenario.file.name)))?;
     if args.json {
@@ -260,6 +260,32 @@ fn controller_json(r: &ControllerLoops) -> Value {
 
 // ------------------------------------------------------------------------------ Bode
 
+/// Which loop of an axis a Bode column shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LoopKind {
+    /// Broken at the gyro, the outer loop open.
+    Rate,
+    /// Broken at the attitude sample, the inner loop closed.
+    Attitude,
+}
+
+impl LoopKind {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Rate => "rate",
+            Self::Attitude => "attitude",
+        }
+    }
+
+    /// This loop of `axis`, if it has one (a torque law has no rate loop).
+    fn of(self, axis: &AxisLoops) -> Option<&LoopAnalysis> {
+        match self {
+            Self::Rate => axis.rate.as_ref(),
+            Self::Attitude => Some(&axis.attitude),
+        }
+    }
+}
+
 /// One figure: a controller's loops, a column per loop, magnitude over phase, every axis.
 struct BodeFigure<'a> {
     loops: &'a ControllerLoops,
@@ -270,9 +296,10 @@ impl Render for BodeFigure<'_> {
     fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         root.fill(&WHITE).drawn()?;
         let area = root.titled(&self.title, font(24.0)).drawn()?;
-        let kinds: Vec<&str> = ["rate", "attitude"]
+        let has_rate_loop = self.loops.axes.iter().any(|a| a.rate.is_some());
+        let kinds: Vec<LoopKind> = [LoopKind::Rate, LoopKind::Attitude]
             .into_iter()
-            .filter(|k| *k == "attitude" || self.loops.axes.iter().any(|a| a.rate.is_some()))
+            .filter(|k| *k == LoopKind::Attitude || has_rate_loop)
             .collect();
         let columns = area.split_evenly((1, kinds.len()));
         for (col, kind) in columns.iter().zip(&kinds) {
@@ -280,16 +307,11 @@ impl Render for BodeFigure<'_> {
                 .loops
                 .axes
                 .iter()
-                .filter_map(|a| {
-                    let l = if *kind == "rate" {
-                        a.rate.as_ref()
-                    } else {
-                        Some(&a.attitude)
-                    };
-                    l.map(|l| (a.axis, l))
-                })
+                .filter_map(|a| kind.of(a).map(|l| (a.axis, l)))
                 .collect();
-            let col = col.titled(&format!("{kind} loop"), font(20.0)).drawn()?;
+            let col = col
+                .titled(&format!("{} loop", kind.name()), font(20.0))
+                .drawn()?;
             let (mag_area, phase_area) = col.split_vertically(col.dim_in_pixel().1 / 2);
             draw_bode_panel(&mag_area, &loops, false)?;
             draw_bode_panel(&phase_area, &loops, true)?;

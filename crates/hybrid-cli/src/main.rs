@@ -213,8 +213,8 @@ fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
     } else {
         sel.controllers.clone()
     };
-    let indices =
-        quad_sim::engine::select_controllers(&loaded.scenario, &wanted).map_err(Failure::Input)?;
+    let indices = quad_sim::engine::select_controllers(&loaded.scenario, &wanted)
+        .map_err(|e| Failure::Input(format!("{}: --controller {e}", loaded.scenario.file.name)))?;
     let runs = run_parallel(&loaded.scenario, &indices, sel.quiet)?;
     loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
     Ok((loaded, runs))

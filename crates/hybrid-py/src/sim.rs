@@ -238,7 +238,7 @@ pub(crate) fn select(
     names: Option<Vec<String>>,
 ) -> PyResult<Vec<usize>> {
     quad_sim::engine::select_controllers(scenario, &names.unwrap_or_default())
-        .map_err(ScenarioError::new_err)
+        .map_err(|e| ScenarioError::new_err(format!("{}: controllers: {e}", scenario.file.name)))
 }
 
 // ------------------------------------------------------------------ results

@@ -129,10 +129,23 @@ impl RunResult {
     }
 }
 
+/// A controller label a scenario does not have.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{name}: no such controller (this scenario has: {})", labels.join(", "))]
+pub struct UnknownLabel {
+    /// The label asked for.
+    pub name: String,
+    /// The scenario's labels.
+    pub labels: Vec<String>,
+}
+
 /// The indices of the controllers labelled `names`, in the order given, each once (all of
 /// them, in scenario order, when `names` is empty). The error names the unknown label and
 /// the scenario's labels.
-pub fn select_controllers(scenario: &Scenario, names: &[String]) -> Result<Vec<usize>, String> {
+pub fn select_controllers(
+    scenario: &Scenario,
+    names: &[String],
+) -> Result<Vec<usize>, UnknownLabel> {
     let labels = labels(scenario);
     if names.is_empty() {
         return Ok((0..labels.len()).collect());
@@ -143,11 +156,10 @@ pub fn select_controllers(scenario: &Scenario, names: &[String]) -> Result<Vec<u
             Some(i) if !out.contains(&i) => out.push(i),
             Some(_) => {}
             None => {
-                return Err(format!(
-                    "{}: --controller {name}: no such controller (this scenario has: {})",
-                    scenario.file.name,
-                    labels.join(", ")
-                ));
+                return Err(UnknownLabel {
+                    name: name.clone(),
+                    labels: labels.iter().map(|l| l.to_string()).collect(),
+                });
             }
         }
     }

@@ -212,13 +212,7 @@ fn selected_controllers(listed: Option<&[String]>, base: &Scenario) -> Result<Ve
             ));
         }
     }
-    crate::sim::engine::select_controllers(base, listed).map_err(|e| {
-        problem(
-            "controllers",
-            e.replace("--controller ", "")
-                .replace(&format!("{}: ", base.file.name), ""),
-        )
-    })
+    crate::sim::engine::select_controllers(base, listed).map_err(|e| problem("controllers", e))
 }
 
 /// `[success]` with its defaults: the 10 deg band (or 5) from the end of the scenario (or
