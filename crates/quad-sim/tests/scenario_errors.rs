@@ -370,3 +370,43 @@ fn antx_models_take_only_their_own_keys() {
         "{e}"
     );
 }
+
+#[test]
+fn attitude_noise_keys_of_another_kind_name_the_kinds_that_take_them() {
+    let noisy = |keys: &str| {
+        GOOD.replace(
+            "[[controllers]]",
+            &format!("[noise.attitude]\n{keys}\n[[controllers]]"),
+        )
+    };
+    let e = err(&noisy("kind = \"none\"\nsigma = 0.1"));
+    assert!(
+        e.contains(
+            "noise.attitude.sigma: not a parameter of kind = \"none\" (only \"uniform\" or \"gaussian\" take it)"
+        ),
+        "{e}"
+    );
+    assert!(e.ends_with("(line 11, column 1)"), "{e}");
+    let e = err(&noisy("kind = \"gaussian\"\nsigma = 0.1\nalpha = 0.2"));
+    assert!(
+        e.contains("noise.attitude.alpha: not a parameter of kind = \"gaussian\" (only \"adversarial\" takes it)"),
+        "{e}"
+    );
+    let e = err(&noisy("kind = \"uniform\"\nsigmaa = 0.1"));
+    assert!(
+        e.contains("noise.attitude.sigmaa: unknown field `sigmaa`, expected one of `kind`, `sigma`, `delay_s`"),
+        "{e}"
+    );
+    let e = err(&noisy("kind = \"uniform\""));
+    assert!(e.contains("noise.attitude.sigma: missing"), "{e}");
+    let e = err(&noisy("kind = \"adversarial\"\nalpha = 1.5"));
+    assert!(
+        e.contains("noise.attitude.alpha: must be <= 1 (got 1.5)"),
+        "{e}"
+    );
+    let e = err(&noisy("kind = \"none\"\ndelay_s = 0.0005"));
+    assert!(
+        e.contains("noise.attitude.delay_s: must be a whole number of plant steps"),
+        "{e}"
+    );
+}

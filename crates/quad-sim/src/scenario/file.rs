@@ -1,6 +1,9 @@
 //! The scenario file as written: serde types, unknown keys rejected, units in key names.
 
 use crate::control::registry::ControllerSpec;
+pub use crate::model::noise_spec::{
+    AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, NoNoiseKeys, SigmaNoiseKeys,
+};
 pub use crate::model::registry::{AntxModel, PlantKind, PlantSpec};
 use crate::setpoint::trajectory::CircleEntry;
 use hybrid_core::reference::FilterDiscretization;
@@ -172,36 +175,6 @@ pub struct PositionNoiseSpec {
     pub velocity_sigma_m_s: f64,
 }
 
-/// Which attitude noise.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AttitudeNoiseKind {
-    /// None.
-    None,
-    /// Uniform, per quaternion component (the thesis').
-    Uniform,
-    /// Gaussian, per quaternion component.
-    Gaussian,
-    /// The adversarial flip near `eta_e = 0`.
-    Adversarial,
-}
-
-/// `[noise.attitude]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AttitudeNoiseSpec {
-    /// Which noise.
-    pub kind: AttitudeNoiseKind,
-    /// `uniform`, `gaussian`: standard deviation per quaternion component.
-    pub sigma: Option<f64>,
-    /// `adversarial`: band of `|eta_e|`, default 0.1.
-    pub alpha: Option<f64>,
-    /// `adversarial`: look-ahead \[s\], default 0.1.
-    pub lambda_s: Option<f64>,
-    /// Measurement delay \[s\], default 0; a whole number of plant steps.
-    pub delay_s: Option<f64>,
-}
-
 /// `[noise.gyro]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -226,18 +199,6 @@ pub struct NoiseSpec {
     pub position: Option<PositionNoiseSpec>,
     /// Angular-acceleration low-pass cut-off \[Hz\], default 30 (PX4 `IMU_DGYRO_CUTOFF`).
     pub angular_accel_cutoff_hz: Option<f64>,
-}
-
-impl AttitudeNoiseKind {
-    /// The snake_case name used in files.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::Uniform => "uniform",
-            Self::Gaussian => "gaussian",
-            Self::Adversarial => "adversarial",
-        }
-    }
 }
 
 /// A scenario file as written.

@@ -5,7 +5,7 @@ use super::file::*;
 use crate::control::timing::Timing;
 use crate::fields::{Problem, finite, from_config, non_negative, positive, problem, vector3};
 use crate::model::quadrotor::Quadrotor;
-use crate::model::sensors::{AttitudeNoise, GyroNoise, SensorConfig};
+use crate::model::sensors::{GyroNoise, SensorConfig};
 use crate::setpoint::reference::Reference;
 use crate::setpoint::trajectory::Trajectory;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -260,50 +260,8 @@ pub(super) fn filter_config(f: &FilterSpec) -> Result<ReferenceFilterConfig<f64>
 pub(super) fn sensors(spec: &NoiseSpec, timing: &Timing) -> Result<SensorConfig, Problem> {
     let mut cfg = SensorConfig::default();
     if let Some(a) = spec.attitude {
-        let sigma = || -> Result<f64, Problem> {
-            non_negative(
-                "noise.attitude.sigma",
-                a.sigma
-                    .ok_or_else(|| problem("noise.attitude.sigma", "missing"))?,
-            )
-        };
-        let not_for = |present: bool, key: &str| {
-            if present {
-                Err(problem(
-                    format!("noise.attitude.{key}"),
-                    "not a parameter of this noise kind",
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        cfg.attitude = match a.kind {
-            AttitudeNoiseKind::None => {
-                not_for(a.sigma.is_some(), "sigma")?;
-                AttitudeNoise::None
-            }
-            AttitudeNoiseKind::Uniform => AttitudeNoise::Uniform { sigma: sigma()? },
-            AttitudeNoiseKind::Gaussian => AttitudeNoise::Gaussian { sigma: sigma()? },
-            AttitudeNoiseKind::Adversarial => {
-                not_for(a.sigma.is_some(), "sigma")?;
-                let alpha = non_negative("noise.attitude.alpha", a.alpha.unwrap_or(0.1))?;
-                if alpha > 1.0 {
-                    return Err(problem(
-                        "noise.attitude.alpha",
-                        format!("must be <= 1 (got {alpha})"),
-                    ));
-                }
-                AttitudeNoise::Adversarial {
-                    alpha,
-                    lambda: non_negative("noise.attitude.lambda_s", a.lambda_s.unwrap_or(0.1))?,
-                }
-            }
-        };
-        if a.kind != AttitudeNoiseKind::Adversarial {
-            not_for(a.alpha.is_some(), "alpha")?;
-            not_for(a.lambda_s.is_some(), "lambda_s")?;
-        }
-        let delay = non_negative("noise.attitude.delay_s", a.delay_s.unwrap_or(0.0))?;
+        cfg.attitude = a.noise()?;
+        let delay = non_negative("noise.attitude.delay_s", a.delay_s().unwrap_or(0.0))?;
         let steps = delay * f64::from(timing.plant_hz);
         if (steps - steps.round()).abs() > 1e-6 || steps > 1e6 {
             return Err(problem(

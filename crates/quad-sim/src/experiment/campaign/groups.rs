@@ -5,7 +5,8 @@ use super::sweeps::{Axes, Point};
 use super::{Problem, problem};
 use crate::model::sensors::AttitudeNoise;
 use crate::scenario::{
-    AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, Scenario, ScenarioFile,
+    AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, NoNoiseKeys,
+    Scenario, ScenarioFile, SigmaNoiseKeys,
 };
 use serde::{Deserialize, Serialize};
 
@@ -148,7 +149,7 @@ fn noise_in_force(
     spec: Option<AttitudeNoiseSpec>,
 ) -> (Option<AttitudeNoiseKind>, Option<f64>) {
     match *noise {
-        AttitudeNoise::None => (spec.map(|n| n.kind), None),
+        AttitudeNoise::None => (spec.map(|n| n.kind()), None),
         AttitudeNoise::Uniform { sigma } => (Some(AttitudeNoiseKind::Uniform), Some(sigma)),
         AttitudeNoise::Gaussian { sigma } => (Some(AttitudeNoiseKind::Gaussian), Some(sigma)),
         AttitudeNoise::Adversarial { alpha, .. } => {
@@ -165,38 +166,40 @@ fn noise_spec(
     level: Option<f64>,
     base: Option<AttitudeNoiseSpec>,
 ) -> Result<Option<AttitudeNoiseSpec>, String> {
-    let same = base.filter(|b| b.kind == kind);
-    let delay_s = base.and_then(|b| b.delay_s);
+    let delay_s = base.and_then(|b| b.delay_s());
     Ok(Some(match kind {
         AttitudeNoiseKind::None => {
             if base.is_none() && level.is_none() {
                 return Ok(None);
             }
-            AttitudeNoiseSpec {
-                kind,
-                sigma: None,
-                alpha: None,
-                lambda_s: None,
+            AttitudeNoiseSpec::None(NoNoiseKeys { delay_s })
+        }
+        AttitudeNoiseKind::Uniform | AttitudeNoiseKind::Gaussian => {
+            let same = base.filter(|b| b.kind() == kind);
+            let keys = SigmaNoiseKeys {
+                sigma: Some(
+                    level
+                        .or(same.and_then(|b| b.sigma()))
+                        .ok_or("give noise.level (the sigma)")?,
+                ),
                 delay_s,
+            };
+            if kind == AttitudeNoiseKind::Uniform {
+                AttitudeNoiseSpec::Uniform(keys)
+            } else {
+                AttitudeNoiseSpec::Gaussian(keys)
             }
         }
-        AttitudeNoiseKind::Uniform | AttitudeNoiseKind::Gaussian => AttitudeNoiseSpec {
-            kind,
-            sigma: Some(
-                level
-                    .or(same.and_then(|b| b.sigma))
-                    .ok_or("give noise.level (the sigma)")?,
-            ),
-            alpha: None,
-            lambda_s: None,
-            delay_s,
-        },
-        AttitudeNoiseKind::Adversarial => AttitudeNoiseSpec {
-            kind,
-            sigma: None,
-            alpha: level.or(same.and_then(|b| b.alpha)),
-            lambda_s: same.and_then(|b| b.lambda_s),
-            delay_s,
-        },
+        AttitudeNoiseKind::Adversarial => {
+            let same = match base {
+                Some(AttitudeNoiseSpec::Adversarial(k)) => k,
+                _ => AdversarialNoiseKeys::default(),
+            };
+            AttitudeNoiseSpec::Adversarial(AdversarialNoiseKeys {
+                alpha: level.or(same.alpha),
+                lambda_s: same.lambda_s,
+                delay_s,
+            })
+        }
     }))
 }

@@ -176,7 +176,9 @@ fn noise_kinds(
         Some(OneOrMany::One(k)) => Ok(vec![k]),
         Some(OneOrMany::Many(v)) if v.is_empty() => Err(problem("noise.kind", "must not be empty")),
         Some(OneOrMany::Many(v)) => Ok(v),
-        None => Ok(vec![base_noise.map_or(AttitudeNoiseKind::None, |a| a.kind)]),
+        None => Ok(vec![
+            base_noise.map_or(AttitudeNoiseKind::None, |a| a.kind()),
+        ]),
     }
 }
 
