@@ -26,7 +26,7 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::Campaign;
-use quad_sim::campaign::{Axes, GroupSummary, RunRow, Setting};
+use quad_sim::campaign::{GroupSummary, RunRow, Setting, SweptParameters};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -200,7 +200,7 @@ fn label(controller: &str, describe: String) -> String {
 }
 
 /// The label of group `g`: its controller and its setting along `axes`.
-fn group_label(campaign: &Campaign, g: usize, axes: &Axes) -> String {
+fn group_label(campaign: &Campaign, g: usize, axes: &SweptParameters) -> String {
     let group = &campaign.groups[g];
     label(&group.controller, group.describe(axes))
 }
@@ -262,9 +262,9 @@ fn subtitle(campaign: &Campaign) -> String {
 impl NoiseSweep {
     /// Success rate against the noise level: a curve per controller and other setting.
     fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
-        let axes = Axes {
+        let axes = SweptParameters {
             noise_level: false,
-            ..campaign.axes
+            ..campaign.swept
         };
         let mut keyed = Keyed::new();
         let mut curves: Vec<Curve> = Vec::new();
@@ -321,7 +321,7 @@ fn settle_cdf_curves(
         .map(|&(g, colour, line)| {
             let times = settle_times(campaign, &by_group[g]);
             Curve {
-                label: group_label(campaign, g, &campaign.axes),
+                label: group_label(campaign, g, &campaign.swept),
                 colour,
                 line,
                 points: empirical_cdf(&times, by_group[g].len(), duration),
@@ -361,9 +361,9 @@ impl Tradeoff {
     /// Chattering and unwinding against `delta`: a curve per controller and other setting;
     /// groups without a `delta` become flat lines.
     fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
-        let axes = Axes {
+        let axes = SweptParameters {
             delta: false,
-            ..campaign.axes
+            ..campaign.swept
         };
         let mut keyed = Keyed::new();
         let mut curves: [Vec<Curve>; 4] = Default::default();
@@ -461,7 +461,7 @@ impl ErrorBins {
             .iter()
             .enumerate()
             .map(|(k, &(g, colour, line))| Curve {
-                label: group_label(campaign, g, &campaign.axes),
+                label: group_label(campaign, g, &campaign.swept),
                 colour,
                 line,
                 points: success_per_bin(&by_group[g], dodge(k, n_curves)),
@@ -529,7 +529,7 @@ impl Figures {
     pub fn new(campaign: &Campaign, rows: &[RunRow], summaries: &[GroupSummary]) -> Self {
         let by_group = rows_by_group(campaign, rows);
         let chosen = chosen_groups(campaign);
-        let axes = &campaign.axes;
+        let axes = &campaign.swept;
         Self {
             name: campaign.name().to_string(),
             subtitle: subtitle(campaign),

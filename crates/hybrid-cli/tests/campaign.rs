@@ -93,10 +93,10 @@ fn every_bundled_campaign_runs_and_writes_its_files() {
 
         let plots = dir.join("plots");
         let mut expected = vec!["settle_cdf.png"];
-        if again.axes.noise_level {
+        if again.swept.noise_level {
             expected.push("success_vs_noise.png");
         }
-        if again.axes.delta {
+        if again.swept.delta {
             expected.push("delta_tradeoff.png");
         }
         if again.file.initial_attitude.is_some() {

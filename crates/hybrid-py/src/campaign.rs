@@ -295,7 +295,7 @@ impl Campaign {
             d.set_item("controller", &g.controller)?;
             d.set_item("kind", g.kind.name())?;
             setting_dict(&g.setting, &d)?;
-            d.set_item("describe", g.describe(&self.inner.axes))?;
+            d.set_item("describe", g.describe(&self.inner.swept))?;
             let runs = self.inner.group_runs(i);
             d.set_item("runs", range.call1((runs.start, runs.end))?)?;
             list.append(d)?;
@@ -307,7 +307,7 @@ impl Campaign {
     /// `delta`, `yaw_error_deg`, `rate_norm_rad_s`.
     #[getter]
     fn swept(&self) -> Vec<&'static str> {
-        let a = &self.inner.axes;
+        let a = &self.inner.swept;
         [
             (a.noise_kind, "noise_kind"),
             (a.noise_level, "noise_level"),

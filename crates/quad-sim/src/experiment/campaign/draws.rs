@@ -77,7 +77,7 @@ impl Campaign {
             "Run {id} of campaign {}: {}, seed {seed}{}",
             self.file.name,
             g.controller,
-            match g.describe(&self.axes) {
+            match g.describe(&self.swept) {
                 d if d.is_empty() => String::new(),
                 d => format!(", {d}"),
             }

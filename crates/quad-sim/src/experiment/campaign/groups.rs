@@ -1,7 +1,7 @@
 //! The groups: one controller under one setting of the sweeps, its one-controller
 //! scenario, the setting in force, its identity and its description.
 
-use super::sweeps::{Axes, Point};
+use super::sweeps::{Point, SweptParameters};
 use super::{Problem, problem};
 use crate::model::sensors::AttitudeNoise;
 use crate::scenario::{
@@ -104,7 +104,7 @@ impl Group {
 
     /// The swept values of this group, e.g. `sigma 0.05, delta 0.3` (`axes` says which are
     /// swept; empty when nothing is).
-    pub fn describe(&self, axes: &Axes) -> String {
+    pub fn describe(&self, axes: &SweptParameters) -> String {
         let s = &self.setting;
         let mut parts = Vec::new();
         if axes.noise_kind {

@@ -92,7 +92,7 @@ impl Campaign {
             base,
             scenario_source,
             groups,
-            axes: sweeps.axes(),
+            swept: sweeps.swept(),
             success,
             origin: file.to_string(),
             attitude,

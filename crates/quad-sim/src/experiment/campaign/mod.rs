@@ -82,7 +82,7 @@ pub use file::{
 pub use groups::{Group, Setting};
 pub use run::{CampaignError, RunRow, merge};
 pub use stats::{GroupSummary, quantile};
-pub use sweeps::Axes;
+pub use sweeps::SweptParameters;
 
 use crate::experiment::bundled;
 use crate::scenario::{Scenario, ScenarioError};
@@ -171,7 +171,7 @@ pub struct Campaign {
     /// within each.
     pub groups: Vec<Group>,
     /// What is swept.
-    pub axes: Axes,
+    pub swept: SweptParameters,
     /// The success criterion.
     pub success: SuccessCriterion,
     /// The name errors give the file (a path, `scenarios/campaigns/NAME.toml (bundled)`,

@@ -2,7 +2,7 @@
 
 use super::groups::{Group, Setting};
 use super::run::RunRow;
-use super::sweeps::Axes;
+use super::sweeps::SweptParameters;
 use super::{Campaign, LONG_WAY_RISE_DEG, SuccessCriterion};
 use crate::scenario::ControllerKind;
 use serde::Serialize;
@@ -84,7 +84,7 @@ impl Campaign {
             .iter()
             .zip(by_group)
             .enumerate()
-            .map(|(i, (g, rs))| summarize_group(i, g, &self.axes, &self.success, &rs))
+            .map(|(i, (g, rs))| summarize_group(i, g, &self.swept, &self.success, &rs))
             .collect()
     }
 }
@@ -113,7 +113,7 @@ pub fn quantile(v: &mut [f64], q: f64) -> f64 {
 fn summarize_group(
     index: usize,
     g: &Group,
-    axes: &Axes,
+    axes: &SweptParameters,
     success: &SuccessCriterion,
     rows: &[&RunRow],
 ) -> GroupSummary {

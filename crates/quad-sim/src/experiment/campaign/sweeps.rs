@@ -14,7 +14,7 @@ use std::collections::HashSet;
 
 /// Which parameters a campaign sweeps (more than one value).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct Axes {
+pub struct SweptParameters {
     /// Noise kind.
     pub noise_kind: bool,
     /// Noise level.
@@ -83,8 +83,8 @@ impl Sweeps {
     }
 
     /// Which parameters take more than one value.
-    pub(super) fn axes(&self) -> Axes {
-        Axes {
+    pub(super) fn swept(&self) -> SweptParameters {
+        SweptParameters {
             noise_kind: self.kinds.len() > 1,
             noise_level: self.levels.len() > 1,
             delta: self.deltas.len() > 1,
