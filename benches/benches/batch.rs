@@ -1,5 +1,5 @@
 //! A robustness batch: yaw180_noise over 1,000 seeds with both controllers (2,000 runs of
-//! 3 s at 1 kHz, no recording) on every core through `quad_sim::batch::run_batch`:
+//! 3 s at 1 kHz, no recording) on every core through `quad_sim::sim::batch::run_batch`:
 //! criterion group `batch`, id `batch/yaw180_noise_1000_seeds`. The throughput line is runs
 //! per second.
 //!
@@ -15,7 +15,7 @@
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use hybrid_benches::bundled;
-use quad_sim::batch::{BatchJob, default_threads, run_batch};
+use quad_sim::sim::batch::{BatchJob, default_threads, run_batch};
 use quad_sim::{ExitStatus, RunOptions};
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -66,7 +66,7 @@ fn batch(c: &mut Criterion) {
     });
     let (campaign, _) = quad_sim::Campaign::resolve("yaw180_seeds").expect("yaw180_seeds");
     assert_eq!(campaign.len(), jobs.len() as u64);
-    let done = |_: &quad_sim::campaign::RunRow| ControlFlow::Continue(());
+    let done = |_: &quad_sim::experiment::campaign::RunRow| ControlFlow::Continue(());
     g.bench_function("campaign_yaw180_seeds", |b| {
         b.iter(|| {
             let rows = campaign

@@ -32,10 +32,10 @@ use hybrid_core::{
     PositionController, PositionMeasurement, PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real,
     ReferenceFilter, ReferenceFilterConfig, SamplePeriod, SignRule,
 };
+use quad_sim::control::controllers::SimController;
 use quad_sim::control::registry::{
     ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
 };
-use quad_sim::controllers::SimController;
 use std::hint::black_box;
 use std::time::Duration;
 

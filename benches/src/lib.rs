@@ -76,7 +76,7 @@ impl core::fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
-/// The bundled scenario `name` (`quad_sim::bundled`), parsed.
+/// The bundled scenario `name` (`quad_sim::experiment::bundled`), parsed.
 pub fn bundled(name: &str) -> Result<Scenario, SetupError> {
     bundled_edited(name, &[])
 }
@@ -84,7 +84,7 @@ pub fn bundled(name: &str) -> Result<Scenario, SetupError> {
 /// The bundled scenario `name` with each `(from, to)` text replacement applied (each `from`
 /// must occur), parsed.
 pub fn bundled_edited(name: &str, edits: &[(&str, &str)]) -> Result<Scenario, SetupError> {
-    let mut text = quad_sim::bundled::find(name)
+    let mut text = quad_sim::experiment::bundled::find(name)
         .ok_or_else(|| SetupError::Unknown(name.to_string()))?
         .to_string();
     for (from, to) in edits {

@@ -5,13 +5,13 @@
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use quad_sim::campaign::{Campaign, GroupSummary, RunRow};
+use quad_sim::experiment::campaign::{Campaign, GroupSummary, RunRow};
 use std::ops::ControlFlow;
 
 fn run(name: &str) -> (Campaign, Vec<RunRow>, Vec<GroupSummary>) {
     let (c, _) = Campaign::resolve(name).unwrap();
     let rows = c
-        .run(0..c.len(), quad_sim::batch::default_threads(), &|_| {
+        .run(0..c.len(), quad_sim::sim::batch::default_threads(), &|_| {
             ControlFlow::Continue(())
         })
         .unwrap();

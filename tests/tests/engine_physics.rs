@@ -6,8 +6,10 @@
 
 use hybrid_core::nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use hybrid_core::quat::{error_quaternion, from_euler_zyx};
-use quad_sim::plant::{Command, Inertia, Plant, PlantState};
-use quad_sim::sensors::{AttitudeNoise, SensorConfig, Sensors, Truth, adversarial, seeded_rng};
+use quad_sim::model::plant::{Command, Inertia, Plant, PlantState};
+use quad_sim::model::sensors::{
+    AttitudeNoise, SensorConfig, Sensors, Truth, adversarial, seeded_rng,
+};
 
 fn truth(q: UnitQuaternion<f64>) -> Truth {
     Truth {
@@ -92,7 +94,7 @@ fn antx_identified_axes_follow_the_first_order_rate_model() {
 fn antx_identified_yaw_gain_is_the_specs_derivation() {
     // B_z = 450.71 (0.047 / 0.166) (0.00307 / 0.00239) = 163.9 (our
     // assumption for yaw).
-    let b_z = quad_sim::plant::ANTX_MOMENT_GAIN[2];
+    let b_z = quad_sim::model::plant::ANTX_MOMENT_GAIN[2];
     assert!((b_z - 163.9).abs() < 0.05, "{b_z}");
 }
 

@@ -11,7 +11,7 @@ use hybrid_core::quat::{error_quaternion, from_euler_zyx, rotation_angle};
 use hybrid_core::{
     AttitudeSetpoint, Cascade, CascadeConfig, Controller, Measurement, SamplePeriod, SignRule,
 };
-use quad_sim::rigid_body::rk4_step;
+use quad_sim::model::rigid_body::rk4_step;
 
 fn to_f32(q: &UnitQuaternion<f64>) -> UnitQuaternion<f32> {
     UnitQuaternion::new_unchecked(q.into_inner().cast::<f32>())

@@ -1,4 +1,4 @@
-//! The loop analysis (`quad_sim::loops`) against the simulator (`quad_sim::engine::run`):
+//! The loop analysis (`quad_sim::experiment::loops`) against the simulator (`quad_sim::sim::engine::run`):
 //! a small attitude step, noise off, simulated and predicted by the linear model (overshoot,
 //! 2 % and 5 % settling within 10 %), and a sweep of the plant's input delay whose first
 //! unstable delay is within 15 % of the predicted delay margin. Also the figures the issue
@@ -6,8 +6,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use quad_sim::Scenario;
+use quad_sim::experiment::loops::{
+    StepFigures, analyze, closed_loop_poles, step_figures, step_response,
+};
 use quad_sim::hybrid_core::nalgebra::Vector3;
-use quad_sim::loops::{StepFigures, analyze, closed_loop_poles, step_figures, step_response};
 
 const BASELINE: &str = r#"
 [[controllers]]
@@ -79,7 +81,7 @@ attitude_euler_deg = [0, 0, 0]
 
 /// The simulated error angle about `axis` [rad] (from the true error quaternion).
 fn simulated(scenario: &Scenario, axis: usize) -> (Vec<f64>, Vec<f64>) {
-    let run = quad_sim::engine::run(scenario, 0).unwrap();
+    let run = quad_sim::sim::engine::run(scenario, 0).unwrap();
     let e = run
         .record
         .q_e
@@ -161,7 +163,7 @@ fn antx_pid_roll_step_on_the_identified_plant_matches_the_linear_model() {
 /// (error angle) or, with `rate`, its roll rate above `bound` [rad/s], in the last quarter
 /// of the run (the moment clamp turns a linear instability into a limit cycle).
 fn unstable_in_simulation(scenario: &Scenario, bound: f64, rate: bool) -> bool {
-    let run = quad_sim::engine::run(scenario, 0).unwrap();
+    let run = quad_sim::sim::engine::run(scenario, 0).unwrap();
     if run.status != quad_sim::ExitStatus::Completed {
         return true;
     }

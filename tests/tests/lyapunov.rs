@@ -15,7 +15,7 @@ use hybrid_core::{
     mayhew::hybrid_torque,
 };
 use proptest::prelude::*;
-use quad_sim::rigid_body::rk4_step;
+use quad_sim::model::rigid_body::rk4_step;
 
 const DT: f64 = 0.001;
 

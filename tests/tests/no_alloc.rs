@@ -37,12 +37,14 @@ use hybrid_core::{
     PositionSetpoint, QuadXMixer, QuadXMixerConfig, Real, ReferenceFilter, ReferenceFilterConfig,
     ReferenceSample, SamplePeriod, SignRule, quat,
 };
+use quad_sim::control::controllers::SimController;
 use quad_sim::control::registry::{
     ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
 };
-use quad_sim::controllers::SimController;
+use quad_sim::model::sensors::{
+    AttitudeNoise, GyroNoise, SensorConfig, Sensors, Truth, seeded_rng,
+};
 use quad_sim::scenario::SetpointSource;
-use quad_sim::sensors::{AttitudeNoise, GyroNoise, SensorConfig, Sensors, Truth, seeded_rng};
 use quad_sim::{Command, Plant, PlantState, RunOptions, Scenario};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -301,12 +303,12 @@ fn controller_steps_do_not_allocate_f32() {
 }
 
 fn bundled(name: &str) -> Scenario {
-    Scenario::from_toml(quad_sim::bundled::find(name).unwrap()).unwrap()
+    Scenario::from_toml(quad_sim::experiment::bundled::find(name).unwrap()).unwrap()
 }
 
 #[test]
 fn the_engines_controller_wrapper_does_not_allocate() {
-    for (name, text) in quad_sim::bundled::SCENARIOS {
+    for (name, text) in quad_sim::experiment::bundled::SCENARIOS {
         let scenario = Scenario::from_toml(text).unwrap();
         for setup in &scenario.controllers {
             let mut ctrl = SimController::build(setup, &scenario.plant, &scenario.timing).unwrap();
@@ -461,7 +463,7 @@ fn sensor_sampling_does_not_allocate() {
 
 #[test]
 fn references_and_trajectories_do_not_allocate() {
-    for (name, text) in quad_sim::bundled::SCENARIOS {
+    for (name, text) in quad_sim::experiment::bundled::SCENARIOS {
         let scenario = Scenario::from_toml(text).unwrap();
         assert_no_alloc(&format!("{name} setpoint source"), || {
             for k in 0..STEPS {
@@ -495,7 +497,7 @@ fn run_allocations(scenario: &Scenario, index: usize, record: bool) -> u64 {
 
 /// `name` with its `duration_s = {from}` line set to `to`.
 fn with_duration(name: &str, from: &str, to: &str) -> Scenario {
-    let text = quad_sim::bundled::find(name).unwrap();
+    let text = quad_sim::experiment::bundled::find(name).unwrap();
     let line = format!("duration_s = {from}");
     assert!(text.contains(&line), "{name} has no {line:?}");
     Scenario::from_toml(&text.replace(&line, &format!("duration_s = {to}"))).unwrap()

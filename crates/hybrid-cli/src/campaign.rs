@@ -1,9 +1,9 @@
-//! `hybrid campaign`: run a robustness campaign (`quad_sim::campaign`), print one summary
+//! `hybrid campaign`: run a robustness campaign (`quad_sim::experiment::campaign`), print one summary
 //! row per group, and write into the output directory (default `campaigns/NAME/`):
 //!
 //! | file | what |
 //! |---|---|
-//! | `runs.csv` or `runs.parquet` | one row per run: `quad_sim::campaign::columns`, in order (CSV: undefined values empty; Parquet: null) |
+//! | `runs.csv` or `runs.parquet` | one row per run: `quad_sim::experiment::campaign::columns`, in order (CSV: undefined values empty; Parquet: null) |
 //! | `summary.csv` | one row per group: every `GroupSummary` field, the setting flattened, `failed` as `failed_runs` (a count) and `failed_seeds` (the first 20) |
 //! | `campaign.toml` | the campaign, self-contained (scenario inline): rerunning it gives the same numbers |
 //! | `failed/run-ID.toml` | up to 10 failed runs per group as plain scenarios (`hybrid run` replays one) |
@@ -24,8 +24,11 @@ use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Ty
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
-use quad_sim::campaign::{Column, ColumnValues, GroupSummary, RunRow, columns, summary_columns};
-use quad_sim::{Campaign, ScenarioError, campaign::CampaignError};
+use quad_sim::experiment::campaign::CampaignError;
+use quad_sim::experiment::campaign::{
+    Column, ColumnValues, GroupSummary, RunRow, columns, summary_columns,
+};
+use quad_sim::{Campaign, ScenarioError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -130,7 +133,7 @@ pub fn command(args: &CampaignArgs) -> Result<(), Failure> {
     }
     let threads = args
         .threads
-        .map_or_else(quad_sim::batch::default_threads, |n| n as usize);
+        .map_or_else(quad_sim::sim::batch::default_threads, |n| n as usize);
     println!("{}", heading(&campaign, &source, threads));
 
     let started = Instant::now();
@@ -569,7 +572,7 @@ pub fn runs_parquet(cols: &[Column], campaign_toml: &str) -> parquet::errors::Re
     writer.into_inner()
 }
 
-/// One row per group: [`quad_sim::campaign::summary_columns`].
+/// One row per group: [`quad_sim::experiment::campaign::summary_columns`].
 pub fn summary_csv(summaries: &[GroupSummary]) -> Result<Vec<u8>, csv::Error> {
     runs_csv(&summary_columns(summaries))
 }

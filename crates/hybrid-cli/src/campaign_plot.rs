@@ -26,7 +26,7 @@ use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::Campaign;
-use quad_sim::campaign::{GroupSummary, RunRow, Setting, SweptParameters};
+use quad_sim::experiment::campaign::{GroupSummary, RunRow, Setting, SweptParameters};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -301,7 +301,7 @@ fn noise_axis_desc(summaries: &[GroupSummary]) -> String {
         .collect();
     kinds.dedup();
     match kinds.as_slice() {
-        [k] if *k == quad_sim::scenario::AttitudeNoiseKind::Adversarial => {
+        [k] if *k == quad_sim::model::noise_spec::AttitudeNoiseKind::Adversarial => {
             "adversarial noise level α".to_string()
         }
         [k] => format!("{} noise level σ", k.name()),

@@ -1,4 +1,4 @@
-//! `hybrid loops`: the loop analysis of [`quad_sim::loops`] as a table per controller, as
+//! `hybrid loops`: the loop analysis of [`quad_sim::experiment::loops`] as a table per controller, as
 //! JSON, and as Bode plots (magnitude and phase of each loop per axis, crossover and margins
 //! marked). Thin: the numbers are `quad_sim`'s.
 
@@ -9,7 +9,7 @@ use clap::Args;
 use comfy_table::{CellAlignment, Table, presets};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use quad_sim::loops::{self, AxisLoops, ControllerLoops, LoopAnalysis, Pole};
+use quad_sim::experiment::loops::{self, AxisLoops, ControllerLoops, LoopAnalysis, Pole};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -57,7 +57,7 @@ pub fn command(args: &LoopsArgs) -> Result<(), Failure> {
     } else {
         args.controllers.clone()
     };
-    let indices = quad_sim::engine::select_controllers(scenario, &wanted)
+    let indices = quad_sim::sim::engine::select_controllers(scenario, &wanted)
         .map_err(|e| Failure::Input(format!("{}: --controller {e}", scenario.file.name)))?;
     let results = loops::analyze_selected(scenario, &indices)
         .map_err(|e| Failure::Input(format!("{}: {e}", scenario.file.name)))?;

@@ -15,8 +15,9 @@ mod table;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quad_sim::batch::{BatchJob, default_threads, run_batch};
-use quad_sim::{ExitStatus, Report, RunOptions, RunResult, Scenario, bundled};
+use quad_sim::experiment::bundled;
+use quad_sim::sim::batch::{BatchJob, default_threads, run_batch};
+use quad_sim::{ExitStatus, Report, RunOptions, RunResult, Scenario};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -87,7 +88,7 @@ struct RunArgs {
     #[arg(long, conflicts_with = "output")]
     no_log: bool,
     /// Print the metrics as JSON on stdout instead of a table (the shape is documented in
-    /// `quad_sim::report`; a `log` field gives the log path or null).
+    /// `quad_sim::sim::report`; a `log` field gives the log path or null).
     #[arg(long)]
     json: bool,
     /// Log the signal topics every N plant steps (1 = every step).
@@ -213,7 +214,7 @@ fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
     } else {
         sel.controllers.clone()
     };
-    let indices = quad_sim::engine::select_controllers(&loaded.scenario, &wanted)
+    let indices = quad_sim::sim::engine::select_controllers(&loaded.scenario, &wanted)
         .map_err(|e| Failure::Input(format!("{}: --controller {e}", loaded.scenario.file.name)))?;
     let runs = run_parallel(&loaded.scenario, &indices, sel.quiet)?;
     loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
@@ -447,7 +448,7 @@ fn check(scenarios: &[String]) -> Result<(), Failure> {
                     s.file.name,
                     s.file.duration_s,
                     s.timing.plant_hz,
-                    quad_sim::engine::labels(s).join(", ")
+                    quad_sim::sim::engine::labels(s).join(", ")
                 );
             }
             Err(Failure::Input(m)) => {

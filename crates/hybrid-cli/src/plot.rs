@@ -9,7 +9,7 @@
 //!   other, never a vertical jump across the panel);
 //! - `rates`: body rates \[rad/s\] with the cascade's rate setpoint;
 //! - `command`: the command to the plant, per axis, unit from its
-//!   [`CommandKind`](quad_sim::plant::CommandKind);
+//!   [`CommandKind`](quad_sim::model::plant::CommandKind);
 //! - `logic`: the logic variable `h` (step plot, slightly offset per controller, a marker at
 //!   each jump) and the attitude error angle \[deg\];
 //! - quadrotor runs only: `position` (N, E, D \[m\] with the setpoint) and `ne-trajectory`
@@ -82,7 +82,7 @@ pub fn draw_all(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use quad_sim::record::Record;
+    use quad_sim::sim::record::Record;
 
     const ATTITUDE: &str = r#"
         name = "yaw90"

@@ -3,7 +3,7 @@
 //! (readable in a terminal, pastable into notes and issues).
 
 use comfy_table::{CellAlignment, Table, presets};
-use quad_sim::campaign::GroupSummary;
+use quad_sim::experiment::campaign::GroupSummary;
 use quad_sim::{Metrics, RunResult, Scenario};
 
 /// The line above the table.

@@ -42,9 +42,9 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
-/// The column names `quad_sim::campaign::columns` gives.
+/// The column names `quad_sim::experiment::campaign::columns` gives.
 fn column_names() -> Vec<String> {
-    quad_sim::campaign::columns(&[])
+    quad_sim::experiment::campaign::columns(&[])
         .into_iter()
         .map(|c| c.name)
         .collect()
@@ -57,8 +57,8 @@ fn groups(name: &str) -> usize {
 #[test]
 fn every_bundled_campaign_runs_and_writes_its_files() {
     let root = tempfile::tempdir().unwrap();
-    assert_eq!(quad_sim::bundled::CAMPAIGNS.len(), 5);
-    for (name, _) in quad_sim::bundled::CAMPAIGNS {
+    assert_eq!(quad_sim::experiment::bundled::CAMPAIGNS.len(), 5);
+    for (name, _) in quad_sim::experiment::bundled::CAMPAIGNS {
         let dir = root.path().join(name);
         let o = campaign(&[name, "--seeds", "8"], &dir);
         let n = groups(name);
@@ -469,7 +469,7 @@ fn list_shows_the_bundled_campaigns() {
         .skip(1)
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    let bundled: Vec<&str> = quad_sim::bundled::CAMPAIGNS
+    let bundled: Vec<&str> = quad_sim::experiment::bundled::CAMPAIGNS
         .iter()
         .map(|(n, _)| *n)
         .collect();

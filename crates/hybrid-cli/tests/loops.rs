@@ -45,7 +45,7 @@ fn loops_prints_tables_json_and_plots() {
     assert!((slow["im"].as_f64().unwrap() - 2.92).abs() < 0.1, "{slow}");
     // the physical stand-in: the thesis' ANT-X PID is flagged unstable
     let dir = tempfile::tempdir().unwrap();
-    let text = quad_sim::bundled::SCENARIOS
+    let text = quad_sim::experiment::bundled::SCENARIOS
         .iter()
         .find(|(n, _)| *n == "antx_tracking")
         .unwrap()

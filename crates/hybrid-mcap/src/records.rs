@@ -51,7 +51,10 @@ fn run_metadata(
         ("duration_s", scenario.file.duration_s.to_string()),
         ("state_every_steps", every.state_every.to_string()),
         ("scene_every_steps", every.scene_every.to_string()),
-        ("report_format", quad_sim::report::REPORT_FORMAT.to_string()),
+        (
+            "report_format",
+            quad_sim::sim::report::REPORT_FORMAT.to_string(),
+        ),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))

@@ -1,4 +1,4 @@
-//! Robustness campaigns from Python: `quad_sim::campaign` (one scenario run over seeds,
+//! Robustness campaigns from Python: `quad_sim::experiment::campaign` (one scenario run over seeds,
 //! initial attitudes, initial rates, noise and `delta`), its shards, their merge and the
 //! per-run and per-group tables.
 //!
@@ -16,8 +16,8 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
-use quad_sim::bundled;
-use quad_sim::campaign::{self as qc, CampaignError, ColumnValues, RunRow};
+use quad_sim::experiment::bundled;
+use quad_sim::experiment::campaign::{self as qc, CampaignError, ColumnValues, RunRow};
 use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -34,7 +34,7 @@ const POLL: Duration = Duration::from_millis(100);
 /// The thread count: `threads` (>= 1) or one per core.
 fn thread_count(threads: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
     Ok(match optional_whole(threads, "threads", 1)? {
-        None => quad_sim::batch::default_threads(),
+        None => quad_sim::sim::batch::default_threads(),
         Some(n) => usize::try_from(n)
             .map_err(|_| PyValueError::new_err(format!("threads: too large (got {n})")))?,
     })
@@ -58,7 +58,7 @@ fn campaign_error(e: CampaignError) -> PyErr {
 
 /// A validated robustness campaign: one scenario run over seeds, initial attitudes, initial
 /// rates, noise levels and `delta` (the format of `scenarios/campaigns/`; see
-/// `quad_sim::campaign`).
+/// `quad_sim::experiment::campaign`).
 ///
 /// `Campaign(x, seeds=None)` takes a path, a bundled campaign name, TOML text, a dict of the
 /// TOML structure or a `Campaign`; `Campaign.load`, `Campaign.bundled`,
@@ -914,7 +914,7 @@ impl CampaignResult {
     /// `initial_q_e_w..z` and `initial_error_deg` [deg] (in [0, 360]; above 180:
     /// `eta_e(0) < 0`), `initial_rate_x..z_rad_s` [rad/s], `status`, `success`, then every
     /// scalar metric under its `hybrid run --json` name (per-axis ones split into `_roll`,
-    /// `_pitch`, `_yaw`). The columns of `quad_sim::campaign::columns`.
+    /// `_pitch`, `_yaw`). The columns of `quad_sim::experiment::campaign::columns`.
     #[getter]
     fn runs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.runs_table(py, false)

@@ -1,4 +1,4 @@
-//! Loop analysis from Python: `quad_sim::loops` as dicts of numbers and numpy arrays (the
+//! Loop analysis from Python: `quad_sim::experiment::loops` as dicts of numbers and numpy arrays (the
 //! same figures `hybrid loops` prints).
 
 use crate::ScenarioError;
@@ -6,7 +6,7 @@ use crate::sim::{scenario_from, select};
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::loops::{ControllerLoops, LoopAnalysis, Pole};
+use quad_sim::experiment::loops::{ControllerLoops, LoopAnalysis, Pole};
 
 fn poles_dict<'py>(py: Python<'py>, poles: &[Pole]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -90,7 +90,7 @@ pub fn loops<'py>(
     let indices = select(&scenario.inner, controllers)?;
     let inner = &scenario.inner;
     let results = py
-        .detach(|| quad_sim::loops::analyze_selected(inner, &indices))
+        .detach(|| quad_sim::experiment::loops::analyze_selected(inner, &indices))
         .map_err(|e| ScenarioError::new_err(format!("{}: {e}", inner.file.name)))?;
     let out = PyDict::new(py);
     for r in &results {

@@ -5,8 +5,9 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use quad_sim::campaign::ColumnValues;
-use quad_sim::{Report, bundled};
+use quad_sim::Report;
+use quad_sim::experiment::bundled;
+use quad_sim::experiment::campaign::ColumnValues;
 use std::ops::ControlFlow;
 
 pub(crate) fn scenario_error(e: quad_sim::ScenarioError) -> PyErr {
@@ -171,7 +172,7 @@ impl Scenario {
     /// The controller labels, in run order.
     #[getter]
     fn controllers(&self) -> Vec<String> {
-        quad_sim::engine::labels(&self.inner)
+        quad_sim::sim::engine::labels(&self.inner)
             .into_iter()
             .map(str::to_string)
             .collect()
@@ -237,7 +238,7 @@ pub(crate) fn select(
     scenario: &quad_sim::Scenario,
     names: Option<Vec<String>>,
 ) -> PyResult<Vec<usize>> {
-    quad_sim::engine::select_controllers(scenario, &names.unwrap_or_default())
+    quad_sim::sim::engine::select_controllers(scenario, &names.unwrap_or_default())
         .map_err(|e| ScenarioError::new_err(format!("{}: controllers: {e}", scenario.file.name)))
 }
 
@@ -638,7 +639,7 @@ pub fn run_batch<'py>(
     }
     let indices = select(&sets[0], controllers.clone())?;
     for s in &sets[1..] {
-        if quad_sim::engine::labels(s) != quad_sim::engine::labels(&sets[0]) {
+        if quad_sim::sim::engine::labels(s) != quad_sim::sim::engine::labels(&sets[0]) {
             return Err(ScenarioError::new_err(
                 "overrides: every parameter set must keep the same controllers",
             ));
@@ -656,10 +657,10 @@ pub fn run_batch<'py>(
             })
         })
         .collect();
-    let threads = threads.unwrap_or_else(quad_sim::batch::default_threads);
-    let batch: Vec<quad_sim::batch::BatchJob<'_>> = jobs
+    let threads = threads.unwrap_or_else(quad_sim::sim::batch::default_threads);
+    let batch: Vec<quad_sim::sim::batch::BatchJob<'_>> = jobs
         .iter()
-        .map(|j| quad_sim::batch::BatchJob {
+        .map(|j| quad_sim::sim::batch::BatchJob {
             scenario: &sets[j.set],
             seed: j.seed,
             controller: j.controller,
@@ -667,7 +668,7 @@ pub fn run_batch<'py>(
         .collect();
     let options = quad_sim::RunOptions { record: false };
     let outcomes = py.detach(|| {
-        quad_sim::batch::run_batch(&batch, options, threads, &|_| ControlFlow::Continue(()))
+        quad_sim::sim::batch::run_batch(&batch, options, threads, &|_| ControlFlow::Continue(()))
     });
     let mut results = Vec::with_capacity(jobs.len());
     for outcome in outcomes {
@@ -677,7 +678,7 @@ pub fn run_batch<'py>(
 }
 
 /// The batch as a dict of numpy columns: `param_set`, `seed`, `controller`, `kind`,
-/// `status`, then `quad_sim::campaign::metric_columns` (none without rows).
+/// `status`, then `quad_sim::experiment::campaign::metric_columns` (none without rows).
 fn batch_dict<'py>(
     py: Python<'py>,
     jobs: &[Job],
@@ -703,7 +704,7 @@ fn batch_dict<'py>(
         return Ok(d);
     }
     let metrics: Vec<&quad_sim::Metrics> = results.iter().map(|r| &r.metrics).collect();
-    for c in quad_sim::campaign::metric_columns(&metrics) {
+    for c in quad_sim::experiment::campaign::metric_columns(&metrics) {
         match c.values {
             ColumnValues::U64(v) => {
                 let v: Vec<i64> = v

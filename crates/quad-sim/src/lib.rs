@@ -5,7 +5,7 @@
 //! NED/FRD, `q = [w, x, y, z]` body -> NED, SI units; degrees only in scenario files.
 //!
 //! ```
-//! use quad_sim::{Scenario, engine};
+//! use quad_sim::{Scenario, sim::engine};
 //!
 //! let scenario = Scenario::from_toml(r#"
 //!     name = "yaw90"
@@ -41,21 +41,13 @@ pub mod scenario;
 pub mod setpoint;
 pub mod sim;
 
-// The modules under their earlier flat paths (`quad_sim::plant`, ...), for the crates that
-// use them.
-pub use control::controllers;
-pub use experiment::{bundled, campaign, loops};
-pub use model::{plant, quadrotor, rigid_body, sensors};
-pub use setpoint::{reference, trajectory};
-pub use sim::{batch, engine, metrics, record, report};
-
-pub use campaign::Campaign;
-pub use engine::{
+pub use experiment::campaign::Campaign;
+pub use model::plant::{Command, Plant, PlantState};
+pub use scenario::{Scenario, ScenarioError, ScenarioFile};
+pub use sim::engine::{
     ExitStatus, Progress, RunOptions, RunResult, SimError, run, run_all, run_observed,
     run_selected, run_with,
 };
-pub use metrics::Metrics;
-pub use plant::{Command, Plant, PlantState};
-pub use record::Record;
-pub use report::Report;
-pub use scenario::{Scenario, ScenarioError, ScenarioFile};
+pub use sim::metrics::Metrics;
+pub use sim::record::Record;
+pub use sim::report::Report;

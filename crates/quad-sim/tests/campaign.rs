@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::panic)] // tests: a failed unwrap is a failed test
 
-use quad_sim::campaign::{Campaign, RunRow, merge, quantile};
+use quad_sim::experiment::campaign::{Campaign, RunRow, merge, quantile};
 use quad_sim::{Scenario, ScenarioError, run};
 use std::ops::ControlFlow;
 use std::sync::atomic::AtomicBool;
@@ -122,7 +122,7 @@ fn the_draws_follow_their_distributions() {
     };
     let q_e0 = |c: &Campaign, id: u64| {
         let s = c.scenario(id).unwrap();
-        let q_d0 = quad_sim::engine::initial_attitude_setpoint(&s);
+        let q_d0 = quad_sim::sim::engine::initial_attitude_setpoint(&s);
         (q_d0.inverse() * s.initial.q, s.initial.omega)
     };
     // uniform on S^3: E[w] = 0, E[w^2] = 1/4; the physical angle has CDF (t - sin t) / pi
@@ -382,7 +382,7 @@ fn bad_campaigns_name_the_field() {
 #[test]
 fn a_campaign_file_finds_its_scenario_beside_it() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = quad_sim::bundled::find("yaw180_noise")
+    let scenario = quad_sim::experiment::bundled::find("yaw180_noise")
         .unwrap()
         .replace("name = \"yaw180_noise\"", "name = \"mine\"");
     std::fs::write(dir.path().join("mine.toml"), scenario).unwrap();

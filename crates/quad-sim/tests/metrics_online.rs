@@ -3,7 +3,8 @@
 
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use quad_sim::{Metrics, RunOptions, Scenario, bundled, run_with};
+use quad_sim::experiment::bundled;
+use quad_sim::{Metrics, RunOptions, Scenario, run_with};
 use std::ops::ControlFlow;
 
 #[test]

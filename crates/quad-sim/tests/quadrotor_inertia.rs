@@ -5,10 +5,10 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use quad_sim::hybrid_core::nalgebra::{UnitQuaternion, Vector3};
-use quad_sim::quadrotor::{
+use quad_sim::model::quadrotor::{
     ANTX_QUADROTOR_INERTIA_DIAG, Quadrotor, QuadrotorParams, QuadrotorState,
 };
-use quad_sim::trajectory::{CircleEntry, Trajectory};
+use quad_sim::setpoint::trajectory::{CircleEntry, Trajectory};
 use std::f64::consts::{SQRT_2, TAU};
 
 /// Identified roll/pitch authority: rad/s^2 per unit normalized moment.

@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::RunResult;
-use quad_sim::plant::CommandKind;
+use quad_sim::model::plant::CommandKind;
 use std::ops::Range;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

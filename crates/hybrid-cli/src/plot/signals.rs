@@ -8,8 +8,8 @@ use super::kit::{
 };
 use plotters::style::RGBColor;
 use quad_sim::RunResult;
-use quad_sim::engine::ExitStatus;
-use quad_sim::record::Record;
+use quad_sim::sim::engine::ExitStatus;
+use quad_sim::sim::record::Record;
 use std::ops::Range;
 
 /// A run to draw, with its style.

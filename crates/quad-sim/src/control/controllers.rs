@@ -1,7 +1,8 @@
 //! The controllers of hybrid-core behind one interface the engine steps.
 
+use crate::control::registry::{ControllerConfig, ControllerSetup};
+use crate::control::timing::Timing;
 use crate::model::plant::{Command, CommandKind, Plant};
-use crate::scenario::{ControllerConfig, ControllerSetup, Timing};
 use hybrid_core::attitude::AttitudeLawState;
 use hybrid_core::cascade::CascadeState;
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};

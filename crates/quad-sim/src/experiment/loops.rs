@@ -104,8 +104,9 @@
 //! - The CLI's JSON and Python's dicts carry the same numbers; the Bode arrays only in
 //!   Python and in the plots.
 
+use crate::control::registry::{ControllerConfig, ControllerKind, ControllerSetup};
 use crate::model::plant::{Command, Plant};
-use crate::scenario::{ControllerConfig, ControllerKind, ControllerSetup, Scenario};
+use crate::scenario::Scenario;
 use crate::sim::engine::adapt;
 use hybrid_core::nalgebra::{Complex, DMatrix, DVector, Matrix3, Schur, Vector3};
 use std::f64::consts::PI;

@@ -1,10 +1,8 @@
 //! The scenario file as written: serde types, unknown keys rejected, units in key names.
 
 use crate::control::registry::ControllerSpec;
-pub use crate::model::noise_spec::{
-    AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, NoNoiseKeys, SigmaNoiseKeys,
-};
-pub use crate::model::registry::{AntxModel, PlantKind, PlantSpec};
+use crate::model::noise_spec::AttitudeNoiseSpec;
+use crate::model::registry::PlantSpec;
 use crate::setpoint::trajectory::CircleEntry;
 use hybrid_core::reference::FilterDiscretization;
 

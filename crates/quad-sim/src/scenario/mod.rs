@@ -28,9 +28,10 @@
 //! ```
 //!
 //! Defaults are the ANT-X values (parameters, rates) and, for controller
-//! gains, the thesis' (see [`ControllerSpec`]).
+//! gains, the thesis' (see [`ControllerSpec`](crate::control::registry::ControllerSpec)).
 
-use crate::control::registry::{controller, unique_labels};
+use crate::control::registry::{ControllerSetup, controller, unique_labels};
+use crate::control::timing::Timing;
 use crate::fields::{Problem, non_negative, problem, vector3};
 use crate::model::plant::{Plant, PlantState};
 use crate::model::sensors::SensorConfig;
@@ -43,8 +44,6 @@ use hybrid_core::reference::ReferenceFilterConfig;
 use std::path::Path;
 use validate::*;
 
-pub use crate::model::registry::MAX_INPUT_DELAY_SAMPLES;
-
 mod error;
 mod file;
 mod overrides;
@@ -54,12 +53,6 @@ pub use error::ScenarioError;
 pub(crate) use error::parse_toml;
 pub use file::*;
 pub use overrides::set_path;
-// The controller registry and the schedule, under their earlier paths.
-pub use crate::control::registry::{
-    ControllerConfig, ControllerKind, ControllerSetup, ControllerSpec,
-};
-pub use crate::control::timing::Timing;
-pub use crate::fields::MatrixSpec;
 
 /// Where the attitude controllers' setpoint comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]

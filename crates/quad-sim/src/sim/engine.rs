@@ -23,9 +23,10 @@
 //! same records, bit for bit.
 
 use crate::control::controllers::{SimController, Tick};
+use crate::control::registry::{ControllerKind, ControllerSetup};
 use crate::model::plant::{Command, CommandKind, Plant, PlantState};
 use crate::model::sensors::{Sensors, SimRng, Truth, seeded_rng};
-use crate::scenario::{ControllerKind, ControllerSetup, Scenario, SetpointSource};
+use crate::scenario::{Scenario, SetpointSource};
 use crate::setpoint::trajectory::{Trajectory, TrajectorySample};
 use crate::sim::metrics::{Metrics, MetricsBuilder, Sample};
 use crate::sim::record::{Record, Row, VehicleRow};

@@ -1,7 +1,8 @@
 //! The campaign file model: the serde types of a campaign file as written.
 
 use super::{Problem, problem};
-use crate::scenario::{AttitudeNoiseKind, ScenarioFile};
+use crate::model::noise_spec::AttitudeNoiseKind;
+use crate::scenario::ScenarioFile;
 use serde::{Deserialize, Serialize};
 
 /// A sweep: one value, a list, or `count` evenly spaced values from `from` to `to`.

@@ -3,11 +3,12 @@
 
 use super::sweeps::{Point, SweptParameters};
 use super::{Problem, problem};
-use crate::model::sensors::AttitudeNoise;
-use crate::scenario::{
-    AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, ControllerKind, NoNoiseKeys,
-    Scenario, ScenarioFile, SigmaNoiseKeys,
+use crate::control::registry::ControllerKind;
+use crate::model::noise_spec::{
+    AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, NoNoiseKeys, SigmaNoiseKeys,
 };
+use crate::model::sensors::AttitudeNoise;
+use crate::scenario::{Scenario, ScenarioFile};
 use serde::{Deserialize, Serialize};
 
 /// The parameters of one group as applied to its controller: the attitude noise kind and

@@ -4,7 +4,7 @@ use super::groups::{Group, Setting};
 use super::run::RunRow;
 use super::sweeps::SweptParameters;
 use super::{Campaign, LONG_WAY_RISE_DEG, SuccessCriterion};
-use crate::scenario::ControllerKind;
+use crate::control::registry::ControllerKind;
 use serde::Serialize;
 
 /// Statistics of one group. Times are `inf` where a run never settles: a median or a 95th

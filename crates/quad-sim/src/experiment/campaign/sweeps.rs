@@ -8,7 +8,8 @@ use super::file::{
 };
 use super::groups::Group;
 use super::{MAX_GROUPS, Problem, problem};
-use crate::scenario::{AttitudeNoiseKind, AttitudeNoiseSpec, Scenario};
+use crate::model::noise_spec::{AttitudeNoiseKind, AttitudeNoiseSpec};
+use crate::scenario::Scenario;
 use serde::Serialize;
 use std::collections::HashSet;
 
