@@ -11,6 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::experiment::loops::{self, AxisLoops, ControllerLoops, LoopAnalysis, Pole};
 use serde_json::{Value, json};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// `hybrid loops` arguments.
@@ -320,11 +321,9 @@ impl Render for BodeFigure<'_> {
     }
 }
 
-fn draw_bode_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    loops: &[(&str, &LoopAnalysis)],
-    phase: bool,
-) -> Result<()> {
+/// The frequency span of `loops` and the range of their magnitude (or phase), widened to
+/// show at least the usual guides (0 dB, -180 deg) with room.
+fn bode_ranges(loops: &[(&str, &LoopAnalysis)], phase: bool) -> (f64, f64, Range<f64>) {
     let (mut w_lo, mut w_hi) = (f64::INFINITY, 0.0_f64);
     let (mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (_, l) in loops {
@@ -344,7 +343,36 @@ fn draw_bode_panel<DB: DrawingBackend>(
         y_lo = y_lo.clamp(-120.0, -20.0);
         y_hi = y_hi.clamp(20.0, 160.0);
     }
-    let y = crate::plot::pad_range(y_lo, y_hi);
+    (w_lo, w_hi, crate::plot::pad_range(y_lo, y_hi))
+}
+
+/// One loop's Bode curve (finite points) and its legend: crossover, PM, GM.
+fn bode_curve(axis: &str, l: &LoopAnalysis, phase: bool) -> (Vec<(f64, f64)>, String) {
+    let b = &l.bode;
+    let ys = if phase { &b.phase_deg } else { &b.magnitude_db };
+    let points = b
+        .frequency_rad_s
+        .iter()
+        .zip(ys)
+        .filter(|(_, y)| y.is_finite())
+        .map(|(&w, &y)| (w, y))
+        .collect();
+    let m = &l.margins;
+    let label = format!(
+        "{axis}: wc {} rad/s, PM {} deg, GM {} dB",
+        opt(m.crossover_rad_s, 1),
+        opt(m.phase_margin_deg, 1),
+        opt(m.gain_margin_db, 1)
+    );
+    (points, label)
+}
+
+fn draw_bode_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    loops: &[(&str, &LoopAnalysis)],
+    phase: bool,
+) -> Result<()> {
+    let (w_lo, w_hi, y) = bode_ranges(loops, phase);
     let mut chart = ChartBuilder::on(area)
         .margin(12)
         .x_label_area_size(44)
@@ -370,22 +398,8 @@ fn draw_bode_panel<DB: DrawingBackend>(
         let c = colour(k);
         // earlier axes wider: identical curves (roll and pitch) stay visible
         let width = 2 + u32::try_from(loops.len() - 1 - k).unwrap_or(0);
-        let b = &l.bode;
-        let ys = if phase { &b.phase_deg } else { &b.magnitude_db };
-        let points: Vec<(f64, f64)> = b
-            .frequency_rad_s
-            .iter()
-            .zip(ys)
-            .filter(|(_, y)| y.is_finite())
-            .map(|(&w, &y)| (w, y))
-            .collect();
+        let (points, label) = bode_curve(axis, l, phase);
         let m = &l.margins;
-        let label = format!(
-            "{axis}: wc {} rad/s, PM {} deg, GM {} dB",
-            opt(m.crossover_rad_s, 1),
-            opt(m.phase_margin_deg, 1),
-            opt(m.gain_margin_db, 1)
-        );
         chart
             .draw_series(LineSeries::new(points, c.stroke_width(width)))
             .drawn()?

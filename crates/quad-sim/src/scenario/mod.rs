@@ -34,6 +34,7 @@ use crate::control::registry::{ControllerSetup, controller, unique_labels};
 use crate::control::timing::Timing;
 use crate::fields::{Problem, non_negative, problem, vector3};
 use crate::model::plant::{Plant, PlantState};
+use crate::model::quadrotor::Quadrotor;
 use crate::model::sensors::SensorConfig;
 use crate::setpoint::reference::AttitudeReference;
 use crate::setpoint::trajectory::Trajectory;
@@ -196,72 +197,7 @@ impl Scenario {
                 file.initial.rate_rad_s.unwrap_or([0.0; 3]),
             )?,
         );
-        let source = match (&plant, file.reference, file.trajectory) {
-            (Plant::Quadrotor(quad), None, Some(t)) => {
-                let trajectory = trajectory(&t)?;
-                if file.initial.attitude_euler_deg.is_none()
-                    && file.initial.attitude_quat_wxyz.is_none()
-                {
-                    // Level, heading as the trajectory starts.
-                    initial.q = from_euler_zyx(0.0, 0.0, trajectory.start().yaw);
-                }
-                initial.position = match file.initial.position_ned_m {
-                    Some(p) => vector3("initial.position_ned_m", p)?,
-                    None => trajectory.start().position,
-                };
-                initial.velocity = vector3(
-                    "initial.velocity_ned_m_s",
-                    file.initial.velocity_ned_m_s.unwrap_or([0.0; 3]),
-                )?;
-                // Rotors start at the hover speed, so hovering is an equilibrium from t = 0.
-                let hover = quad
-                    .params
-                    .rotor_speed_for(quad.params.mass * GRAVITY / 4.0);
-                initial.rotor_speed = [hover; 4];
-                SetpointSource::Position {
-                    trajectory,
-                    control: position_control(file.position_control.unwrap_or_default(), quad)?,
-                }
-            }
-            (Plant::Quadrotor(_), _, None) => {
-                return Err(problem(
-                    "trajectory",
-                    "missing: a quadrotor follows a [trajectory]",
-                ));
-            }
-            (Plant::Quadrotor(_), Some(_), _) => {
-                return Err(problem(
-                    "reference",
-                    "a quadrotor follows a [trajectory], not a [reference]",
-                ));
-            }
-            (_, Some(r), None) => {
-                for (key, present) in [
-                    (
-                        "initial.position_ned_m",
-                        file.initial.position_ned_m.is_some(),
-                    ),
-                    (
-                        "initial.velocity_ned_m_s",
-                        file.initial.velocity_ned_m_s.is_some(),
-                    ),
-                    ("position_control", file.position_control.is_some()),
-                    ("noise.position", file.noise.position.is_some()),
-                ] {
-                    if present {
-                        return Err(problem(key, "only for plant kind = \"quadrotor\""));
-                    }
-                }
-                SetpointSource::Attitude(reference(&r)?)
-            }
-            (_, _, Some(_)) => {
-                return Err(problem(
-                    "trajectory",
-                    "only for plant kind = \"quadrotor\"; attitude plants follow a [reference]",
-                ));
-            }
-            (_, None, None) => return Err(problem("reference", "missing: give a [reference]")),
-        };
+        let source = setpoint_source(&file, &plant, &mut initial)?;
         let filter = file
             .attitude_filter
             .map(|f| filter_config(&f))
@@ -289,4 +225,83 @@ impl Scenario {
             controllers,
         })
     }
+}
+
+/// What the attitude controllers follow: a quadrotor's `[trajectory]` through its position
+/// loop (the initial state then starts on the trajectory, level, rotors at hover), or an
+/// attitude plant's `[reference]`; the other plant's keys refused.
+fn setpoint_source(
+    file: &ScenarioFile,
+    plant: &Plant,
+    initial: &mut PlantState,
+) -> Result<SetpointSource, Problem> {
+    match (plant, file.reference, file.trajectory) {
+        (Plant::Quadrotor(quad), None, Some(t)) => {
+            let trajectory = trajectory(&t)?;
+            start_on_trajectory(file, quad, &trajectory, initial)?;
+            Ok(SetpointSource::Position {
+                trajectory,
+                control: position_control(file.position_control.unwrap_or_default(), quad)?,
+            })
+        }
+        (Plant::Quadrotor(_), _, None) => Err(problem(
+            "trajectory",
+            "missing: a quadrotor follows a [trajectory]",
+        )),
+        (Plant::Quadrotor(_), Some(_), _) => Err(problem(
+            "reference",
+            "a quadrotor follows a [trajectory], not a [reference]",
+        )),
+        (_, Some(r), None) => {
+            for (key, present) in [
+                (
+                    "initial.position_ned_m",
+                    file.initial.position_ned_m.is_some(),
+                ),
+                (
+                    "initial.velocity_ned_m_s",
+                    file.initial.velocity_ned_m_s.is_some(),
+                ),
+                ("position_control", file.position_control.is_some()),
+                ("noise.position", file.noise.position.is_some()),
+            ] {
+                if present {
+                    return Err(problem(key, "only for plant kind = \"quadrotor\""));
+                }
+            }
+            Ok(SetpointSource::Attitude(reference(&r)?))
+        }
+        (_, _, Some(_)) => Err(problem(
+            "trajectory",
+            "only for plant kind = \"quadrotor\"; attitude plants follow a [reference]",
+        )),
+        (_, None, None) => Err(problem("reference", "missing: give a [reference]")),
+    }
+}
+
+/// A quadrotor's initial state on its trajectory: level at the start heading unless an
+/// attitude is given, at the start position unless one is given, rotors at the hover speed
+/// (hovering is an equilibrium from t = 0).
+fn start_on_trajectory(
+    file: &ScenarioFile,
+    quad: &Quadrotor,
+    trajectory: &Trajectory,
+    initial: &mut PlantState,
+) -> Result<(), Problem> {
+    if file.initial.attitude_euler_deg.is_none() && file.initial.attitude_quat_wxyz.is_none() {
+        initial.q = from_euler_zyx(0.0, 0.0, trajectory.start().yaw);
+    }
+    initial.position = match file.initial.position_ned_m {
+        Some(p) => vector3("initial.position_ned_m", p)?,
+        None => trajectory.start().position,
+    };
+    initial.velocity = vector3(
+        "initial.velocity_ned_m_s",
+        file.initial.velocity_ned_m_s.unwrap_or([0.0; 3]),
+    )?;
+    let hover = quad
+        .params
+        .rotor_speed_for(quad.params.mass * GRAVITY / 4.0);
+    initial.rotor_speed = [hover; 4];
+    Ok(())
 }
