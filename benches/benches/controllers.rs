@@ -33,9 +33,7 @@ use hybrid_core::{
     ReferenceFilter, ReferenceFilterConfig, SamplePeriod, SignRule,
 };
 use quad_sim::control::controllers::SimController;
-use quad_sim::control::registry::{
-    ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
-};
+use quad_sim::control::registry::{ControllerKind, ControllerSpec};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -150,22 +148,16 @@ fn registry_steps(g: &mut BenchmarkGroup<'_, WallTime>) {
     let (meas, _) = attitude_inputs::<f64>();
     let sample = reference_sample::<f64>();
     for kind in ControllerKind::ALL {
-        let spec = ControllerSpec::of_kind(kind);
-        let (plant, config) = scenarios
+        let (plant, setup) = scenarios
             .iter()
             .map(|s| &s.plant)
             .find_map(|plant| {
-                let config = spec.config(&LawContext::of(plant, &timing)).ok()?;
-                check_command(kind, config.command_on(plant), plant).ok()?;
-                Some((plant, config))
+                Some((
+                    plant,
+                    ControllerSpec::of_kind(kind).setup(plant, &timing).ok()?,
+                ))
             })
             .expect("a bundled plant takes the law's command");
-        let setup = ControllerSetup {
-            label: kind.name().into(),
-            kind,
-            h0: spec.logic_var().expect("h0"),
-            config,
-        };
         let mut ctrl = SimController::build(&setup, plant, &timing).expect("builds");
         g.bench_function(kind.name(), |b| {
             b.iter(|| ctrl.step(black_box(&meas), black_box(&sample), true))

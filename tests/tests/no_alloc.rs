@@ -38,9 +38,7 @@ use hybrid_core::{
     ReferenceSample, SamplePeriod, SignRule, quat,
 };
 use quad_sim::control::controllers::SimController;
-use quad_sim::control::registry::{
-    ControllerKind, ControllerSetup, ControllerSpec, LawContext, check_command,
-};
+use quad_sim::control::registry::{ControllerKind, ControllerSpec};
 use quad_sim::model::sensors::{
     AttitudeNoise, GyroNoise, SensorConfig, Sensors, Truth, seeded_rng,
 };
@@ -332,22 +330,16 @@ fn every_law_of_the_registry_steps_without_allocating() {
     ];
     let timing = plants[0].timing;
     for kind in ControllerKind::ALL {
-        let spec = ControllerSpec::of_kind(kind);
-        let (plant, config) = plants
+        let (plant, setup) = plants
             .iter()
             .map(|s| &s.plant)
             .find_map(|plant| {
-                let config = spec.config(&LawContext::of(plant, &timing)).ok()?;
-                check_command(kind, config.command_on(plant), plant).ok()?;
-                Some((plant, config))
+                Some((
+                    plant,
+                    ControllerSpec::of_kind(kind).setup(plant, &timing).ok()?,
+                ))
             })
             .unwrap_or_else(|| panic!("{kind}: no bundled plant takes its command"));
-        let setup = ControllerSetup {
-            label: kind.name().into(),
-            kind,
-            h0: spec.logic_var().unwrap(),
-            config,
-        };
         let mut ctrl = SimController::build(&setup, plant, &timing).unwrap();
         assert_no_alloc(&format!("registry {kind}"), || {
             for k in 0..STEPS {

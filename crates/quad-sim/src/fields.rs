@@ -155,3 +155,42 @@ pub(crate) fn read_keys<T: serde::de::DeserializeOwned, E: serde::de::Error>(
         keyed_error(&key, e.into_inner().message().trim())
     })
 }
+
+/// One variant of a tagged entry (a law, a plant, a noise kind): its keys, and why a key of
+/// another variant is refused on it.
+pub(crate) trait EntryVariant: Copy + 'static {
+    /// Every variant.
+    fn all() -> &'static [Self];
+    /// This variant's keys, its tags first.
+    fn keys(&self) -> &'static [&'static str];
+    /// Why `key`, a key of other variants, is refused on this one.
+    fn refusal(&self, key: &str) -> String;
+}
+
+/// The tag `tag` of an entry, read as `T`; an error names it.
+pub(crate) fn read_tag<T: serde::de::DeserializeOwned, E: serde::de::Error>(
+    entry: &toml::Table,
+    tag: &'static str,
+) -> Result<T, E> {
+    let value = entry
+        .get(tag)
+        .cloned()
+        .ok_or_else(|| E::missing_field(tag))?;
+    T::deserialize(value).map_err(|e| keyed_error(tag, e))
+}
+
+/// Every key of `entry` is one of `variant`'s: a key of another variant is refused with the
+/// variant's reason, any other with serde's unknown-field wording listing the variant's keys.
+pub(crate) fn check_keys<V: EntryVariant, E: serde::de::Error>(
+    entry: &toml::Table,
+    variant: V,
+) -> Result<(), E> {
+    let own = variant.keys();
+    match entry.keys().find(|key| !own.contains(&key.as_str())) {
+        None => Ok(()),
+        Some(key) if V::all().iter().any(|v| v.keys().contains(&key.as_str())) => {
+            Err(keyed_error(key, variant.refusal(key)))
+        }
+        Some(key) => Err(unknown_key(key, own)),
+    }
+}

@@ -12,8 +12,8 @@ use std::fmt;
 
 use crate::control::timing::Timing;
 use crate::fields::{
-    MatrixSpec, Problem, diagonal, finite, keyed_error, non_negative, positive, problem, read_keys,
-    spd, unknown_key, vector3,
+    EntryVariant, MatrixSpec, Problem, check_keys, diagonal, finite, non_negative, positive,
+    problem, read_keys, read_tag, spd, vector3,
 };
 use crate::model::plant::{CommandKind, Plant};
 use hybrid_core::nalgebra::{Matrix3, Vector3};
@@ -640,6 +640,24 @@ impl ControllerSetup {
     }
 }
 
+impl ControllerSpec {
+    /// This entry validated for `plant` and the schedule: its config, its initial `h`, and
+    /// whether the plant takes its command; problems name the entry's keys (`kp[2]`, or
+    /// `kind` for a command the plant does not take).
+    pub fn setup(&self, plant: &Plant, timing: &Timing) -> Result<ControllerSetup, Problem> {
+        let kind = self.kind();
+        let h0 = self.logic_var()?;
+        let config = self.config(&LawContext::of(plant, timing))?;
+        check_command(kind, config.command_on(plant), plant).map_err(|r| problem("kind", r))?;
+        Ok(ControllerSetup {
+            label: self.label().unwrap_or(kind.name()).to_string(),
+            kind,
+            h0,
+            config,
+        })
+    }
+}
+
 /// Validate entry `i` of a scenario's controllers for its plant and schedule; problems name
 /// `controllers[i].KEY`.
 pub(crate) fn controller(
@@ -648,20 +666,8 @@ pub(crate) fn controller(
     plant: &Plant,
     timing: &Timing,
 ) -> Result<ControllerSetup, Problem> {
-    let within = |p: Problem| problem(format!("controllers[{i}].{}", p.field), p.reason);
-    let kind = spec.kind();
-    let h0 = spec.logic_var().map_err(within)?;
-    let config = spec
-        .config(&LawContext::of(plant, timing))
-        .map_err(within)?;
-    check_command(kind, config.command_on(plant), plant)
-        .map_err(|reason| problem(format!("controllers[{i}].kind"), reason))?;
-    Ok(ControllerSetup {
-        label: spec.label().unwrap_or(kind.name()).to_string(),
-        kind,
-        h0,
-        config,
-    })
+    spec.setup(plant, timing)
+        .map_err(|p| problem(format!("controllers[{i}].{}", p.field), p.reason))
 }
 
 /// Make labels unique: a repeated label gets `-2`, `-3`, ...
@@ -681,28 +687,25 @@ pub(crate) fn unique_labels(controllers: &mut [ControllerSetup]) {
 
 // ------------------------------------------------------------------ reading an entry
 
+impl EntryVariant for ControllerKind {
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+
+    fn keys(&self) -> &'static [&'static str] {
+        ControllerKind::keys(self)
+    }
+
+    fn refusal(&self, _key: &str) -> String {
+        format!("not a parameter of `{self}`")
+    }
+}
+
 impl<'de> Deserialize<'de> for ControllerSpec {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let mut entry = toml::Table::deserialize(deserializer)?;
-        let kind = entry
-            .get("kind")
-            .cloned()
-            .ok_or_else(|| serde::de::Error::missing_field("kind"))?;
-        let kind = ControllerKind::deserialize(kind).map_err(|e| keyed_error("kind", e))?;
-        for key in entry.keys() {
-            if kind.keys().contains(&key.as_str()) {
-                continue;
-            }
-            // A key of another law is not one of this law's; any other key is unknown.
-            let elsewhere = ControllerKind::ALL
-                .iter()
-                .any(|k| k.keys().contains(&key.as_str()));
-            return Err(if elsewhere {
-                keyed_error(key, format!("not a parameter of `{kind}`"))
-            } else {
-                unknown_key(key, kind.keys())
-            });
-        }
+        let kind: ControllerKind = read_tag(&entry, "kind")?;
+        check_keys(&entry, kind)?;
         entry.remove("kind");
         Ok(match kind {
             ControllerKind::Baseline => Self::Baseline(read_keys(entry)?),

@@ -3,7 +3,9 @@
 //! keys (a key of another kind refused naming the kinds that have it), and one arm of
 //! [`AttitudeNoiseSpec::noise`] (its validation into an [`AttitudeNoise`]).
 
-use crate::fields::{Problem, keyed_error, non_negative, problem, read_keys, unknown_key};
+use crate::fields::{
+    EntryVariant, Problem, check_keys, non_negative, problem, read_keys, read_tag,
+};
 use crate::model::sensors::AttitudeNoise;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -173,25 +175,25 @@ impl AttitudeNoiseSpec {
     }
 }
 
+impl EntryVariant for AttitudeNoiseKind {
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+
+    fn keys(&self) -> &'static [&'static str] {
+        AttitudeNoiseKind::keys(self)
+    }
+
+    fn refusal(&self, key: &str) -> String {
+        AttitudeNoiseKind::refusal(self, key)
+    }
+}
+
 impl<'de> Deserialize<'de> for AttitudeNoiseSpec {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let mut entry = toml::Table::deserialize(deserializer)?;
-        let kind = entry
-            .get("kind")
-            .cloned()
-            .ok_or_else(|| serde::de::Error::missing_field("kind"))?;
-        let kind = AttitudeNoiseKind::deserialize(kind).map_err(|e| keyed_error("kind", e))?;
-        for key in entry.keys() {
-            if kind.has(key) {
-                continue;
-            }
-            let elsewhere = AttitudeNoiseKind::ALL.iter().any(|k| k.has(key));
-            return Err(if elsewhere {
-                keyed_error(key, kind.refusal(key))
-            } else {
-                unknown_key(key, kind.keys())
-            });
-        }
+        let kind: AttitudeNoiseKind = read_tag(&entry, "kind")?;
+        check_keys(&entry, kind)?;
         entry.remove("kind");
         Ok(match kind {
             AttitudeNoiseKind::None => Self::None(read_keys(entry)?),

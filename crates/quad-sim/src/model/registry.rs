@@ -5,8 +5,8 @@
 //! values of the thesis and the lab's identification).
 
 use crate::fields::{
-    MatrixSpec, Problem, keyed_error, non_negative, positive, problem, read_keys, spd, unknown_key,
-    vector3,
+    EntryVariant, MatrixSpec, Problem, check_keys, keyed_error, non_negative, positive, problem,
+    read_keys, read_tag, spd, vector3,
 };
 use crate::model::plant::{
     ANTX_ACTUATOR_TIME_CONSTANT, ANTX_INERTIA_DIAG, ANTX_MOMENT_GAIN, ANTX_RATE_DAMPING,
@@ -347,35 +347,33 @@ impl PlantSpec {
     }
 }
 
+impl EntryVariant for PlantModel {
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+
+    fn keys(&self) -> &'static [&'static str] {
+        PlantModel::keys(self)
+    }
+
+    fn refusal(&self, key: &str) -> String {
+        PlantModel::refusal(self, key)
+    }
+}
+
 impl<'de> Deserialize<'de> for PlantSpec {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let mut entry = toml::Table::deserialize(deserializer)?;
-        let kind = entry
-            .get("kind")
-            .cloned()
-            .ok_or_else(|| serde::de::Error::missing_field("kind"))?;
-        let kind = PlantKind::deserialize(kind).map_err(|e| keyed_error("kind", e))?;
-        let model = match entry.get("model").cloned() {
-            Some(m) if kind == PlantKind::AntxAttitude => {
-                AntxModel::deserialize(m).map_err(|e| keyed_error("model", e))?
-            }
+        let kind: PlantKind = read_tag(&entry, "kind")?;
+        let model = match entry.get("model") {
+            Some(_) if kind == PlantKind::AntxAttitude => read_tag(&entry, "model")?,
             Some(_) => {
                 return Err(keyed_error("model", "only for kind = \"antx_attitude\""));
             }
             None => AntxModel::default(),
         };
         let plant = PlantModel::of(kind, model);
-        for key in entry.keys() {
-            if plant.has(key) {
-                continue;
-            }
-            let elsewhere = PlantModel::ALL.iter().any(|p| p.has(key));
-            return Err(if elsewhere {
-                keyed_error(key, plant.refusal(key))
-            } else {
-                unknown_key(key, plant.keys())
-            });
-        }
+        check_keys(&entry, plant)?;
         entry.remove("kind");
         Ok(match plant {
             PlantModel::Kinematic => Self::Kinematic(read_keys(entry)?),
