@@ -260,6 +260,27 @@ fn bad_inputs_name_file_place_and_reason_exit_2_and_write_nothing() {
 
 /// Start a run that takes a while to write its log, wait until its temporary file exists,
 /// send `signal`, and return the exit status and the directory's contents.
+/// A campaign file given by a bare name names the current directory when its scenario is
+/// neither there nor bundled (it printed "no such file in  and ...").
+#[test]
+fn a_campaign_in_the_current_directory_says_where_its_scenario_was_looked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "name = \"c\"\nscenario = \"nope\"\nseeds = 2\n";
+    std::fs::write(dir.path().join("c.toml"), text).unwrap();
+    let o = run(hybrid()
+        .current_dir(dir.path())
+        .args(["campaign", "c.toml", "-q", "--no-plots"]));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains(
+            "c.toml: scenario: `nope`: no such file in the current directory and no bundled scenario"
+        ),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(entries(dir.path()), ["c.toml"], "nothing written");
+}
+
 fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(repo().join("scenarios/antx_circle.toml")).unwrap();

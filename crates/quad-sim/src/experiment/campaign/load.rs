@@ -124,8 +124,11 @@ fn resolve_scenario(
                     "scenario",
                     format!(
                         "`{name}`: no such file{} and no bundled scenario of that name",
-                        dir.map(|d| format!(" in {}", d.display()))
-                            .unwrap_or_default()
+                        dir.map(|d| match d.as_os_str().is_empty() {
+                            true => " in the current directory".to_string(),
+                            false => format!(" in {}", d.display()),
+                        })
+                        .unwrap_or_default()
                     ),
                 )))
             }
