@@ -3,6 +3,7 @@
 //! marked). Thin: the numbers are `quad_sim`'s.
 
 use crate::plot::{Drawn, PlotFormat, Render, colour, ensure_font, font, write_image};
+use crate::table::opt;
 use crate::{Failure, load};
 use anyhow::{Context, Result};
 use clap::Args;
@@ -124,10 +125,6 @@ fn controller_heading(r: &ControllerLoops) -> String {
         ""
     };
     format!("{} ({}): {verdict}{coupled}", r.label, r.kind.name())
-}
-
-fn opt(x: Option<f64>, digits: usize) -> String {
-    x.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"))
 }
 
 fn pole_text(p: &Pole) -> String {

@@ -17,7 +17,8 @@ pub fn heading(scenario: &Scenario, source: &str) -> String {
     )
 }
 
-fn opt(x: Option<f64>, digits: usize) -> String {
+/// `x` with `digits` decimals, `-` when there is none.
+pub(crate) fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"))
 }
 
