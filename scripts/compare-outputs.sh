@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Show that a change wrote no output byte differently: build REV (default: origin's main, or
-# HEAD~1) and the working tree, write every bundled output with both
+# Show that a change wrote no output byte differently: build REV (default HEAD~1) and the
+# working tree, write every bundled output with both
 # (scripts/golden-outputs.sh), and compare the SHA-256 manifests. Exits 1 on any difference,
 # listing the files that differ.
 #

@@ -16,7 +16,7 @@ use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyString};
-use quad_sim::control::registry::{CoreFields, core_error};
+use quad_sim::fields::{CoreFields, core_error};
 use quad_sim::fields::{MatrixSpec, Problem};
 
 // ------------------------------------------------------------------ errors

@@ -2,8 +2,8 @@
 //! a [`Problem`] at a field (a key path such as `controllers[1].delta`) and the field checks
 //! that produce one.
 
-use hybrid_core::ConfigError;
 use hybrid_core::nalgebra::{Matrix3, Vector3};
+use hybrid_core::{ConfigError, ConfigProblem};
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -50,13 +50,39 @@ pub fn problem(field: impl Into<String>, reason: impl fmt::Display) -> Problem {
     }
 }
 
-pub(crate) fn from_config(prefix: &str, e: ConfigError) -> Problem {
-    // The core names its fields by config path ("rate.gain_i"); keep the scenario prefix.
-    let axis = e.axis.map(|a| format!("[{a}]")).unwrap_or_default();
+/// How a core config's fields map to file keys (a law's, a filter's): `(core field, key, matrix)`; a matrix
+/// key names its component `[row][column]`.
+pub type CoreFields = [(&'static str, &'static str, bool)];
+
+/// A core [`ConfigError`] as a problem at the key it came from, with the component, the
+/// reason, the value and the core's own field name.
+pub fn core_error(e: ConfigError, fields: &CoreFields) -> Problem {
+    let (key, matrix) = fields
+        .iter()
+        .find(|(core, _, _)| *core == e.field)
+        .map_or((e.field, false), |(_, key, matrix)| (*key, *matrix));
+    let axis = match e.axis {
+        Some(a) if matrix => format!("[{}][{}]", a / 3, a % 3),
+        Some(a) => format!("[{a}]"),
+        None => String::new(),
+    };
+    let got = if matches!(e.problem, ConfigProblem::NotSymmetricPositiveDefinite) {
+        format!("smallest eigenvalue {}", e.value)
+    } else {
+        format!("got {}", e.value)
+    };
     problem(
-        format!("{prefix}{axis}"),
-        format!("{} ({} in the core config)", e.problem, e.field),
+        format!("{key}{axis}"),
+        format!("{} ({got}; `{}` in the core config)", e.problem, e.field),
     )
+}
+
+/// A core [`ConfigError`] of a config that is one file table: the problem at `prefix` (and
+/// the component), in [`core_error`]'s words.
+pub(crate) fn from_config(prefix: &str, e: ConfigError) -> Problem {
+    let p = core_error(e, &[]);
+    let axis = p.field.strip_prefix(e.field).unwrap_or_default();
+    problem(format!("{prefix}{axis}"), p.reason)
 }
 
 pub(crate) fn finite(field: &str, x: f64) -> Result<f64, Problem> {

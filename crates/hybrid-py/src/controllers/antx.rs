@@ -12,7 +12,7 @@ use hybrid_core::{Controller, LogicVar, Measurement};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::control::registry::{AntxPidKeys, ControllerConfig, ControllerSpec};
+use quad_sim::control::registry::{AntxPidKeys, ControllerConfig, ControllerKind, ControllerSpec};
 
 /// The registry's validation of `keys`.
 fn antx_config(keys: AntxPidKeys) -> PyResult<(LogicVar, AntxHybridPidConfig<f64>)> {
@@ -170,7 +170,7 @@ impl PyAntxHybridPid {
     /// 'antx_hybrid_pid' (the scenario file's name of this law).
     #[getter]
     fn kind(&self) -> &'static str {
-        "antx_hybrid_pid"
+        ControllerKind::AntxHybridPid.name()
     }
 
     /// The frequency [Hz] ``step`` is meant to be called at.

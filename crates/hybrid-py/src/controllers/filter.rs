@@ -13,7 +13,7 @@ use hybrid_core::reference::{
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::control::registry::CoreFields;
+use quad_sim::fields::CoreFields;
 
 /// The filter's core fields and their arguments.
 const FILTER_FIELDS: &CoreFields = &[

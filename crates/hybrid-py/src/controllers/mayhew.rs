@@ -9,7 +9,7 @@ use hybrid_core::{Controller, LogicVar, MayhewLaw, MayhewOutput, MayhewState, Me
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::control::registry::{ControllerConfig, ControllerSpec, MayhewKeys};
+use quad_sim::control::registry::{ControllerConfig, ControllerKind, ControllerSpec, MayhewKeys};
 
 /// Mayhew's hybrid torque law (thesis 2.2, (2.23); hybrid-core ``MayhewLaw``):
 ///
@@ -128,7 +128,7 @@ impl PyHybridTorque {
     /// 'mayhew' (the scenario file's name of this law).
     #[getter]
     fn kind(&self) -> &'static str {
-        "mayhew"
+        ControllerKind::Mayhew.name()
     }
 
     /// The frequency [Hz] ``step`` is meant to be called at.

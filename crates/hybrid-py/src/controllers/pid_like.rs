@@ -10,7 +10,9 @@ use hybrid_core::{Controller, LogicVar, Measurement};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quad_sim::control::registry::{ControllerConfig, ControllerSpec, LawContext, PidLikeKeys};
+use quad_sim::control::registry::{
+    ControllerConfig, ControllerKind, ControllerSpec, LawContext, PidLikeKeys,
+};
 
 /// Su's hybrid PID-like tracking law (thesis 2.3, (2.30)-(2.32); hybrid-core
 /// ``HybridPidLikeLaw``), torque [N m], FRD body frame:
@@ -164,7 +166,7 @@ impl PyHybridPidLike {
     /// 'hybrid_pid_like' (the scenario file's name of this law).
     #[getter]
     fn kind(&self) -> &'static str {
-        "hybrid_pid_like"
+        ControllerKind::HybridPidLike.name()
     }
 
     /// The frequency [Hz] ``step`` is meant to be called at.

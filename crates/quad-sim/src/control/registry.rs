@@ -12,16 +12,13 @@ use std::fmt;
 
 use crate::control::timing::Timing;
 use crate::fields::{
-    EntryVariant, MatrixSpec, Problem, check_keys, diagonal, finite, non_negative, positive,
-    problem, read_keys, read_tag, spd, vector3,
+    CoreFields, EntryVariant, MatrixSpec, Problem, check_keys, core_error, diagonal, finite,
+    non_negative, positive, problem, read_keys, read_tag, spd, vector3,
 };
 use crate::model::plant::{CommandKind, Plant};
 use hybrid_core::nalgebra::{Matrix3, Vector3};
 use hybrid_core::tracking::{AntxHybridPidConfig, HybridPidLikeConfig};
-use hybrid_core::{
-    AttitudeConfig, CascadeConfig, ConfigError, ConfigProblem, LogicVar, MayhewConfig,
-    RatePidConfig, SignRule,
-};
+use hybrid_core::{AttitudeConfig, CascadeConfig, LogicVar, MayhewConfig, RatePidConfig, SignRule};
 use serde::{Deserialize, Deserializer, Serialize};
 
 /// The hysteresis half-width of every hybrid law unless a file says otherwise (thesis 3.3).
@@ -528,33 +525,6 @@ fn antx_hybrid_pid(k: &AntxPidKeys) -> Result<ControllerConfig, Problem> {
         .validate()
         .map_err(|e| core_error(e, ANTX_PID_FIELDS))?;
     Ok(ControllerConfig::AntxHybridPid(config))
-}
-
-/// How a law's core config fields map to its keys: `(core field, key, matrix)`; a matrix
-/// key names its component `[row][column]`.
-pub type CoreFields = [(&'static str, &'static str, bool)];
-
-/// A core [`ConfigError`] as a problem at the key it came from, with the component, the
-/// reason, the value and the core's own field name.
-pub fn core_error(e: ConfigError, fields: &CoreFields) -> Problem {
-    let (key, matrix) = fields
-        .iter()
-        .find(|(core, _, _)| *core == e.field)
-        .map_or((e.field, false), |(_, key, matrix)| (*key, *matrix));
-    let axis = match e.axis {
-        Some(a) if matrix => format!("[{}][{}]", a / 3, a % 3),
-        Some(a) => format!("[{a}]"),
-        None => String::new(),
-    };
-    let got = if matches!(e.problem, ConfigProblem::NotSymmetricPositiveDefinite) {
-        format!("smallest eigenvalue {}", e.value)
-    } else {
-        format!("got {}", e.value)
-    };
-    problem(
-        format!("{key}{axis}"),
-        format!("{} ({got}; `{}` in the core config)", e.problem, e.field),
-    )
 }
 
 // ------------------------------------------------------------------ validated entry
