@@ -16,7 +16,7 @@
 use crate::plot::PlotFormat;
 use crate::{
     Failure, Loaded, RunOutput, check_log_path, interrupted, keep_going, progress_bar_with,
-    report_runs, run_parallel, table,
+    run_and_report, table,
 };
 use clap::Args;
 use parquet::basic::Compression;
@@ -275,11 +275,9 @@ fn replay(args: &CampaignArgs, campaign: &Campaign, source: &str, id: u64) -> Re
     }
     let scenario = campaign.scenario(id).map_err(|e| input(&e))?;
     check_log_path(args.log.as_deref(), "--log")?;
-    let runs = run_parallel(&scenario, &[0], args.quiet)?;
     let output = RunOutput {
         log: crate::log_path(&scenario, args.log.as_deref(), args.no_log),
-        log_every: 1,
-        scene_hz: hybrid_mcap::LogOptions::default().scene_hz,
+        log_options: hybrid_mcap::LogOptions::default(),
         json: args.json,
         quiet: args.quiet,
     };
@@ -288,7 +286,7 @@ fn replay(args: &CampaignArgs, campaign: &Campaign, source: &str, id: u64) -> Re
         source: format!("{source} run {id}"),
         controllers: Vec::new(),
     };
-    report_runs(&loaded, &runs, &output)
+    run_and_report(loaded, &[0], &output)
 }
 
 // ---------------------------------------------------------------------------------------

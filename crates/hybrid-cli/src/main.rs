@@ -91,12 +91,77 @@ struct RunArgs {
     /// `quad_sim::sim::report`; a `log` field gives the log path or null).
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    log: LogArgs,
+}
+
+/// What the log holds and how it is encoded.
+#[derive(Debug, Args)]
+struct LogArgs {
     /// Log the signal topics every N plant steps (1 = every step).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
     /// Highest rate of the 3D topics (tf, pose, setpoint), in Hz.
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     scene_hz: f64,
+    /// Message encoding: protobuf (descriptor sets in the file) or json (JSON Schema).
+    #[arg(long, value_enum, value_name = "FORMAT", default_value = "protobuf")]
+    log_format: LogFormatArg,
+    /// Chunk compression.
+    #[arg(long, value_enum, value_name = "NAME", default_value = "zstd")]
+    compression: CompressionArg,
+    /// Compression level (0 = the compressor's default: zstd 3, lz4 fast); zstd 1 to 22,
+    /// lz4 1 to 12.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    compression_level: u32,
+    /// Uncompressed size at which a chunk is closed and compressed, in bytes.
+    #[arg(long, value_name = "BYTES", default_value_t = hybrid_mcap::DEFAULT_CHUNK_SIZE)]
+    chunk_size: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum LogFormatArg {
+    Protobuf,
+    Json,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum CompressionArg {
+    Zstd,
+    Lz4,
+    None,
+}
+
+impl LogArgs {
+    /// The writer's options; a bad combination is a usage error naming the flag.
+    fn options(&self) -> Result<hybrid_mcap::LogOptions, Failure> {
+        check_scene_hz(self.scene_hz)?;
+        let options = hybrid_mcap::LogOptions {
+            state_every: self.log_every,
+            scene_hz: self.scene_hz,
+            format: match self.log_format {
+                LogFormatArg::Protobuf => hybrid_mcap::LogFormat::Protobuf,
+                LogFormatArg::Json => hybrid_mcap::LogFormat::Json,
+            },
+            compression: match self.compression {
+                CompressionArg::Zstd => Some(hybrid_mcap::Compression::Zstd),
+                CompressionArg::Lz4 => Some(hybrid_mcap::Compression::Lz4),
+                CompressionArg::None => None,
+            },
+            compression_level: self.compression_level,
+            chunk_size: self.chunk_size,
+            ..hybrid_mcap::LogOptions::default()
+        };
+        options.check().map_err(|e| {
+            let flag = if self.chunk_size == 0 || self.chunk_size > hybrid_mcap::MAX_CHUNK_SIZE {
+                "--chunk-size"
+            } else {
+                "--compression-level"
+            };
+            Failure::Input(format!("{flag}: {e}"))
+        })?;
+        Ok(options)
+    }
 }
 
 #[derive(Debug, Args)]
@@ -204,7 +269,16 @@ pub(crate) fn load(arg: &str) -> Result<Loaded, Failure> {
 }
 
 /// Load, apply the seed, check the controller names, run (in parallel, with progress).
+/// Run the selected scenario's controllers, keeping their full records (for figures).
 fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
+    let (mut loaded, indices) = select(sel)?;
+    let runs = run_parallel(&loaded.scenario, &indices, sel.quiet, RunOptions::default())?;
+    loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
+    Ok((loaded, runs))
+}
+
+/// The selected scenario (seed applied) and the indices of its selected controllers.
+fn select(sel: &Selection) -> Result<(Loaded, Vec<usize>), Failure> {
     let mut loaded = load(&sel.scenario)?;
     if let Some(seed) = sel.seed {
         loaded.scenario = loaded.scenario.with_seed(seed);
@@ -216,9 +290,7 @@ fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
     };
     let indices = quad_sim::sim::engine::select_controllers(&loaded.scenario, &wanted)
         .map_err(|e| Failure::Input(format!("{}: --controller {e}", loaded.scenario.file.name)))?;
-    let runs = run_parallel(&loaded.scenario, &indices, sel.quiet)?;
-    loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
-    Ok((loaded, runs))
+    Ok((loaded, indices))
 }
 
 /// Delay before a progress bar appears (short runs stay quiet).
@@ -266,6 +338,7 @@ pub(crate) fn run_parallel(
     scenario: &Scenario,
     indices: &[usize],
     quiet: bool,
+    options: RunOptions,
 ) -> Result<Vec<RunResult>, Failure> {
     let total = scenario.timing.steps * indices.len() as u64;
     let bar = progress_bar(total, quiet);
@@ -279,7 +352,7 @@ pub(crate) fn run_parallel(
             controller,
         })
         .collect();
-    let results = run_batch(&jobs, RunOptions::default(), default_threads(), &|steps| {
+    let results = run_batch(&jobs, options, default_threads(), &|steps| {
         bar.inc(steps);
         keep_going(&bar, started, quiet)
     });
@@ -294,17 +367,16 @@ pub(crate) fn run_parallel(
 }
 
 fn run(args: &RunArgs) -> Result<(), Failure> {
-    check_scene_hz(args.scene_hz)?;
+    let log_options = args.log.options()?;
     check_log_path(args.output.as_deref(), "-o")?;
-    let (loaded, runs) = simulate(&args.selection)?;
+    let (loaded, indices) = select(&args.selection)?;
     let output = RunOutput {
         log: log_path(&loaded.scenario, args.output.as_deref(), args.no_log),
-        log_every: args.log_every,
-        scene_hz: args.scene_hz,
+        log_options,
         json: args.json,
         quiet: args.selection.quiet,
     };
-    report_runs(&loaded, &runs, &output)
+    run_and_report(loaded, &indices, &output)
 }
 
 /// `--scene-hz` must be a positive rate.
@@ -345,73 +417,87 @@ pub(crate) fn log_path(scenario: &Scenario, given: Option<&Path>, no_log: bool) 
 pub(crate) struct RunOutput {
     /// The MCAP log (`None`: no log).
     pub(crate) log: Option<PathBuf>,
-    /// Log the signal topics every this many plant steps.
-    pub(crate) log_every: u64,
-    /// Highest rate of the 3D topics \[Hz\].
-    pub(crate) scene_hz: f64,
+    /// How to write the log.
+    pub(crate) log_options: hybrid_mcap::LogOptions,
     /// Print JSON instead of the table.
     pub(crate) json: bool,
     /// No progress bar.
     pub(crate) quiet: bool,
 }
 
-/// Write the log of `runs`, print their metrics (table or JSON); a diverged run fails
-/// (exit 1) after that.
-pub(crate) fn report_runs(
-    loaded: &Loaded,
-    runs: &[RunResult],
+/// Run controllers `indices` of `loaded`, logging them as they run when `output` has a
+/// log (the runs then keep no record: memory stays bounded), print their metrics (table or
+/// JSON); a diverged run fails (exit 1) after that.
+pub(crate) fn run_and_report(
+    mut loaded: Loaded,
+    indices: &[usize],
     output: &RunOutput,
 ) -> Result<(), Failure> {
-    let log_path = &output.log;
-    let mut log_line = None;
-    if let Some(path) = log_path {
-        let options = hybrid_mcap::LogOptions {
-            state_every: output.log_every,
-            scene_hz: output.scene_hz,
-            ..hybrid_mcap::LogOptions::default()
-        };
-        let bar = progress_bar(0, output.quiet);
-        bar.set_message(format!("writing {}", path.display()));
-        let started = Instant::now();
-        let stats = hybrid_mcap::write_file(
-            path,
-            &loaded.scenario,
-            &loaded.source,
-            runs,
-            &options,
-            &mut |done, total| {
-                bar.set_length(total);
-                bar.set_position(done);
-                keep_going(&bar, started, output.quiet)
-            },
-        );
-        bar.finish_and_clear();
-        let stats = match stats {
-            Ok(s) => s,
-            Err(hybrid_mcap::LogError::Cancelled) => return Err(Failure::Interrupted),
-            Err(e) => return Err(Failure::Run(format!("log {}: {e}", path.display()))),
-        };
-        log_line = Some(format!(
-            "log: {} ({} messages on {} topics, {:.1} MiB); open it in Foxglove",
-            path.display(),
-            stats.messages,
-            stats.channels,
-            stats.bytes as f64 / (1024.0 * 1024.0)
-        ));
-    }
+    let scenario = &loaded.scenario;
+    let (runs, log_line) = match &output.log {
+        None => {
+            let options = RunOptions { record: false };
+            let runs = run_parallel(scenario, indices, output.quiet, options)?;
+            (runs, None)
+        }
+        Some(path) => {
+            let total = scenario.timing.steps * indices.len() as u64;
+            let bar = progress_bar(total, output.quiet);
+            bar.set_message(format!("simulating {} into {}", scenario.file.name, path.display()));
+            let started = Instant::now();
+            let written = hybrid_mcap::run_and_write_file(
+                path,
+                scenario,
+                &loaded.source,
+                indices,
+                &output.log_options,
+                &mut |done, _| {
+                    bar.set_position(done);
+                    keep_going(&bar, started, output.quiet)
+                },
+            );
+            bar.finish_and_clear();
+            let (runs, stats) = match written {
+                Ok(w) => w,
+                Err(hybrid_mcap::LogError::Cancelled) => return Err(Failure::Interrupted),
+                Err(e) => return Err(Failure::Run(format!("log {}: {e}", path.display()))),
+            };
+            let line = format!(
+                "log: {} ({} messages on {} topics, {:.1} MiB); open it in Foxglove",
+                path.display(),
+                stats.messages,
+                stats.channels,
+                stats.bytes as f64 / (1024.0 * 1024.0)
+            );
+            (runs, Some(line))
+        }
+    };
+    loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
+    report_runs(&loaded, &runs, output.log.as_deref(), log_line.as_deref(), output.json)
+}
+
+/// Print the metrics of `runs` (table or JSON, `log` the log written if any, `log_line` what
+/// to say of it); a diverged run fails (exit 1) after that.
+fn report_runs(
+    loaded: &Loaded,
+    runs: &[RunResult],
+    log: Option<&Path>,
+    log_line: Option<&str>,
+    json: bool,
+) -> Result<(), Failure> {
     let mut report = Report::new(&loaded.scenario, &loaded.source, runs);
-    report.log = log_path.as_ref().map(|p| p.display().to_string());
-    if output.json {
+    report.log = log.map(|p| p.display().to_string());
+    if json {
         let text = serde_json::to_string_pretty(&report)
             .map_err(|e| Failure::Run(format!("encoding the report: {e}")))?;
         println!("{text}");
-        if let Some(line) = &log_line {
+        if let Some(line) = log_line {
             eprintln!("{line}");
         }
     } else {
         println!("{}", table::heading(&loaded.scenario, &loaded.source));
         println!("{}", table::metrics(runs));
-        if let Some(line) = &log_line {
+        if let Some(line) = log_line {
             println!("{line}");
         }
     }

@@ -53,14 +53,18 @@
 
 mod log;
 pub mod messages;
+pub mod proto;
 mod records;
 mod topics;
 
-use log::{Log, Schemas};
-use mcap::{Compression, McapError};
+use log::{Schemas, Setup};
+pub use mcap::Compression;
+use mcap::McapError;
+use quad_sim::sim::engine::{RunOptions, run_lockstep};
 use quad_sim::{RunResult, Scenario};
 use records::write_records;
 use std::collections::BTreeMap;
+use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -74,15 +78,120 @@ pub const POSE_IN_FRAME_SCHEMA: &str = include_str!("../schemas/foxglove/PoseInF
 /// Spacing of attitude-only vehicles in the 3D scene, along East \[m\].
 pub const ATTITUDE_PLANT_SPACING_M: f64 = 1.5;
 
-/// How much to log.
+/// How the messages of a log are encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogFormat {
+    /// `protobuf` channels, each schema record holding its `FileDescriptorSet` (`proto/`).
+    #[default]
+    Protobuf,
+    /// `json` channels with `jsonschema` schemas.
+    Json,
+}
+
+impl LogFormat {
+    /// The channels' `message_encoding`.
+    pub fn message_encoding(self) -> &'static str {
+        match self {
+            Self::Protobuf => "protobuf",
+            Self::Json => "json",
+        }
+    }
+}
+
+/// How much to log, and how.
 #[derive(Debug, Clone)]
 pub struct LogOptions {
     /// Log the signal topics every this many plant steps (1: every step).
     pub state_every: u64,
     /// Highest rate of the 3D topics (`tf`, `pose`, `setpoint`) \[Hz\].
     pub scene_hz: f64,
+    /// Message encoding.
+    pub format: LogFormat,
     /// Chunk compression (`None`: uncompressed).
     pub compression: Option<Compression>,
+    /// Compression level (0: the compressor's default, zstd 3).
+    pub compression_level: u32,
+    /// Worker threads of the zstd compressor (0: compress in the writing thread). The bytes
+    /// written are the same for any count from 1 up.
+    pub compression_threads: u32,
+    /// Uncompressed chunk size at which a chunk is closed \[bytes\].
+    pub chunk_size: u64,
+}
+
+/// The default chunk size \[bytes\] (the `mcap` crate's).
+pub const DEFAULT_CHUNK_SIZE: u64 = mcap::WriteOptions::DEFAULT_CHUNK_SIZE;
+
+/// The largest chunk size [`LogOptions::check`] accepts \[bytes\]: chunks are held in
+/// memory while they fill.
+pub const MAX_CHUNK_SIZE: u64 = 256 * 1024 * 1024;
+
+impl LogOptions {
+    /// Refuse options no log can be written with: a zero decimation, a scene rate that is
+    /// not a positive number, a compression level out of the compressor's range, a chunk
+    /// size of 0 or over [`MAX_CHUNK_SIZE`]. The message names the option.
+    pub fn check(&self) -> Result<(), LogError> {
+        let bad = |m: String| Err(LogError::Options(m));
+        if self.state_every == 0 {
+            return bad("state_every must be >= 1".into());
+        }
+        if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
+            return bad(format!("scene_hz must be > 0 (got {})", self.scene_hz));
+        }
+        let max_level = match self.compression {
+            Some(Compression::Zstd) => 22,
+            Some(Compression::Lz4) => 12,
+            None => 0,
+        };
+        if self.compression_level > max_level {
+            return bad(format!(
+                "compression level {} is out of range for {} (0 to {max_level}; 0 is the \
+                 compressor's default)",
+                self.compression_level,
+                compression_name(self.compression)
+            ));
+        }
+        if self.chunk_size == 0 || self.chunk_size > MAX_CHUNK_SIZE {
+            return bad(format!(
+                "chunk size {} bytes is out of range (1 to {MAX_CHUNK_SIZE})",
+                self.chunk_size
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The name of a chunk compression: `zstd`, `lz4` or `none`.
+pub fn compression_name(compression: Option<Compression>) -> &'static str {
+    match compression {
+        Some(Compression::Zstd) => "zstd",
+        Some(Compression::Lz4) => "lz4",
+        None => "none",
+    }
+}
+
+/// The chunk compression named `name` (`zstd`, `lz4` or `none`).
+pub fn compression_from_name(name: &str) -> Result<Option<Compression>, LogError> {
+    match name {
+        "zstd" => Ok(Some(Compression::Zstd)),
+        "lz4" => Ok(Some(Compression::Lz4)),
+        "none" => Ok(None),
+        other => Err(LogError::Options(format!(
+            "compression `{other}` is not one of zstd, lz4, none"
+        ))),
+    }
+}
+
+impl LogFormat {
+    /// The format named `name` (`protobuf` or `json`).
+    pub fn from_name(name: &str) -> Result<Self, LogError> {
+        match name {
+            "protobuf" => Ok(Self::Protobuf),
+            "json" => Ok(Self::Json),
+            other => Err(LogError::Options(format!(
+                "log format `{other}` is not one of protobuf, json"
+            ))),
+        }
+    }
 }
 
 impl Default for LogOptions {
@@ -90,7 +199,11 @@ impl Default for LogOptions {
         Self {
             state_every: 1,
             scene_hz: 50.0,
+            format: LogFormat::Protobuf,
             compression: Some(Compression::Zstd),
+            compression_level: 0,
+            compression_threads: 1,
+            chunk_size: DEFAULT_CHUNK_SIZE,
         }
     }
 }
@@ -132,6 +245,12 @@ pub enum LogError {
     /// The caller asked to stop.
     #[error("cancelled")]
     Cancelled,
+    /// The writer thread stopped early (its own error is the one reported).
+    #[error("the log writer stopped")]
+    WriterGone,
+    /// The simulation could not start.
+    #[error("{0}")]
+    Sim(#[from] quad_sim::sim::engine::SimError),
 }
 
 /// Write the log of `runs` (all made from `scenario`, which came from `source`) to `path`,
@@ -146,25 +265,49 @@ pub fn write_file(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<LogStats, LogError> {
+    let (stats, ()) = with_temp_file(path, |file| {
+        let (file, stats) = write(file, scenario, source, runs, options, progress)?;
+        Ok((file, stats, ()))
+    })?;
+    Ok(stats)
+}
+
+/// Run controllers `indices` of `scenario` (from `source`) and write their log to `path` as
+/// they run, atomically: the runs keep no record (only their metrics), so memory stays
+/// bounded whatever the duration, and the file is the one [`write_file`] writes for the
+/// same runs recorded. `progress` as for [`write_file`] (rows simulated and logged).
+pub fn run_and_write_file(
+    path: &Path,
+    scenario: &Scenario,
+    source: &str,
+    indices: &[usize],
+    options: &LogOptions,
+    progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
+) -> Result<(Vec<RunResult>, LogStats), LogError> {
+    let (stats, runs) = with_temp_file(path, |file| {
+        run_and_write(file, scenario, source, indices, options, progress)
+    })?;
+    Ok((runs, stats))
+}
+
+/// `write` a log through a temporary file beside `path`, renamed over it once complete
+/// and synced; on any error the temporary file is removed and `path` left untouched.
+fn with_temp_file<R>(
+    path: &Path,
+    write: impl FnOnce(BufWriter<File>) -> Result<(BufWriter<File>, LogStats, R), LogError>,
+) -> Result<(LogStats, R), LogError> {
     let io = |source| LogError::Io {
         path: path.to_path_buf(),
         source,
     };
     let temp = temp_file_beside(path).map_err(io)?;
     let file = temp.as_file().try_clone().map_err(io)?;
-    let (file, stats) = write(
-        BufWriter::new(file),
-        scenario,
-        source,
-        runs,
-        options,
-        progress,
-    )?;
+    let (file, stats, r) = write(BufWriter::with_capacity(1 << 20, file))?;
     let file = file.into_inner().map_err(|e| io(e.into_error()))?;
     file.sync_all().map_err(io)?;
     let bytes = file.metadata().map_err(io)?.len();
     temp.persist(path).map_err(|e| io(e.error))?;
-    Ok(LogStats { bytes, ..stats })
+    Ok((LogStats { bytes, ..stats }, r))
 }
 
 /// An empty temporary file `.NAME.XXXXXX.part` in the directory of `path` (created if
@@ -191,12 +334,12 @@ fn temp_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     builder.tempfile_in(&dir)
 }
 
-/// Write the log to any seekable writer and hand it back (`bytes` in the stats is the
-/// stream position at the end); `progress` as for [`write_file`].
+/// Write the log of the recorded `runs` to any seekable writer and hand it back (`bytes` in
+/// the stats is the stream position at the end); `progress` as for [`write_file`].
 ///
 /// The steps, in file order: schemas, every controller's channels, `/world` and its static
 /// frame, the timed topics row by row, then the metadata and attachments.
-pub fn write<W: Write + Seek>(
+pub fn write<W: Write + Seek + Send>(
     out: W,
     scenario: &Scenario,
     source: &str,
@@ -204,16 +347,95 @@ pub fn write<W: Write + Seek>(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<(W, LogStats), LogError> {
+    let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
+    let (out, stats, _) = write_log(
+        out,
+        scenario,
+        source,
+        &labels,
+        options,
+        progress,
+        |tracks, log, every| {
+            Track::write_recorded(tracks, runs, log, every, scenario.timing.plant_hz)?;
+            Ok(runs)
+        },
+    )?;
+    Ok((out, stats))
+}
+
+/// [`run_and_write_file`] to any seekable writer: the stream, what was written and the
+/// runs (metrics, no record).
+pub fn run_and_write<W: Write + Seek + Send>(
+    out: W,
+    scenario: &Scenario,
+    source: &str,
+    indices: &[usize],
+    options: &LogOptions,
+    progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
+) -> Result<(W, LogStats, Vec<RunResult>), LogError> {
+    let labels = indices
+        .iter()
+        .map(|&i| {
+            scenario
+                .controllers
+                .get(i)
+                .map(|c| c.label.as_str())
+                .ok_or_else(|| quad_sim::sim::engine::SimError::UnknownController(i.to_string()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let plant_hz = scenario.timing.plant_hz;
-    let every = Decimation::new(options, plant_hz)?;
-    let mut log = Log::create(out, options.compression, progress)?;
-    let schemas = Schemas::add(log.writer())?;
-    let mut tracks = Track::add_all(&mut log, &schemas, runs)?;
-    let world = log.channel(schemas.frame_transform, "/world")?;
-    topics::write_world_frame(&mut log, world)?;
-    Track::write_rows(&mut tracks, &mut log, every, plant_hz)?;
-    write_records(log.writer(), scenario, source, runs, every)?;
-    log.finish()
+    write_log(
+        out,
+        scenario,
+        source,
+        &labels,
+        options,
+        progress,
+        |tracks, log, every| {
+            log.expect_rows(scenario.timing.steps * tracks.len() as u64);
+            let mut failure = None;
+            let runs = run_lockstep(
+                scenario,
+                indices,
+                RunOptions { record: false },
+                &mut |r| match tracks[r.controller].write_live(log, r.k, r.row, r.jump, every, plant_hz) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        failure = Some(e);
+                        ControlFlow::Break(())
+                    }
+                },
+            )?;
+            match failure {
+                Some(e) => Err(e),
+                None => Ok(runs),
+            }
+        },
+    )
+}
+
+/// The steps every log goes through, `produce` writing the timed topics.
+fn write_log<W: Write + Seek + Send, R: std::borrow::Borrow<[RunResult]>>(
+    out: W,
+    scenario: &Scenario,
+    source: &str,
+    labels: &[&str],
+    options: &LogOptions,
+    progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
+    produce: impl FnOnce(&mut [Track], &mut log::Log<'_>, Decimation) -> Result<R, LogError>,
+) -> Result<(W, LogStats, R), LogError> {
+    let every = Decimation::new(options, scenario.timing.plant_hz)?;
+    let mut setup = Setup::create(out, options)?;
+    let schemas = Schemas::add(setup.writer(), options.format)?;
+    let mut tracks = Track::add_all(&mut setup, &schemas, scenario, labels)?;
+    let world = setup.channel(schemas.frame_transform, "/world")?;
+    let (runs, messages) = setup.messages(progress, |log| {
+        topics::write_world_frame(log, world)?;
+        produce(&mut tracks, log, every)
+    })?;
+    write_records(setup.writer(), scenario, source, runs.borrow(), every)?;
+    let (out, stats) = setup.finish(messages)?;
+    Ok((out, stats, runs))
 }
 
 /// What a log stores about its own run: enough to run it again.
@@ -284,7 +506,7 @@ mod tests {
         h0 = -1
     "#;
 
-    fn log() -> (Vec<u8>, LogStats, Vec<RunResult>) {
+    fn log_with(options: &LogOptions) -> (Vec<u8>, LogStats, Vec<RunResult>) {
         let scenario = Scenario::from_toml(SCENARIO).unwrap();
         let runs = quad_sim::run_all(&scenario).unwrap();
         let (out, stats) = write(
@@ -292,11 +514,15 @@ mod tests {
             &scenario,
             "<test>",
             &runs,
-            &LogOptions::default(),
+            options,
             &mut |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         (out.into_inner(), stats, runs)
+    }
+
+    fn log() -> (Vec<u8>, LogStats, Vec<RunResult>) {
+        log_with(&LogOptions::default())
     }
 
     #[test]
@@ -316,18 +542,127 @@ mod tests {
             let m = m.unwrap();
             assert!(m.log_time >= last, "time order");
             last = m.log_time;
+            assert_eq!(m.channel.message_encoding, "protobuf");
             if m.channel.topic == "/hybrid/jump" {
-                jump_msgs.push(serde_json::from_slice::<serde_json::Value>(&m.data).unwrap());
+                use prost::Message;
+                jump_msgs.push(proto::hybrid_attitude::Jump::decode(&*m.data).unwrap());
             }
         }
         assert_eq!(last, 499 * 1_000_000);
         assert_eq!(jump_msgs.len(), 1);
         let jm = &jump_msgs[0];
-        assert_eq!(jm["t"], 0.0);
-        assert_eq!(jm["j"], 1);
-        assert_eq!(jm["before"]["h"], -1);
-        assert_eq!(jm["after"]["h"], 1);
-        assert_eq!(jm["after"]["j"], 1);
+        assert_eq!(jm.t, 0.0);
+        assert_eq!(jm.j, 1);
+        assert_eq!(jm.before.unwrap().h, -1);
+        assert_eq!(jm.after.unwrap().h, 1);
+        assert_eq!(jm.after.unwrap().j, 1);
+    }
+
+    #[test]
+    fn logging_a_run_as_it_runs_writes_the_bytes_of_its_record_and_the_same_metrics() {
+        for format in [LogFormat::Protobuf, LogFormat::Json] {
+            let options = LogOptions {
+                format,
+                state_every: 3,
+                ..LogOptions::default()
+            };
+            let (recorded, stats, runs) = log_with(&options);
+            let scenario = Scenario::from_toml(SCENARIO).unwrap();
+            let (live, live_stats, live_runs) = run_and_write(
+                Cursor::new(Vec::new()),
+                &scenario,
+                "<test>",
+                &[0, 1],
+                &options,
+                &mut |_, _| ControlFlow::Continue(()),
+            )
+            .unwrap();
+            assert!(live.into_inner() == recorded, "{format:?}: the bytes differ");
+            assert_eq!(live_stats, stats);
+            for (live, recorded) in live_runs.iter().zip(&runs) {
+                assert!(live.record.is_empty());
+                assert_eq!(live.metrics, recorded.metrics);
+                assert_eq!(live.status, recorded.status);
+                assert_eq!(live.end_s(), recorded.end_s());
+            }
+        }
+    }
+
+    #[test]
+    fn every_protobuf_message_decodes_with_its_schema_to_the_json_message_values() {
+        use prost_reflect::{DescriptorPool, DynamicMessage, ReflectMessage, Value};
+        // a JSON value of a decoded protobuf message, timestamps spelled as in JSON
+        fn to_json(m: &DynamicMessage) -> serde_json::Value {
+            if m.descriptor().full_name() == "google.protobuf.Timestamp" {
+                let field = |n| m.get_field_by_name(n).and_then(|v| v.as_i64().or(v.as_i32().map(i64::from)));
+                return serde_json::json!({"sec": field("seconds"), "nsec": field("nanos")});
+            }
+            let mut obj = serde_json::Map::new();
+            for f in m.descriptor().fields() {
+                if f.supports_presence() && !m.has_field(&f) {
+                    continue;
+                }
+                let v = m.get_field(&f);
+                // an empty repeated field is the JSON's absent optional
+                if matches!(&*v, Value::List(l) if l.is_empty()) {
+                    continue;
+                }
+                obj.insert(f.name().to_string(), value(&v));
+            }
+            serde_json::Value::Object(obj)
+        }
+        fn value(v: &Value) -> serde_json::Value {
+            match v {
+                Value::F32(x) => serde_json::json!(f64::from(*x)),
+                Value::F64(x) => serde_json::json!(x),
+                Value::I32(x) => serde_json::json!(x),
+                Value::U32(x) => serde_json::json!(x),
+                Value::String(x) => serde_json::json!(x),
+                Value::List(l) => l.iter().map(value).collect(),
+                Value::Message(m) => to_json(m),
+                other => panic!("unexpected {other:?}"),
+            }
+        }
+        // the JSON log's numbers rounded to single precision, as protobuf stores signals
+        fn single(v: &serde_json::Value, key: &str) -> serde_json::Value {
+            match v {
+                serde_json::Value::Object(o) => o
+                    .iter()
+                    .map(|(k, v)| (k.clone(), single(v, k)))
+                    .collect::<serde_json::Map<_, _>>()
+                    .into(),
+                serde_json::Value::Array(a) => a.iter().map(|x| single(x, key)).collect(),
+                serde_json::Value::Number(n) if n.is_f64() && key != "t" => {
+                    serde_json::json!(f64::from(n.as_f64().unwrap() as f32))
+                }
+                other => other.clone(),
+            }
+        }
+        let (protobuf, _, _) = log();
+        let (json, _, _) = log_with(&LogOptions {
+            format: LogFormat::Json,
+            ..LogOptions::default()
+        });
+        let pb: Vec<_> = mcap::MessageStream::new(&protobuf).unwrap().map(Result::unwrap).collect();
+        let js: Vec<_> = mcap::MessageStream::new(&json).unwrap().map(Result::unwrap).collect();
+        assert_eq!(pb.len(), js.len());
+        for (p, j) in pb.iter().zip(&js) {
+            assert_eq!((&p.channel.topic, p.log_time), (&j.channel.topic, j.log_time));
+            let schema = p.channel.schema.as_ref().unwrap();
+            assert_eq!(schema.encoding, "protobuf");
+            let pool = DescriptorPool::decode(&*schema.data).unwrap();
+            let descriptor = pool.get_message_by_name(&schema.name).unwrap();
+            let decoded = DynamicMessage::decode(descriptor, &*p.data).unwrap();
+            let expected: serde_json::Value = serde_json::from_slice(&j.data).unwrap();
+            let got = to_json(&decoded);
+            // foxglove's frame transforms are double; their JSON is compared as is
+            let want = if schema.name.starts_with("foxglove.") {
+                expected
+            } else {
+                single(&expected, "")
+            };
+            assert_eq!(got, want, "{} at {}", p.channel.topic, p.log_time);
+        }
     }
 
     #[test]

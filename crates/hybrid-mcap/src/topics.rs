@@ -1,13 +1,15 @@
 //! The messages of the timed topics: the static `/world` frame, then plant step by plant
 //! step every controller's jumps, signal topics and 3D scene topics.
 
-use crate::log::{Channels, Log, Schemas};
+use crate::log::{Channels, Log, Schemas, Setup};
 use crate::messages::{
     Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
     PoseInFrame, Rates, Time, Vec3, Vehicle,
 };
 use crate::{ATTITUDE_PLANT_SPACING_M, LogError, LogOptions};
-use quad_sim::{Record, RunResult};
+use quad_sim::sim::engine::has_vehicle_rows;
+use quad_sim::sim::record::Row;
+use quad_sim::{Record, RunResult, Scenario};
 use std::io::{Seek, Write};
 
 /// How often the per-row topics are written \[plant steps\].
@@ -22,15 +24,7 @@ pub(crate) struct Decimation {
 impl Decimation {
     /// Check `options` and turn their rates into step counts at `plant_hz` \[Hz\].
     pub(crate) fn new(options: &LogOptions, plant_hz: u32) -> Result<Self, LogError> {
-        if options.state_every == 0 {
-            return Err(LogError::Options("state_every must be >= 1".into()));
-        }
-        if !(options.scene_hz.is_finite() && options.scene_hz > 0.0) {
-            return Err(LogError::Options(format!(
-                "scene_hz must be > 0 (got {})",
-                options.scene_hz
-            )));
-        }
+        options.check()?;
         Ok(Self {
             state_every: options.state_every,
             scene_every: (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64,
@@ -46,8 +40,10 @@ fn nanos(k: u64, plant_hz: u32) -> u64 {
 
 /// One plant step of one record.
 struct Step {
-    /// Row index (plant step).
+    /// Row index in the record.
     k: usize,
+    /// Plant step.
+    step: u64,
     /// Log and publish time \[ns\].
     log_time: u64,
     /// The same time as the messages spell it.
@@ -58,10 +54,7 @@ struct Step {
 
 /// The static frame `world` -> `ned`, once at t = 0: NED in a z-up world (x = East,
 /// y = North, z = Up), a rotation of 180 deg about (1, 1, 0)/sqrt 2.
-pub(crate) fn write_world_frame<W: Write + Seek>(
-    log: &mut Log<'_, W>,
-    channel: u16,
-) -> Result<(), LogError> {
+pub(crate) fn write_world_frame(log: &mut Log<'_>, channel: u16) -> Result<(), LogError> {
     let half = std::f64::consts::FRAC_1_SQRT_2;
     log.message(
         channel,
@@ -76,105 +69,134 @@ pub(crate) fn write_world_frame<W: Write + Seek>(
     )
 }
 
-/// One controller's run as it is written: its record, its channels and how far through its
-/// jumps the log is.
-pub(crate) struct Track<'r> {
-    run: &'r RunResult,
+/// One controller's topics as they are written: its channels, its frames and how far
+/// through its jumps the log is; for a run logged as it runs, the one row in hand.
+pub(crate) struct Track {
     channels: Channels,
+    /// What `u` holds (`Command::kind`).
+    command_kind: &'static str,
     /// The child frame of `/L/tf`: `L/body`.
     body_frame: String,
     /// Where an attitude-only plant stands in the scene, NED \[m\]: controller `i` at
     /// `ATTITUDE_PLANT_SPACING_M * i` east of the origin.
     parked_at: [f64; 3],
-    /// Jumps of `record.jumps` written so far.
+    /// Jumps of the record in hand written so far.
     jumps_written: usize,
+    /// Jumps written so far in all (the `j` of `/L/logic`).
+    jumps_total: u32,
+    /// The row being written, when rows arrive one by one.
+    scratch: Record,
 }
 
-impl<'r> Track<'r> {
-    /// Add the channels of every run, in order.
+impl Track {
+    /// Add the channels of the controllers labelled `labels` of `scenario`, in order.
     pub(crate) fn add_all<W: Write + Seek>(
-        log: &mut Log<'_, W>,
+        setup: &mut Setup<W>,
         schemas: &Schemas,
-        runs: &'r [RunResult],
+        scenario: &Scenario,
+        labels: &[&str],
     ) -> Result<Vec<Self>, LogError> {
-        runs.iter()
+        let vehicle = has_vehicle_rows(scenario);
+        labels
+            .iter()
             .enumerate()
-            .map(|(i, run)| {
-                let has_position = !run.record.position.is_empty();
+            .map(|(i, label)| {
                 let east = ATTITUDE_PLANT_SPACING_M * i as f64;
                 Ok(Self {
-                    run,
-                    channels: Channels::add(log, schemas, &run.label, has_position)?,
-                    body_frame: format!("{}/body", run.label),
+                    channels: Channels::add(setup, schemas, label, vehicle)?,
+                    command_kind: scenario.plant.input().name(),
+                    body_frame: format!("{label}/body"),
                     parked_at: [0.0, east, 0.0],
                     jumps_written: 0,
+                    jumps_total: 0,
+                    scratch: Record::default(),
                 })
             })
             .collect()
     }
 
-    fn record(&self) -> &'r Record {
-        &self.run.record
-    }
-
-    /// Every plant step in time order: at step `k` each controller in turn writes its jumps
-    /// up to `t_k`, then its signal topics and its scene topics when `every` says so.
-    pub(crate) fn write_rows<W: Write + Seek>(
+    /// Every plant step of the recorded `runs` in time order: at step `k` each controller
+    /// in turn writes its jumps up to `t_k`, then its signal topics and its scene topics
+    /// when `every` says so.
+    pub(crate) fn write_recorded(
         tracks: &mut [Self],
-        log: &mut Log<'_, W>,
+        runs: &[RunResult],
+        log: &mut Log<'_>,
         every: Decimation,
         plant_hz: u32,
     ) -> Result<(), LogError> {
-        let rows = tracks.iter().map(|t| t.record().len()).max().unwrap_or(0);
+        let rows = runs.iter().map(|r| r.record.len()).max().unwrap_or(0);
         log.expect_rows((rows * tracks.len()) as u64);
         for k in 0..rows {
-            let log_time = nanos(k as u64, plant_hz);
-            for track in tracks.iter_mut() {
+            for (track, run) in tracks.iter_mut().zip(runs) {
                 log.next_row();
-                if k < track.record().len() {
-                    let step = Step {
-                        k,
-                        log_time,
-                        timestamp: Time::from_nanos(log_time),
-                        t: track.record().t[k],
-                    };
-                    track.write_step(log, &step, every)?;
+                if k < run.record.len() {
+                    track.write_row(log, &run.record, k, k as u64, every, plant_hz)?;
                 }
             }
         }
         Ok(())
     }
 
-    fn write_step<W: Write + Seek>(
+    /// The row of plant step `k` as a run makes it (with the jump of that step, if any):
+    /// the same messages [`Track::write_recorded`] writes for that row of a record.
+    pub(crate) fn write_live(
         &mut self,
-        log: &mut Log<'_, W>,
-        step: &Step,
+        log: &mut Log<'_>,
+        k: u64,
+        row: &Row,
+        jump: Option<(f64, u32)>,
         every: Decimation,
+        plant_hz: u32,
     ) -> Result<(), LogError> {
-        self.write_jumps(log, step)?;
-        let k = step.k as u64;
-        if k.is_multiple_of(every.state_every) {
-            self.write_signals(log, step)?;
+        log.next_row();
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.push(row);
+        scratch.jumps.extend(jump);
+        let written = self.write_row(log, &scratch, 0, k, every, plant_hz);
+        scratch.clear_rows();
+        self.scratch = scratch;
+        self.jumps_written = 0;
+        written
+    }
+
+    /// Row `index` of `rec`, plant step `step`.
+    fn write_row(
+        &mut self,
+        log: &mut Log<'_>,
+        rec: &Record,
+        index: usize,
+        step: u64,
+        every: Decimation,
+        plant_hz: u32,
+    ) -> Result<(), LogError> {
+        let log_time = nanos(step, plant_hz);
+        let step = Step {
+            k: index,
+            step,
+            log_time,
+            timestamp: Time::from_nanos(log_time),
+            t: rec.t[index],
+        };
+        self.write_jumps(log, rec, &step)?;
+        if step.step.is_multiple_of(every.state_every) {
+            self.write_signals(log, rec, &step)?;
         }
-        if k.is_multiple_of(every.scene_every) {
-            self.write_scene(log, step)?;
+        if step.step.is_multiple_of(every.scene_every) {
+            self.write_scene(log, rec, &step)?;
         }
         Ok(())
     }
 
     /// `/L/jump`: every jump not yet written at hybrid time `t <= t_k`, with the state of
     /// row `k` (attitude and rate do not jump).
-    fn write_jumps<W: Write + Seek>(
-        &mut self,
-        log: &mut Log<'_, W>,
-        step: &Step,
-    ) -> Result<(), LogError> {
-        let rec = self.record();
+    fn write_jumps(&mut self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
         while let Some(&(tj, j)) = rec.jumps.get(self.jumps_written) {
             if tj > step.t {
                 break;
             }
             self.jumps_written += 1;
+            self.jumps_total += 1;
             log.message(self.channels.jump, step.log_time, &jump(rec, step, j))?;
         }
         Ok(())
@@ -182,16 +204,12 @@ impl<'r> Track<'r> {
 
     /// The signal topics of row `k`: `/L/attitude`, `/L/rates`, `/L/command`, `/L/logic`
     /// and, for quadrotors, `/L/vehicle`.
-    fn write_signals<W: Write + Seek>(
-        &self,
-        log: &mut Log<'_, W>,
-        step: &Step,
-    ) -> Result<(), LogError> {
-        let (rec, ch, at) = (self.record(), self.channels, step.log_time);
+    fn write_signals(&self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
+        let (ch, at) = (self.channels, step.log_time);
         log.message(ch.attitude, at, &attitude(rec, step))?;
         log.message(ch.rates, at, &rates(rec, step))?;
-        log.message(ch.command, at, &command(self.run, step))?;
-        log.message(ch.logic, at, &logic(rec, step, self.jumps_written as u32))?;
+        log.message(ch.command, at, &command(rec, step, self.command_kind))?;
+        log.message(ch.logic, at, &logic(rec, step, self.jumps_total))?;
         if let (true, Some(vehicle_channel)) = (step.k < rec.position.len(), ch.vehicle) {
             log.message(vehicle_channel, at, &vehicle(rec, step))?;
         }
@@ -200,12 +218,8 @@ impl<'r> Track<'r> {
 
     /// The 3D scene topics of row `k`, in `ned`: `/L/tf` (`ned` -> `L/body`), `/L/pose` (the
     /// vehicle) and `/L/setpoint` (`q_d` at the position setpoint).
-    fn write_scene<W: Write + Seek>(
-        &self,
-        log: &mut Log<'_, W>,
-        step: &Step,
-    ) -> Result<(), LogError> {
-        let (rec, ch, k) = (self.record(), self.channels, step.k);
+    fn write_scene(&self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
+        let (ch, k) = (self.channels, step.k);
         let (position, position_sp) = if k < rec.position.len() {
             (rec.position[k], rec.position_sp[k])
         } else {
@@ -282,12 +296,12 @@ fn rates(rec: &Record, step: &Step) -> Rates {
     }
 }
 
-fn command(run: &RunResult, step: &Step) -> Command {
-    let (rec, k) = (&run.record, step.k);
+fn command(rec: &Record, step: &Step, kind: &'static str) -> Command {
+    let k = step.k;
     Command {
         timestamp: step.timestamp,
         t: step.t,
-        kind: run.command_kind().name(),
+        kind,
         u: Axes::from_array(rec.command[k]),
         thrust_sp: rec.thrust_sp.get(k).copied(),
         motor_thrust_n: rec.motor_thrust.get(k).copied(),

@@ -485,14 +485,25 @@ impl Runs {
 
     /// Write the MCAP log `hybrid run` writes for these runs, atomically, to `path`;
     /// returns the number of messages. `log_every`: log the signal topics every N plant
-    /// steps; `scene_hz`: highest rate of the 3D topics [Hz].
-    #[pyo3(signature = (path, *, log_every = 1, scene_hz = 50.0))]
+    /// steps; `scene_hz`: highest rate of the 3D topics [Hz]; `log_format`: `protobuf` or
+    /// `json`; `compression`: `zstd`, `lz4` or `none`, at `compression_level` (0: the
+    /// compressor's default); `chunk_size`: uncompressed chunk size [bytes]. The same
+    /// options give the same bytes as `hybrid run`.
+    #[pyo3(signature = (
+        path, *, log_every = 1, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
+        compression_level = 0, chunk_size = hybrid_mcap::DEFAULT_CHUNK_SIZE
+    ))]
+    #[allow(clippy::too_many_arguments)]
     fn write_mcap(
         &self,
         py: Python<'_>,
         path: std::path::PathBuf,
         log_every: u64,
         scene_hz: f64,
+        log_format: &str,
+        compression: &str,
+        compression_level: u32,
+        chunk_size: u64,
     ) -> PyResult<u64> {
         if log_every == 0 {
             return Err(PyValueError::new_err("log_every: must be >= 1"));
@@ -502,11 +513,26 @@ impl Runs {
                 "scene_hz: must be a positive number of Hz (got {scene_hz})"
             )));
         }
+        let value_error = |field: &str, e: hybrid_mcap::LogError| {
+            PyValueError::new_err(format!("{field}: {e}"))
+        };
         let options = hybrid_mcap::LogOptions {
             state_every: log_every,
             scene_hz,
+            format: hybrid_mcap::LogFormat::from_name(log_format)
+                .map_err(|e| value_error("log_format", e))?,
+            compression: hybrid_mcap::compression_from_name(compression)
+                .map_err(|e| value_error("compression", e))?,
+            compression_level,
+            chunk_size,
             ..hybrid_mcap::LogOptions::default()
         };
+        if chunk_size == 0 || chunk_size > hybrid_mcap::MAX_CHUNK_SIZE {
+            options.check().map_err(|e| value_error("chunk_size", e))?;
+        }
+        options
+            .check()
+            .map_err(|e| value_error("compression_level", e))?;
         let stats = py.detach(|| {
             hybrid_mcap::write_file(
                 &path,

@@ -174,9 +174,18 @@ class Runs:
     def report(self) -> dict[str, Any]:
         """The document `hybrid run --json` prints (with `log` None)."""
     def write_mcap(
-        self, path: Union[str, os.PathLike[str]], *, log_every: int = 1, scene_hz: float = 50.0
+        self,
+        path: Union[str, os.PathLike[str]],
+        *,
+        log_every: int = 1,
+        scene_hz: float = 50.0,
+        log_format: Literal["protobuf", "json"] = "protobuf",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
+        compression_level: int = 0,
+        chunk_size: int = 1048576,
     ) -> int:
-        """Write the MCAP log `hybrid run` writes, atomically; returns the message count."""
+        """Write the MCAP log `hybrid run` writes (same options, same bytes), atomically;
+        returns the message count."""
 
 def run(
     scenario: _ScenarioLike,

@@ -109,10 +109,12 @@ pub struct RunResult {
     pub seed: u64,
     /// How it ended.
     pub status: ExitStatus,
-    /// Every signal.
+    /// Every signal (empty when the run was made with `RunOptions { record: false }`).
     pub record: Record,
     /// The metrics.
     pub metrics: Metrics,
+    /// Time of the last simulated row \[s\] (recorded or not).
+    pub last_t: f64,
 }
 
 impl RunResult {
@@ -120,7 +122,7 @@ impl RunResult {
     pub fn end_s(&self) -> f64 {
         match self.status {
             ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
-            ExitStatus::Completed => self.record.t.last().copied().unwrap_or(0.0),
+            ExitStatus::Completed => self.last_t,
         }
     }
 
@@ -245,6 +247,80 @@ pub fn run_with(
     Ok(run.finish(status))
 }
 
+/// One row of one controller, as [`run_lockstep`] hands it on.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRow<'a> {
+    /// The controller's position in the `indices` given to [`run_lockstep`].
+    pub controller: usize,
+    /// Plant step.
+    pub k: u64,
+    /// The row of step `k`.
+    pub row: &'a Row,
+    /// The jump of this step, if the logic jumped: `(t, j)`, `j` the jump count after it.
+    pub jump: Option<(f64, u32)>,
+}
+
+/// Run controllers `indices` of `scenario` side by side, plant step by plant step, and hand
+/// every row to `on_row` as it is made: at step `k`, each controller still running in the
+/// order of `indices`. The runs are the runs [`run_with`] makes (each its own loop and noise
+/// draws); `options` says whether they also keep their record. `ControlFlow::Break` from
+/// `on_row` stops every run after that step ([`ExitStatus::Cancelled`]). A run that
+/// diverges stops and the others go on.
+pub fn run_lockstep(
+    scenario: &Scenario,
+    indices: &[usize],
+    options: RunOptions,
+    on_row: &mut dyn FnMut(StepRow<'_>) -> ControlFlow<()>,
+) -> Result<Vec<RunResult>, SimError> {
+    let mut loops = indices
+        .iter()
+        .map(|&index| {
+            let setup = scenario
+                .controllers
+                .get(index)
+                .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
+            Loop::new(scenario, setup, options).map_err(|source| SimError::Controller {
+                label: setup.label.clone(),
+                source,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut status: Vec<Option<ExitStatus>> = vec![None; loops.len()];
+    let timing = scenario.timing;
+    'steps: for k in 0..timing.steps {
+        for (i, (run, end)) in loops.iter_mut().zip(status.iter_mut()).enumerate() {
+            if end.is_some() {
+                continue;
+            }
+            let stepped = run.step(k);
+            let row = StepRow {
+                controller: i,
+                k,
+                row: &run.row,
+                jump: run.jump_now,
+            };
+            if on_row(row).is_break() {
+                let t = timing.time(k);
+                for end in status.iter_mut().filter(|e| e.is_none()) {
+                    *end = Some(ExitStatus::Cancelled { t });
+                }
+                break 'steps;
+            }
+            if let Err(e) = stepped {
+                *end = Some(e);
+            }
+        }
+        if status.iter().all(Option::is_some) {
+            break;
+        }
+    }
+    Ok(loops
+        .into_iter()
+        .zip(status)
+        .map(|(run, end)| run.finish(end.unwrap_or(ExitStatus::Completed)))
+        .collect())
+}
+
 /// Everything one run holds between plant steps; its methods are the steps of the module
 /// docs, in order.
 struct Loop<'a> {
@@ -272,6 +348,10 @@ struct Loop<'a> {
     applied: Command,
     /// The quadrotor's motor thrusts from the mixer [N].
     motor_cmd: [f64; 4],
+    /// The row of the last step.
+    row: Row,
+    /// The jump of the last step, `(t, j)`.
+    jump_now: Option<(f64, u32)>,
 }
 
 impl<'a> Loop<'a> {
@@ -340,6 +420,8 @@ impl<'a> Loop<'a> {
             ),
             applied: zero_command(plant_input),
             motor_cmd,
+            row: Row::at_rest(state.q, state.omega),
+            jump_now: None,
         })
     }
 
@@ -375,6 +457,7 @@ impl<'a> Loop<'a> {
     fn step(&mut self, k: u64) -> Result<(), ExitStatus> {
         let timing = self.scenario.timing;
         let t = timing.time(k);
+        self.jump_now = None;
         self.sensors.push_truth(Truth {
             q: self.state.q,
             omega: self.state.omega,
@@ -436,6 +519,7 @@ impl<'a> Loop<'a> {
             self.last = tick;
             self.last.command = adapt(&tick.command, &self.scenario.plant);
             if tick.jumped {
+                self.jump_now = Some((t, tick.jumps));
                 if self.options.record {
                     self.record.jumps.push((t, tick.jumps));
                 }
@@ -479,9 +563,8 @@ impl<'a> Loop<'a> {
             h: self.last.h.as_i8(),
             position: vehicle.map(|v| (v.position, v.position_sp)),
         });
-        if self.options.record {
-            self.record.push(&Row {
-                t,
+        self.row = Row {
+            t,
                 q: state.q,
                 q_meas: self.q_meas,
                 q_d: self.setpoint.q_d,
@@ -495,7 +578,9 @@ impl<'a> Loop<'a> {
                 command: command_vector,
                 h: self.last.h.as_i8(),
                 vehicle,
-            });
+        };
+        if self.options.record {
+            self.record.push(&self.row);
         }
     }
 
@@ -525,8 +610,18 @@ impl<'a> Loop<'a> {
             status,
             record: self.record,
             metrics: self.metrics.finish(),
+            last_t: self.row.t,
         }
     }
+}
+
+/// Whether the rows of `scenario`'s runs carry the quadrotor's translational part
+/// ([`Row::vehicle`]): a quadrotor flying a trajectory.
+pub fn has_vehicle_rows(scenario: &Scenario) -> bool {
+    matches!(
+        (&scenario.source, &scenario.plant),
+        (SetpointSource::Position { .. }, Plant::Quadrotor(_))
+    )
 }
 
 /// PX4's position loop with its measurement filter, as the engine holds it between ticks.

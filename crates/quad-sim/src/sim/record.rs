@@ -178,7 +178,36 @@ pub struct VehicleRow {
     pub motor_thrust: [f64; 4],
 }
 
+impl Row {
+    /// The row before the first step: at `q` and `omega`, everything else zero or identity.
+    pub fn at_rest(q: UnitQuaternion<f64>, omega: Vector3<f64>) -> Self {
+        Self {
+            t: 0.0,
+            q,
+            q_meas: q,
+            q_d: q,
+            q_e: UnitQuaternion::identity(),
+            att_err: 0.0,
+            q_e_meas: UnitQuaternion::identity(),
+            omega,
+            omega_meas: omega,
+            omega_d: Vector3::zeros(),
+            rate_sp: Vector3::zeros(),
+            command: Vector3::zeros(),
+            h: 1,
+            vehicle: None,
+        }
+    }
+}
+
 impl Record {
+    /// Empty the columns and the jumps, keeping their memory (a one-row scratch record).
+    pub fn clear_rows(&mut self) {
+        macro_rules! clear { ($($c:ident),*) => { $(self.$c.clear();)* } }
+        clear!(t, q, q_meas, q_d, q_e, q_e_meas, omega, omega_meas, omega_d, rate_sp, command, h,
+            att_err, position, position_sp, velocity, thrust_sp, motor_thrust, jumps);
+    }
+
     /// Append a row.
     pub fn push(&mut self, row: &Row) {
         self.t.push(row.t);
