@@ -8,8 +8,10 @@ For each log: every chunk and attachment CRC validates; the `metrics.json` and
 `scenario.toml` attachments and the `run` metadata are present and agree; every controller
 has its topics with the expected schema names (`foxglove.FrameTransform`,
 `foxglove.PoseInFrame`, `hybrid_attitude.*`) and message counts (rows at the logged rate,
-scene topics at the scene rate, one jump message per jump); every message decodes as JSON
-with exactly its schema's fields, finite numbers and log time equal to its simulated time;
+scene topics at the scene rate, one jump message per jump); every message decodes (protobuf
+channels with `mcap-protobuf-support` from the descriptor set in their schema record, JSON
+channels with `json`) with exactly its schema's fields, finite numbers and log time equal to
+its simulated time;
 jump messages carry the hybrid time (t, j) of the metrics' jump times with h flipping.
 With `--layout`, every message path of a Foxglove layout's Plot and RawMessages panels must
 name a topic present in at least one of the logs and resolve in its messages there.
@@ -29,7 +31,9 @@ import tomllib
 from collections import defaultdict
 from pathlib import Path
 
+from google.protobuf.descriptor_pb2 import FileDescriptorSet
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 SIGNAL_TOPICS = {
     "attitude": "hybrid_attitude.Attitude",
@@ -59,6 +63,45 @@ def numbers(value, path=""):
             yield from numbers(v, f"{path}[{i}]")
 
 
+def as_dict(msg):
+    """A decoded protobuf message as the JSON channels spell it: every field that is set or
+    has no presence, timestamps as {sec, nsec}, empty repeated fields left out."""
+    if msg.DESCRIPTOR.full_name == "google.protobuf.Timestamp":
+        return {"sec": msg.seconds, "nsec": msg.nanos}
+    out = {}
+    for field in msg.DESCRIPTOR.fields:
+        value = getattr(msg, field.name)
+        if field.is_repeated:
+            if len(value):
+                out[field.name] = [as_dict(v) if hasattr(v, "DESCRIPTOR") else v for v in value]
+            continue
+        if field.has_presence and not msg.HasField(field.name):
+            continue
+        out[field.name] = as_dict(value) if field.message_type is not None else value
+    return out
+
+
+def decode(schema, channel, message, decoders):
+    """The message as a dict of its fields (protobuf or JSON)."""
+    if channel.message_encoding == "json":
+        return json.loads(message.data)
+    decoder = decoders.decoder_for(channel.message_encoding, schema)
+    if decoder is None:
+        raise ValueError(f"{channel.topic}: no decoder for {channel.message_encoding}")
+    return as_dict(decoder(message.data))
+
+
+def schema_fields(schema):
+    """The top-level field names of a schema record (JSON Schema or protobuf)."""
+    if schema.encoding == "jsonschema":
+        return set(json.loads(schema.data)["properties"])
+    for file in FileDescriptorSet.FromString(schema.data).file:
+        for message in file.message_type:
+            if f"{file.package}.{message.name}" == schema.name:
+                return {f.name for f in message.field}
+    raise ValueError(f"schema {schema.name}: not in its own descriptor set")
+
+
 def check_log(path, hybrid=None):
     problems = []
 
@@ -73,8 +116,13 @@ def check_log(path, hybrid=None):
         attachments = {a.name: a for a in reader.iter_attachments()}
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
         messages = defaultdict(list)
+        decoders = DecoderFactory()
+        encodings = set()
         for schema, channel, message in reader.iter_messages(log_time_order=False):
-            messages[channel.topic].append((schema.name, message))
+            encodings.add((channel.message_encoding, schema.encoding))
+            messages[channel.topic].append((message, decode(schema, channel, message, decoders)))
+    if len(encodings) != 1 or not encodings <= {("protobuf", "protobuf"), ("json", "jsonschema")}:
+        fail(f"channel and schema encodings {sorted(encodings)}: expected protobuf or json throughout")
 
     for name in ("scenario.toml", "metrics.json"):
         if name not in attachments:
@@ -123,7 +171,7 @@ def check_log(path, hybrid=None):
             if channel_schema != schema_name:
                 fail(f"{topic}: schema {channel_schema}, expected {schema_name}")
             check_messages(topic, schema_name, got, summary, plant_hz, fail)
-        jumps = [json.loads(msg.data) for _, msg in messages.get(f"/{label}/jump", [])]
+        jumps = [data for _, data in messages.get(f"/{label}/jump", [])]
         if [j["t"] for j in jumps] != m["jump_times_s"]:
             fail(f"/{label}/jump: times differ from the metrics' jump_times_s")
         for n, j in enumerate(jumps, start=1):
@@ -155,12 +203,11 @@ def check_log(path, hybrid=None):
 
 
 def check_messages(topic, schema_name, got, summary, plant_hz, fail):
-    schemas = {s.name: json.loads(s.data) for s in summary.schemas.values()}
-    fields = set(schemas[schema_name]["properties"])
+    schema = next(s for s in summary.schemas.values() if s.name == schema_name)
+    fields = schema_fields(schema)
     optional = OPTIONAL_FIELDS.get(schema_name, set())
     last = -1
-    for n, (name, msg) in enumerate(got):
-        data = json.loads(msg.data)
+    for n, (msg, data) in enumerate(got):
         keys = set(data)
         if not (fields - optional <= keys <= fields):
             fail(f"{topic} message {n}: fields {sorted(keys)} != schema {sorted(fields)}")
@@ -196,10 +243,12 @@ def layout_paths(layout):
 def check_layout(layout_path, logs):
     layout = json.loads(Path(layout_path).read_text())
     first = {}  # topic -> first decoded message, across the logs
+    decoders = DecoderFactory()
     for log in logs:
         with open(log, "rb") as f:
-            for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
-                first.setdefault(channel.topic, json.loads(message.data))
+            for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+                if channel.topic not in first:
+                    first[channel.topic] = decode(schema, channel, message, decoders)
     problems = []
     for panel, topic, fields in layout_paths(layout):
         if topic not in first:

@@ -19,16 +19,19 @@ cargo clippy --workspace --all-targets --all-features --locked -- -D warnings
 step "tests (cargo test --workspace)"
 cargo test --workspace --locked
 
-step "MCAP logs of every bundled scenario, read back by the official Python reader (PyPI mcap, CRCs on)"
-# The CLI tests above left one log per bundled scenario in target/tmp/bundled-logs.
+step "MCAP logs of every bundled scenario, read back by the official Python reader (PyPI mcap + mcap-protobuf-support, CRCs on)"
+# The CLI tests above left one log per bundled scenario in target/tmp/bundled-logs
+# (protobuf, the default); one JSON log joins them.
 python=$(bash scripts/py-env.sh)
 logs=(target/tmp/bundled-logs/*.mcap)
 if [ "${#logs[@]}" -ne "$(ls scenarios/*.toml | wc -l)" ]; then
   echo "expected one log per bundled scenario in target/tmp/bundled-logs, found ${#logs[@]}" >&2
   exit 1
 fi
+target/debug/hybrid run yaw180_noise --quiet --log-format json \
+  -o target/tmp/json-logs/yaw180_noise.mcap > /dev/null
 "$python" scripts/check_mcap.py --hybrid target/debug/hybrid \
-  --layout foxglove/hybrid-attitude-layout.json "${logs[@]}"
+  --layout foxglove/hybrid-attitude-layout.json "${logs[@]}" target/tmp/json-logs/yaw180_noise.mcap
 
 step "Python package: build the wheel, install it in a fresh venv, pytest, the examples"
 fresh=target/py-fresh

@@ -33,7 +33,10 @@ const SCHEMAS: [(&str, &str); 8] = [
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("cargo:rerun-if-changed=proto");
     let out = PathBuf::from(std::env::var("OUT_DIR")?);
-    let paths: Vec<PathBuf> = FILES.iter().map(|f| PathBuf::from("proto").join(f)).collect();
+    let paths: Vec<PathBuf> = FILES
+        .iter()
+        .map(|f| PathBuf::from("proto").join(f))
+        .collect();
     let mut compiled = protox::Compiler::new(["proto"])?;
     compiled
         .include_imports(true)

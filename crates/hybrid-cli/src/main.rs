@@ -112,7 +112,7 @@ struct LogArgs {
     compression: CompressionArg,
     /// Compression level (0 = the compressor's default: zstd 3, lz4 fast); zstd 1 to 22,
     /// lz4 1 to 12.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 1)]
     compression_level: u32,
     /// Uncompressed size at which a chunk is closed and compressed, in bytes.
     #[arg(long, value_name = "BYTES", default_value_t = hybrid_mcap::DEFAULT_CHUNK_SIZE)]
@@ -443,7 +443,11 @@ pub(crate) fn run_and_report(
         Some(path) => {
             let total = scenario.timing.steps * indices.len() as u64;
             let bar = progress_bar(total, output.quiet);
-            bar.set_message(format!("simulating {} into {}", scenario.file.name, path.display()));
+            bar.set_message(format!(
+                "simulating {} into {}",
+                scenario.file.name,
+                path.display()
+            ));
             let started = Instant::now();
             let written = hybrid_mcap::run_and_write_file(
                 path,
@@ -473,7 +477,13 @@ pub(crate) fn run_and_report(
         }
     };
     loaded.controllers = runs.iter().map(|r| r.label.clone()).collect();
-    report_runs(&loaded, &runs, output.log.as_deref(), log_line.as_deref(), output.json)
+    report_runs(
+        &loaded,
+        &runs,
+        output.log.as_deref(),
+        log_line.as_deref(),
+        output.json,
+    )
 }
 
 /// Print the metrics of `runs` (table or JSON, `log` the log written if any, `log_line` what

@@ -363,3 +363,59 @@ fn plot_writes_png_and_svg_figures() {
     }
     assert!(!entries(&figs).iter().any(|n| n.starts_with('.')));
 }
+
+#[test]
+fn bad_log_options_name_their_flag_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert_input_error(
+        &["run", "yaw180_noise", "--compression-level", "23"],
+        d,
+        &["--compression-level", "23", "zstd", "0 to 22"],
+    );
+    assert_input_error(
+        &[
+            "run",
+            "yaw180_noise",
+            "--compression",
+            "lz4",
+            "--compression-level",
+            "13",
+        ],
+        d,
+        &["--compression-level", "lz4", "0 to 12"],
+    );
+    assert_input_error(
+        &["run", "yaw180_noise", "--chunk-size", "0"],
+        d,
+        &["--chunk-size", "0 bytes", "out of range"],
+    );
+    // clap's own refusals are usage errors too
+    let o = run(hybrid().args(["run", "yaw180_noise", "--log-format", "xml"]));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("protobuf") && o.stderr.contains("json"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn a_log_in_either_format_reruns_to_the_same_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = |args: &[&str]| {
+        let o = run(hybrid().args(args).args(["--json", "--quiet"]));
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+        v["runs"].clone()
+    };
+    for format in ["protobuf", "json"] {
+        let log = dir.path().join(format!("{format}.mcap"));
+        let log = log.to_str().unwrap();
+        let first = metrics(&["run", "yaw180_noise", "-o", log, "--log-format", format]);
+        let bytes = std::fs::read(log).unwrap();
+        let stored = hybrid_mcap::read_stored_run(&bytes).unwrap();
+        assert!(stored.scenario_toml.contains("yaw180_noise"));
+        assert_eq!(metrics(&["run", log, "--no-log"]), first, "{format}");
+    }
+}

@@ -4,17 +4,26 @@
 //! The `hybrid` command writes them (`hybrid run`), and so does the Python package; both
 //! call [`write_file`].
 //!
-//! ## Why JSON channels with the `mcap` crate
+//! ## Protobuf channels, with `prost` and the `mcap` crate
 //!
-//! Every channel is `json`-encoded with a `jsonschema` schema. Foxglove's Plot panel plots any
-//! numeric field of such messages, its 3D panel recognizes the well-known schemas by name
-//! (`foxglove.FrameTransform`, `foxglove.PoseInFrame`, vendored in `schemas/foxglove/`), and
-//! any reader (Python `json`, `jq`) decodes them without generated code. The official
-//! `foxglove` SDK writes the well-known types as protobuf, which would leave our own
-//! messages needing a second encoding and independent readers needing protobuf descriptors;
-//! one encoding for every channel keeps the log and its checks simple. Our own schemas are
-//! derived from the message structs ([`messages`]), so the documentation of every field,
-//! with its unit, travels in the file.
+//! Every channel is `protobuf`-encoded by default, its schema record holding the
+//! `FileDescriptorSet` of its message (the message's `.proto` file and its imports), so
+//! Foxglove, the Python `mcap` reader with `mcap-protobuf-support`, and any MCAP tool decode
+//! it without help. The messages are declared once, in `proto/` (ours in
+//! `proto/hybrid_attitude/`, Foxglove's well-known `FrameTransform` and `PoseInFrame` with
+//! their names and field numbers in `proto/foxglove/`); the build compiles them with
+//! `protox` (no `protoc` needed) into Rust types (`prost-build`) and the descriptor sets
+//! ([`proto`]). We chose `prost` over the `foxglove` SDK: the SDK's writer owns the file,
+//! while ours writes metadata and attachments through the `mcap` crate and needs our own
+//! messages; encoding is a small part of a log's cost (most is compression and framing:
+//! the README gives the profile). Signals are single precision (7 significant
+//! digits, like PX4's logs), `t` and Foxglove's messages double; `LogFormat::Json` writes
+//! the JSON channels (JSON Schema derived from [`messages`]) of earlier versions, in full
+//! double precision.
+//!
+//! Messages are encoded on the caller's thread and written (framed, chunked, compressed)
+//! on a second one, a bounded queue between the two; [`run_and_write_file`] logs runs as
+//! they run, keeping no record, so memory stays bounded whatever the duration.
 //!
 //! ## What a log holds
 //!
@@ -48,8 +57,9 @@
 //! `hybrid run scenario.toml` reproduces the log) and `metrics.json` (the
 //! [`quad_sim::Report`], the same document `hybrid run --json` prints).
 //!
-//! Files are chunked, zstd-compressed with CRCs, and written atomically: to a temporary
-//! file beside the output, renamed over it only once complete.
+//! Files are chunked (1 MiB by default), zstd-compressed at level 1 by default (lz4 or none
+//! on request, see [`LogOptions`]) with CRCs, and written atomically: to a temporary file
+//! beside the output, renamed over it only once complete.
 
 mod log;
 pub mod messages;
@@ -109,7 +119,8 @@ pub struct LogOptions {
     pub format: LogFormat,
     /// Chunk compression (`None`: uncompressed).
     pub compression: Option<Compression>,
-    /// Compression level (0: the compressor's default, zstd 3).
+    /// Compression level (0: the compressor's default, zstd 3; the default 1 writes zstd
+    /// about 1 % larger than level 3, measured on `antx_circle`, and faster).
     pub compression_level: u32,
     /// Worker threads of the zstd compressor (0: compress in the writing thread). The bytes
     /// written are the same for any count from 1 up.
@@ -127,8 +138,9 @@ pub const MAX_CHUNK_SIZE: u64 = 256 * 1024 * 1024;
 
 impl LogOptions {
     /// Refuse options no log can be written with: a zero decimation, a scene rate that is
-    /// not a positive number, a compression level out of the compressor's range, a chunk
-    /// size of 0 or over [`MAX_CHUNK_SIZE`]. The message names the option.
+    /// not a positive number, a compression level out of the compressor's range (zstd 0 to
+    /// 22, lz4 0 to 12), a chunk size of 0 or over [`MAX_CHUNK_SIZE`]. The message names
+    /// the option.
     pub fn check(&self) -> Result<(), LogError> {
         let bad = |m: String| Err(LogError::Options(m));
         if self.state_every == 0 {
@@ -137,10 +149,11 @@ impl LogOptions {
         if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
             return bad(format!("scene_hz must be > 0 (got {})", self.scene_hz));
         }
+        // the level of no compression is ignored
         let max_level = match self.compression {
             Some(Compression::Zstd) => 22,
             Some(Compression::Lz4) => 12,
-            None => 0,
+            None => u32::MAX,
         };
         if self.compression_level > max_level {
             return bad(format!(
@@ -201,8 +214,8 @@ impl Default for LogOptions {
             scene_hz: 50.0,
             format: LogFormat::Protobuf,
             compression: Some(Compression::Zstd),
-            compression_level: 0,
-            compression_threads: 1,
+            compression_level: 1,
+            compression_threads: 0,
             chunk_size: DEFAULT_CHUNK_SIZE,
         }
     }
@@ -394,18 +407,21 @@ pub fn run_and_write<W: Write + Seek + Send>(
         |tracks, log, every| {
             log.expect_rows(scenario.timing.steps * tracks.len() as u64);
             let mut failure = None;
-            let runs = run_lockstep(
-                scenario,
-                indices,
-                RunOptions { record: false },
-                &mut |r| match tracks[r.controller].write_live(log, r.k, r.row, r.jump, every, plant_hz) {
-                    Ok(()) => ControlFlow::Continue(()),
-                    Err(e) => {
-                        failure = Some(e);
-                        ControlFlow::Break(())
-                    }
-                },
-            )?;
+            let runs =
+                run_lockstep(
+                    scenario,
+                    indices,
+                    RunOptions { record: false },
+                    &mut |r| match tracks[r.controller]
+                        .write_live(log, r.k, r.row, r.jump, every, plant_hz)
+                    {
+                        Ok(()) => ControlFlow::Continue(()),
+                        Err(e) => {
+                            failure = Some(e);
+                            ControlFlow::Break(())
+                        }
+                    },
+                )?;
             match failure {
                 Some(e) => Err(e),
                 None => Ok(runs),
@@ -577,7 +593,10 @@ mod tests {
                 &mut |_, _| ControlFlow::Continue(()),
             )
             .unwrap();
-            assert!(live.into_inner() == recorded, "{format:?}: the bytes differ");
+            assert!(
+                live.into_inner() == recorded,
+                "{format:?}: the bytes differ"
+            );
             assert_eq!(live_stats, stats);
             for (live, recorded) in live_runs.iter().zip(&runs) {
                 assert!(live.record.is_empty());
@@ -594,7 +613,10 @@ mod tests {
         // a JSON value of a decoded protobuf message, timestamps spelled as in JSON
         fn to_json(m: &DynamicMessage) -> serde_json::Value {
             if m.descriptor().full_name() == "google.protobuf.Timestamp" {
-                let field = |n| m.get_field_by_name(n).and_then(|v| v.as_i64().or(v.as_i32().map(i64::from)));
+                let field = |n| {
+                    m.get_field_by_name(n)
+                        .and_then(|v| v.as_i64().or(v.as_i32().map(i64::from)))
+                };
                 return serde_json::json!({"sec": field("seconds"), "nsec": field("nanos")});
             }
             let mut obj = serde_json::Map::new();
@@ -643,11 +665,20 @@ mod tests {
             format: LogFormat::Json,
             ..LogOptions::default()
         });
-        let pb: Vec<_> = mcap::MessageStream::new(&protobuf).unwrap().map(Result::unwrap).collect();
-        let js: Vec<_> = mcap::MessageStream::new(&json).unwrap().map(Result::unwrap).collect();
+        let pb: Vec<_> = mcap::MessageStream::new(&protobuf)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        let js: Vec<_> = mcap::MessageStream::new(&json)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
         assert_eq!(pb.len(), js.len());
         for (p, j) in pb.iter().zip(&js) {
-            assert_eq!((&p.channel.topic, p.log_time), (&j.channel.topic, j.log_time));
+            assert_eq!(
+                (&p.channel.topic, p.log_time),
+                (&j.channel.topic, j.log_time)
+            );
             let schema = p.channel.schema.as_ref().unwrap();
             assert_eq!(schema.encoding, "protobuf");
             let pool = DescriptorPool::decode(&*schema.data).unwrap();

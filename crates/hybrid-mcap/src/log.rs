@@ -318,7 +318,12 @@ impl Schemas {
                 "foxglove.FrameTransform",
                 FRAME_TRANSFORM_SCHEMA,
             )?,
-            pose_in_frame: foxglove_schema(w, format, "foxglove.PoseInFrame", POSE_IN_FRAME_SCHEMA)?,
+            pose_in_frame: foxglove_schema(
+                w,
+                format,
+                "foxglove.PoseInFrame",
+                POSE_IN_FRAME_SCHEMA,
+            )?,
         })
     }
 }

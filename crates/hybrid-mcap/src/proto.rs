@@ -155,7 +155,10 @@ impl LogMessage for Command {
             kind: self.kind.to_string(),
             u: axes(self.u),
             thrust_sp: self.thrust_sp.map(single),
-            motor_thrust_n: self.motor_thrust_n.map(|m| m.map(single).to_vec()).unwrap_or_default(),
+            motor_thrust_n: self
+                .motor_thrust_n
+                .map(|m| m.map(single).to_vec())
+                .unwrap_or_default(),
         }
     }
 }

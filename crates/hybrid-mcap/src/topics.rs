@@ -190,7 +190,12 @@ impl Track {
 
     /// `/L/jump`: every jump not yet written at hybrid time `t <= t_k`, with the state of
     /// row `k` (attitude and rate do not jump).
-    fn write_jumps(&mut self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
+    fn write_jumps(
+        &mut self,
+        log: &mut Log<'_>,
+        rec: &Record,
+        step: &Step,
+    ) -> Result<(), LogError> {
         while let Some(&(tj, j)) = rec.jumps.get(self.jumps_written) {
             if tj > step.t {
                 break;

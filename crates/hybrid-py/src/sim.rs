@@ -491,7 +491,7 @@ impl Runs {
     /// options give the same bytes as `hybrid run`.
     #[pyo3(signature = (
         path, *, log_every = 1, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
-        compression_level = 0, chunk_size = hybrid_mcap::DEFAULT_CHUNK_SIZE
+        compression_level = 1, chunk_size = hybrid_mcap::DEFAULT_CHUNK_SIZE
     ))]
     #[allow(clippy::too_many_arguments)]
     fn write_mcap(
@@ -513,9 +513,8 @@ impl Runs {
                 "scene_hz: must be a positive number of Hz (got {scene_hz})"
             )));
         }
-        let value_error = |field: &str, e: hybrid_mcap::LogError| {
-            PyValueError::new_err(format!("{field}: {e}"))
-        };
+        let value_error =
+            |field: &str, e: hybrid_mcap::LogError| PyValueError::new_err(format!("{field}: {e}"));
         let options = hybrid_mcap::LogOptions {
             state_every: log_every,
             scene_hz,

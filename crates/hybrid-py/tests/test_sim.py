@@ -235,13 +235,28 @@ def test_write_mcap_writes_the_cli_log(tmp_path):
         attachments = {a.name: a.data for a in reader.iter_attachments()}
         assert reader.get_summary().statistics.message_count == n
     assert json.loads(attachments["metrics.json"]) == runs.report()
-    # the CLI's log of the same run has the same messages
+    # the CLI's log of the same run, written as it ran, is the same file, byte for byte,
+    # in either format
     cli_log = tmp_path / "cli.mcap"
     out = cli("run", "yaw180_noise", "-o", str(cli_log), "--quiet")
     assert out.returncode == 0, out.stderr
-    with open(cli_log, "rb") as f:
-        cli_count = mcap_reader.make_reader(f).get_summary().statistics.message_count
-    assert cli_count == n
+    assert cli_log.read_bytes() == path.read_bytes()
+    out = cli("run", "yaw180_noise", "-o", str(cli_log), "--quiet", "--log-format", "json",
+              "--compression", "lz4", "--chunk-size", "65536")
+    assert out.returncode == 0, out.stderr
+    runs.write_mcap(path, log_format="json", compression="lz4", chunk_size=65536)
+    assert cli_log.read_bytes() == path.read_bytes()
+    with open(path, "rb") as f:
+        channels = mcap_reader.make_reader(f).get_summary().channels.values()
+        assert {c.message_encoding for c in channels} == {"json"}
     with pytest.raises(ValueError, match="log_every"):
         runs.write_mcap(tmp_path / "z.mcap", log_every=0)
+    with pytest.raises(ValueError, match="compression: compression `gzip` is not one of"):
+        runs.write_mcap(tmp_path / "z.mcap", compression="gzip")
+    with pytest.raises(ValueError, match="log_format: log format `xml`"):
+        runs.write_mcap(tmp_path / "z.mcap", log_format="xml")
+    with pytest.raises(ValueError, match="compression_level: compression level 23"):
+        runs.write_mcap(tmp_path / "z.mcap", compression_level=23)
+    with pytest.raises(ValueError, match="chunk_size: chunk size 0 bytes"):
+        runs.write_mcap(tmp_path / "z.mcap", chunk_size=0)
     assert not (tmp_path / "z.mcap").exists()

@@ -181,7 +181,7 @@ class Runs:
         scene_hz: float = 50.0,
         log_format: Literal["protobuf", "json"] = "protobuf",
         compression: Literal["zstd", "lz4", "none"] = "zstd",
-        compression_level: int = 0,
+        compression_level: int = 1,
         chunk_size: int = 1048576,
     ) -> int:
         """Write the MCAP log `hybrid run` writes (same options, same bytes), atomically;

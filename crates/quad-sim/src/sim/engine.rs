@@ -565,19 +565,19 @@ impl<'a> Loop<'a> {
         });
         self.row = Row {
             t,
-                q: state.q,
-                q_meas: self.q_meas,
-                q_d: self.setpoint.q_d,
-                q_e,
-                att_err,
-                q_e_meas: self.last.q_e,
-                omega: state.omega,
-                omega_meas: self.gyro,
-                omega_d: self.setpoint.omega_d,
-                rate_sp: self.last.rate_sp,
-                command: command_vector,
-                h: self.last.h.as_i8(),
-                vehicle,
+            q: state.q,
+            q_meas: self.q_meas,
+            q_d: self.setpoint.q_d,
+            q_e,
+            att_err,
+            q_e_meas: self.last.q_e,
+            omega: state.omega,
+            omega_meas: self.gyro,
+            omega_d: self.setpoint.omega_d,
+            rate_sp: self.last.rate_sp,
+            command: command_vector,
+            h: self.last.h.as_i8(),
+            vehicle,
         };
         if self.options.record {
             self.record.push(&self.row);

@@ -204,8 +204,27 @@ impl Record {
     /// Empty the columns and the jumps, keeping their memory (a one-row scratch record).
     pub fn clear_rows(&mut self) {
         macro_rules! clear { ($($c:ident),*) => { $(self.$c.clear();)* } }
-        clear!(t, q, q_meas, q_d, q_e, q_e_meas, omega, omega_meas, omega_d, rate_sp, command, h,
-            att_err, position, position_sp, velocity, thrust_sp, motor_thrust, jumps);
+        clear!(
+            t,
+            q,
+            q_meas,
+            q_d,
+            q_e,
+            q_e_meas,
+            omega,
+            omega_meas,
+            omega_d,
+            rate_sp,
+            command,
+            h,
+            att_err,
+            position,
+            position_sp,
+            velocity,
+            thrust_sp,
+            motor_thrust,
+            jumps
+        );
     }
 
     /// Append a row.
