@@ -250,7 +250,7 @@ pub enum LogError {
     #[error("encoding a message: {0}")]
     Json(#[from] serde_json::Error),
     /// Bad options.
-    #[error("log options: {0}")]
+    #[error("{0}")]
     Options(String),
     /// Not a complete log written by this crate.
     #[error("{0}")]

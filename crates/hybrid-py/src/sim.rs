@@ -491,8 +491,10 @@ impl Runs {
     /// options give the same bytes as `hybrid run`.
     #[pyo3(signature = (
         path, *, log_every = 1, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
-        compression_level = 1, chunk_size = hybrid_mcap::DEFAULT_CHUNK_SIZE
+        compression_level = 1, chunk_size = 1048576
     ))]
+    // chunk_size's default is hybrid_mcap::DEFAULT_CHUNK_SIZE, spelled out for the signature
+    // Python shows (checked below)
     #[allow(clippy::too_many_arguments)]
     fn write_mcap(
         &self,
@@ -513,6 +515,7 @@ impl Runs {
                 "scene_hz: must be a positive number of Hz (got {scene_hz})"
             )));
         }
+        const _: () = assert!(hybrid_mcap::DEFAULT_CHUNK_SIZE == 1048576);
         let value_error =
             |field: &str, e: hybrid_mcap::LogError| PyValueError::new_err(format!("{field}: {e}"));
         let options = hybrid_mcap::LogOptions {
