@@ -122,8 +122,9 @@ pub struct LogOptions {
     /// Compression level (0: the compressor's default, zstd 3; the default 1 writes zstd
     /// about 1 % larger than level 3, measured on `antx_circle`, and faster).
     pub compression_level: u32,
-    /// Worker threads of the zstd compressor (0: compress in the writing thread). The bytes
-    /// written are the same for any count from 1 up.
+    /// Worker threads of zstd's own (0, the default: compress on the log's writer thread,
+    /// which was faster on 2 cores than handing every record to a worker; other counts may
+    /// write other bytes).
     pub compression_threads: u32,
     /// Uncompressed chunk size at which a chunk is closed \[bytes\].
     pub chunk_size: u64,
