@@ -259,8 +259,9 @@ pub enum LogError {
     /// The caller asked to stop.
     #[error("cancelled")]
     Cancelled,
-    /// The writer thread stopped early (its own error is the one reported).
-    #[error("the log writer stopped")]
+    /// The writer thread stopped early (its own error is reported when it has one; this
+    /// means it failed without one).
+    #[error("the log writer thread stopped unexpectedly")]
     WriterGone,
     /// The simulation could not start.
     #[error("{0}")]

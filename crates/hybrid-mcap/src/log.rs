@@ -117,9 +117,7 @@ impl<W: Write + Seek> Setup<W> {
             let produced = produce(&mut log).and_then(|r| log.flush().map(|()| r));
             let messages = log.messages;
             drop(log);
-            let written = drain
-                .join()
-                .unwrap_or_else(|_| Err(LogError::Options("the log writer thread failed".into())));
+            let written = drain.join().unwrap_or(Err(LogError::WriterGone));
             match (produced, written) {
                 // the writer's own error explains a failed send
                 (Err(LogError::WriterGone), Err(e)) | (Ok(_), Err(e)) => Err(e),
