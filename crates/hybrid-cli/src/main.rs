@@ -268,8 +268,8 @@ pub(crate) fn load(arg: &str) -> Result<Loaded, Failure> {
     })
 }
 
-/// Load, apply the seed, check the controller names, run (in parallel, with progress).
-/// Run the selected scenario's controllers, keeping their full records (for figures).
+/// Load, apply the seed, check the controller names, run (in parallel, with progress),
+/// keeping the full records (for figures).
 fn simulate(sel: &Selection) -> Result<(Loaded, Vec<RunResult>), Failure> {
     let (mut loaded, indices) = select(sel)?;
     let runs = run_parallel(&loaded.scenario, &indices, sel.quiet, RunOptions::default())?;
@@ -464,6 +464,10 @@ pub(crate) fn run_and_report(
             let (runs, stats) = match written {
                 Ok(w) => w,
                 Err(hybrid_mcap::LogError::Cancelled) => return Err(Failure::Interrupted),
+                // a controller that cannot start is the scenario's fault, as without a log
+                Err(hybrid_mcap::LogError::Sim(e)) => {
+                    return Err(Failure::Input(format!("{}: {e}", scenario.file.name)));
+                }
                 Err(e) => return Err(Failure::Run(format!("log {}: {e}", path.display()))),
             };
             let line = format!(

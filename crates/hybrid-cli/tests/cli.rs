@@ -390,6 +390,19 @@ fn bad_log_options_name_their_flag_exit_2_and_write_nothing() {
         d,
         &["--chunk-size", "0 bytes", "out of range"],
     );
+    // two bad options: the first one checked is the one named
+    assert_input_error(
+        &[
+            "run",
+            "yaw180_noise",
+            "--chunk-size",
+            "0",
+            "--compression-level",
+            "30",
+        ],
+        d,
+        &["--chunk-size: chunk size 0 bytes"],
+    );
     // clap's own refusals are usage errors too
     let o = run(hybrid().args(["run", "yaw180_noise", "--log-format", "xml"]));
     assert_eq!(o.code, 2, "{}", o.stderr);

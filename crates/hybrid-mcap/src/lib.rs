@@ -1,8 +1,8 @@
 //! # hybrid-mcap
 //!
 //! MCAP logs of simulation runs that open in [Foxglove](https://foxglove.dev) with no setup.
-//! The `hybrid` command writes them (`hybrid run`), and so does the Python package; both
-//! call [`write_file`].
+//! The `hybrid` command writes them as it runs (`hybrid run`: [`run_and_write_file`]), the
+//! Python package from recorded runs ([`write_file`]): the same bytes for the same runs.
 //!
 //! ## Protobuf channels, with `prost` and the `mcap` crate
 //!
@@ -138,10 +138,10 @@ pub const DEFAULT_CHUNK_SIZE: u64 = mcap::WriteOptions::DEFAULT_CHUNK_SIZE;
 pub const MAX_CHUNK_SIZE: u64 = 256 * 1024 * 1024;
 
 impl LogOptions {
-    /// Refuse options no log can be written with: a zero decimation, a scene rate that is
-    /// not a positive number, a compression level out of the compressor's range (zstd 0 to
-    /// 22, lz4 0 to 12), a chunk size of 0 or over [`MAX_CHUNK_SIZE`]. The message names
-    /// the option.
+    /// Refuse options no log can be written with, in this order: a zero decimation, a scene
+    /// rate that is not a positive number, a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
+    /// compression level out of the compressor's range (zstd 0 to 22, lz4 0 to 12). The
+    /// message names the option.
     pub fn check(&self) -> Result<(), LogError> {
         let bad = |m: String| Err(LogError::Options(m));
         if self.state_every == 0 {
@@ -149,6 +149,12 @@ impl LogOptions {
         }
         if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
             return bad(format!("scene_hz must be > 0 (got {})", self.scene_hz));
+        }
+        if self.chunk_size == 0 || self.chunk_size > MAX_CHUNK_SIZE {
+            return bad(format!(
+                "chunk size {} bytes is out of range (1 to {MAX_CHUNK_SIZE})",
+                self.chunk_size
+            ));
         }
         // the level of no compression is ignored
         let max_level = match self.compression {
@@ -162,12 +168,6 @@ impl LogOptions {
                  compressor's default)",
                 self.compression_level,
                 compression_name(self.compression)
-            ));
-        }
-        if self.chunk_size == 0 || self.chunk_size > MAX_CHUNK_SIZE {
-            return bad(format!(
-                "chunk size {} bytes is out of range (1 to {MAX_CHUNK_SIZE})",
-                self.chunk_size
             ));
         }
         Ok(())

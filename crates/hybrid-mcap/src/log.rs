@@ -22,8 +22,9 @@ const CANCEL_POLL_MESSAGES: u64 = 4096;
 /// Encoded messages handed to the writer thread at once \[bytes\].
 const BATCH_BYTES: usize = 64 * 1024;
 
-/// Batches in flight between the encoding thread and the writer thread: with
-/// [`BATCH_BYTES`], at most 0.5 MiB of messages wait, whatever the run's length.
+/// Batches queued between the encoding thread and the writer thread: with [`BATCH_BYTES`]
+/// and the batches being filled, sent and written, about 0.7 MiB of messages at most are in
+/// flight, whatever the run's length.
 const QUEUE_BATCHES: usize = 8;
 
 /// The header of one message of a [`Batch`]: its channel, sequence, log time \[ns\] and

@@ -60,9 +60,10 @@ fn timestamp(t: Time) -> Option<prost_types::Timestamp> {
 }
 
 /// A signal value as the protobuf messages store it: single precision (7 significant
-/// digits), like PX4's own logs; `t` stays double.
+/// digits), like PX4's own logs; `t` stays double. Beyond the `f32` range (a diverging run)
+/// it saturates at `+-f32::MAX` rather than becoming infinite.
 fn single(x: f64) -> f32 {
-    x as f32
+    (x as f32).clamp(-f32::MAX, f32::MAX)
 }
 
 fn quat(q: Quat) -> Option<hybrid_attitude::Quat> {
@@ -237,5 +238,17 @@ impl LogMessage for PoseInFrame<'_> {
             frame_id: self.frame_id.to_string(),
             pose: pose(&self.pose),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::single;
+
+    #[test]
+    fn signals_beyond_single_precision_saturate_instead_of_becoming_infinite() {
+        assert_eq!(single(1e39), f32::MAX);
+        assert_eq!(single(-1e300), -f32::MAX);
+        assert_eq!(single(0.1), 0.1_f32);
     }
 }

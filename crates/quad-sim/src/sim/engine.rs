@@ -118,7 +118,7 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    /// Time of the last recorded row \[s\] (where a diverged or cancelled run stopped).
+    /// Time of the last simulated row \[s\] (where a diverged or cancelled run stopped).
     pub fn end_s(&self) -> f64 {
         match self.status {
             ExitStatus::NonFinite { t } | ExitStatus::Cancelled { t } => t,
@@ -264,8 +264,10 @@ pub struct StepRow<'a> {
 /// every row to `on_row` as it is made: at step `k`, each controller still running in the
 /// order of `indices`. The runs are the runs [`run_with`] makes (each its own loop and noise
 /// draws); `options` says whether they also keep their record. `ControlFlow::Break` from
-/// `on_row` stops every run after that step ([`ExitStatus::Cancelled`]). A run that
-/// diverges stops and the others go on.
+/// `on_row` stops every run there ([`ExitStatus::Cancelled`] at its last row: step `k` for
+/// the runs that made it, step `k - 1` for those after it in `indices`; a run that diverged
+/// at step `k` keeps its [`ExitStatus::NonFinite`]). A run that diverges stops and the
+/// others go on.
 pub fn run_lockstep(
     scenario: &Scenario,
     indices: &[usize],
@@ -299,15 +301,17 @@ pub fn run_lockstep(
                 row: &run.row,
                 jump: run.jump_now,
             };
-            if on_row(row).is_break() {
-                let t = timing.time(k);
-                for end in status.iter_mut().filter(|e| e.is_none()) {
-                    *end = Some(ExitStatus::Cancelled { t });
-                }
-                break 'steps;
-            }
             if let Err(e) = stepped {
                 *end = Some(e);
+            }
+            if on_row(row).is_break() {
+                for (j, end) in status.iter_mut().enumerate().filter(|(_, e)| e.is_none()) {
+                    let last = if j <= i { k } else { k.saturating_sub(1) };
+                    *end = Some(ExitStatus::Cancelled {
+                        t: timing.time(last),
+                    });
+                }
+                break 'steps;
             }
         }
         if status.iter().all(Option::is_some) {
@@ -772,6 +776,48 @@ pub fn labels(scenario: &Scenario) -> Vec<&str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const TWO_LAWS: &str = r#"
+        name = "two"
+        duration_s = 0.2
+        [plant]
+        kind = "antx_attitude"
+        [reference]
+        kind = "hold"
+        attitude_euler_deg = [0, 0, 170]
+        [[controllers]]
+        kind = "baseline"
+        [[controllers]]
+        kind = "hybrid"
+    "#;
+
+    #[test]
+    fn lockstep_runs_are_the_independent_runs_and_a_break_ends_each_at_its_last_row() {
+        let scenario = Scenario::from_toml(TWO_LAWS).unwrap();
+        let mut rows = [0u64; 2];
+        let runs = run_lockstep(&scenario, &[0, 1], RunOptions::default(), &mut |r| {
+            rows[r.controller] += 1;
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(rows, [200, 200]);
+        assert_eq!(runs, run_all(&scenario).unwrap());
+        // stopped at the first controller's row of step 5: it made step 5, the second did not
+        let stopped = run_lockstep(&scenario, &[0, 1], RunOptions::default(), &mut |r| {
+            if r.k == 5 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+        let t = |k| scenario.timing.time(k);
+        assert_eq!(stopped[0].status, ExitStatus::Cancelled { t: t(5) });
+        assert_eq!(stopped[1].status, ExitStatus::Cancelled { t: t(4) });
+        assert_eq!(stopped[0].record.len(), 6);
+        assert_eq!(stopped[1].record.len(), 5);
+        assert_eq!(stopped[1].end_s(), stopped[1].record.t[4]);
+    }
 
     #[test]
     fn torque_laws_drive_moment_plants_through_their_torque_scale() {

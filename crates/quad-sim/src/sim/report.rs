@@ -63,7 +63,7 @@ pub struct RunReport<'a> {
     pub kind: &'static str,
     /// `completed`, `non_finite` or `cancelled`.
     pub status: &'static str,
-    /// Time of the last recorded row \[s\].
+    /// Time of the last simulated row \[s\] (where a diverged or cancelled run stopped).
     pub end_s: f64,
     /// The metrics.
     pub metrics: &'a Metrics,
