@@ -152,13 +152,19 @@ impl LogArgs {
             chunk_size: self.chunk_size,
             ..hybrid_mcap::LogOptions::default()
         };
-        options.check().map_err(|e| {
-            let flag = if self.chunk_size == 0 || self.chunk_size > hybrid_mcap::MAX_CHUNK_SIZE {
-                "--chunk-size"
-            } else {
-                "--compression-level"
-            };
-            Failure::Input(format!("{flag}: {e}"))
+        options.check().map_err(|e| match &e {
+            hybrid_mcap::LogError::BadOption { option, .. } => {
+                let flag = match option {
+                    hybrid_mcap::LogOption::StateEvery => "--log-every",
+                    hybrid_mcap::LogOption::SceneHz => "--scene-hz",
+                    hybrid_mcap::LogOption::Format => "--log-format",
+                    hybrid_mcap::LogOption::Compression => "--compression",
+                    hybrid_mcap::LogOption::CompressionLevel => "--compression-level",
+                    hybrid_mcap::LogOption::ChunkSize => "--chunk-size",
+                };
+                Failure::Input(format!("{flag}: {e}"))
+            }
+            _ => Failure::Input(e.to_string()),
         })?;
         Ok(options)
     }

@@ -141,20 +141,26 @@ impl LogOptions {
     /// Refuse options no log can be written with, in this order: a zero decimation, a scene
     /// rate that is not a positive number, a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
     /// compression level out of the compressor's range (zstd 0 to 22, lz4 0 to 12). The
-    /// message names the option.
+    /// error says which option ([`LogError::BadOption`]).
     pub fn check(&self) -> Result<(), LogError> {
-        let bad = |m: String| Err(LogError::Options(m));
+        let bad = |option, reason: String| Err(LogError::BadOption { option, reason });
         if self.state_every == 0 {
-            return bad("state_every must be >= 1".into());
+            return bad(LogOption::StateEvery, "state_every must be >= 1".into());
         }
         if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
-            return bad(format!("scene_hz must be > 0 (got {})", self.scene_hz));
+            return bad(
+                LogOption::SceneHz,
+                format!("scene_hz must be > 0 (got {})", self.scene_hz),
+            );
         }
         if self.chunk_size == 0 || self.chunk_size > MAX_CHUNK_SIZE {
-            return bad(format!(
-                "chunk size {} bytes is out of range (1 to {MAX_CHUNK_SIZE})",
-                self.chunk_size
-            ));
+            return bad(
+                LogOption::ChunkSize,
+                format!(
+                    "chunk size {} bytes is out of range (1 to {MAX_CHUNK_SIZE})",
+                    self.chunk_size
+                ),
+            );
         }
         // the level of no compression is ignored
         let max_level = match self.compression {
@@ -163,15 +169,36 @@ impl LogOptions {
             None => u32::MAX,
         };
         if self.compression_level > max_level {
-            return bad(format!(
-                "compression level {} is out of range for {} (0 to {max_level}; 0 is the \
+            return bad(
+                LogOption::CompressionLevel,
+                format!(
+                    "compression level {} is out of range for {} (0 to {max_level}; 0 is the \
                  compressor's default)",
-                self.compression_level,
-                compression_name(self.compression)
-            ));
+                    self.compression_level,
+                    compression_name(self.compression)
+                ),
+            );
         }
         Ok(())
     }
+}
+
+/// The option of [`LogOptions`] a [`LogError::BadOption`] is about (the CLI and Python name
+/// it their way: a flag, a keyword).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogOption {
+    /// [`LogOptions::state_every`].
+    StateEvery,
+    /// [`LogOptions::scene_hz`].
+    SceneHz,
+    /// [`LogOptions::format`].
+    Format,
+    /// [`LogOptions::compression`].
+    Compression,
+    /// [`LogOptions::compression_level`].
+    CompressionLevel,
+    /// [`LogOptions::chunk_size`].
+    ChunkSize,
 }
 
 /// The name of a chunk compression: `zstd`, `lz4` or `none`.
@@ -189,9 +216,10 @@ pub fn compression_from_name(name: &str) -> Result<Option<Compression>, LogError
         "zstd" => Ok(Some(Compression::Zstd)),
         "lz4" => Ok(Some(Compression::Lz4)),
         "none" => Ok(None),
-        other => Err(LogError::Options(format!(
-            "compression `{other}` is not one of zstd, lz4, none"
-        ))),
+        other => Err(LogError::BadOption {
+            option: LogOption::Compression,
+            reason: format!("compression `{other}` is not one of zstd, lz4, none"),
+        }),
     }
 }
 
@@ -201,9 +229,10 @@ impl LogFormat {
         match name {
             "protobuf" => Ok(Self::Protobuf),
             "json" => Ok(Self::Json),
-            other => Err(LogError::Options(format!(
-                "log format `{other}` is not one of protobuf, json"
-            ))),
+            other => Err(LogError::BadOption {
+                option: LogOption::Format,
+                reason: format!("log format `{other}` is not one of protobuf, json"),
+            }),
         }
     }
 }
@@ -250,7 +279,15 @@ pub enum LogError {
     /// A message could not be encoded.
     #[error("encoding a message: {0}")]
     Json(#[from] serde_json::Error),
-    /// Bad options.
+    /// An option no log can be written with.
+    #[error("{reason}")]
+    BadOption {
+        /// Which option.
+        option: LogOption,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The log's own definitions are inconsistent (a bug).
     #[error("{0}")]
     Options(String),
     /// Not a complete log written by this crate.

@@ -516,25 +516,20 @@ impl Runs {
             )));
         }
         const _: () = assert!(hybrid_mcap::DEFAULT_CHUNK_SIZE == 1048576);
-        let value_error =
-            |field: &str, e: hybrid_mcap::LogError| PyValueError::new_err(format!("{field}: {e}"));
-        let options = hybrid_mcap::LogOptions {
-            state_every: log_every,
-            scene_hz,
-            format: hybrid_mcap::LogFormat::from_name(log_format)
-                .map_err(|e| value_error("log_format", e))?,
-            compression: hybrid_mcap::compression_from_name(compression)
-                .map_err(|e| value_error("compression", e))?,
-            compression_level,
-            chunk_size,
-            ..hybrid_mcap::LogOptions::default()
-        };
-        if chunk_size == 0 || chunk_size > hybrid_mcap::MAX_CHUNK_SIZE {
-            options.check().map_err(|e| value_error("chunk_size", e))?;
-        }
-        options
-            .check()
-            .map_err(|e| value_error("compression_level", e))?;
+        let options = hybrid_mcap::LogFormat::from_name(log_format)
+            .and_then(|format| {
+                Ok(hybrid_mcap::LogOptions {
+                    state_every: log_every,
+                    scene_hz,
+                    format,
+                    compression: hybrid_mcap::compression_from_name(compression)?,
+                    compression_level,
+                    chunk_size,
+                    ..hybrid_mcap::LogOptions::default()
+                })
+            })
+            .and_then(|options| options.check().map(|()| options))
+            .map_err(log_option_error)?;
         let stats = py.detach(|| {
             hybrid_mcap::write_file(
                 &path,
@@ -562,6 +557,22 @@ impl Runs {
             self.labels()
         )
     }
+}
+
+/// A bad log option as a `ValueError` naming the keyword of `write_mcap`.
+fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {
+    let keyword = match &e {
+        hybrid_mcap::LogError::BadOption { option, .. } => match option {
+            hybrid_mcap::LogOption::StateEvery => "log_every",
+            hybrid_mcap::LogOption::SceneHz => "scene_hz",
+            hybrid_mcap::LogOption::Format => "log_format",
+            hybrid_mcap::LogOption::Compression => "compression",
+            hybrid_mcap::LogOption::CompressionLevel => "compression_level",
+            hybrid_mcap::LogOption::ChunkSize => "chunk_size",
+        },
+        _ => return PyRuntimeError::new_err(e.to_string()),
+    };
+    PyValueError::new_err(format!("{keyword}: {e}"))
 }
 
 // ------------------------------------------------------------------ functions
