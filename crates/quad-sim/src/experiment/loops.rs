@@ -669,7 +669,7 @@ impl Model {
         let plant = &scenario.plant;
         let timing = &scenario.timing;
         let law = Law::of(setup, plant)?;
-        let cp = continuous_plant(plant);
+        let cp = continuous_plant(&scenario.actual_plant);
         let layout = Layout::new(&cp, scenario.sensors.attitude_delay_steps, &law)?;
         let dt = timing.dt();
         let (ad, bd) = zoh(&cp.a, &cp.b, dt);

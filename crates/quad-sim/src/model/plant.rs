@@ -55,6 +55,39 @@ pub const ANTX_MOMENT_GAIN: [f64; 3] = [450.71, 450.71, ANTX_YAW_MOMENT_GAIN];
 pub const ANTX_INPUT_DELAY_SAMPLES: u32 = 1;
 const ANTX_YAW_MOMENT_GAIN: f64 = 450.71 * (0.047 / 0.166) * (0.00307 / 0.00239);
 
+/// What acts on a plant besides its command over one step (held constant over it): the
+/// disturbances of [`crate::model::disturbance`] evaluated at the step's start. Zero (the
+/// [`Default`]) leaves every plant as without it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Exogenous {
+    /// External force, NED \[N\] (quadrotor).
+    pub force_ned: Vector3<f64>,
+    /// External torque, body FRD \[N m\] (every plant with dynamics; on the identified ANT-X
+    /// model through the inertia its authority implies, `J_i = tau_max_i / B_i`).
+    pub torque_body: Vector3<f64>,
+    /// Wind velocity, NED \[m/s\]: the quadrotor's drag acts on its velocity relative to it.
+    pub wind_ned: Vector3<f64>,
+    /// Thrust (and drag torque) of each motor as a fraction of nominal, PX4 numbering
+    /// (quadrotor; a motor fault, or the motor constant's mismatch).
+    pub motor_efficiency: [f64; 4],
+    /// What each moment channel (roll, pitch, yaw) actually delivers as a fraction of what
+    /// the actuators were commanded: after the saturation of moment plants, on the torque of
+    /// the rigid body, on the mixer's moments of the quadrotor.
+    pub moment_gain: Vector3<f64>,
+}
+
+impl Default for Exogenous {
+    fn default() -> Self {
+        Self {
+            force_ned: Vector3::zeros(),
+            torque_body: Vector3::zeros(),
+            wind_ned: Vector3::zeros(),
+            motor_efficiency: [1.0; 4],
+            moment_gain: Vector3::repeat(1.0),
+        }
+    }
+}
+
 /// What drives a plant for one step (held constant over it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Command {
@@ -229,15 +262,34 @@ pub struct IdentifiedAxes {
     /// `d`: the command reaches the rotors this many rate-loop samples after the controller
     /// computed it (the engine keeps the delay line; 0 is no delay).
     pub input_delay_samples: u32,
+    /// The inertia through which an external torque acts \[kg m^2\]: the one the identified
+    /// authority implies, `J_i = tau_max_i / B_i` (`tau_max` of [`ANTX_TORQUE_MAX`]; SPEC 4's
+    /// inertia note), see [`Self::with_authority`].
+    pub torque_inertia: Vector3<f64>,
 }
 
 impl IdentifiedAxes {
     /// The lab's identified ANT-X model (yaw: our assumption; see the module docs).
     pub fn antx() -> Self {
+        Self::with_authority(
+            Vector3::from(ANTX_RATE_DAMPING),
+            Vector3::from(ANTX_MOMENT_GAIN),
+            ANTX_INPUT_DELAY_SAMPLES,
+        )
+    }
+
+    /// The model with these coefficients, its torque inertia the one `B` implies,
+    /// `J_i = tau_max_i / B_i`.
+    pub fn with_authority(
+        damping: Vector3<f64>,
+        moment_gain: Vector3<f64>,
+        input_delay_samples: u32,
+    ) -> Self {
         Self {
-            damping: Vector3::from(ANTX_RATE_DAMPING),
-            moment_gain: Vector3::from(ANTX_MOMENT_GAIN),
-            input_delay_samples: ANTX_INPUT_DELAY_SAMPLES,
+            damping,
+            moment_gain,
+            input_delay_samples,
+            torque_inertia: Vector3::from(ANTX_TORQUE_MAX).component_div(&moment_gain),
         }
     }
 
@@ -340,37 +392,95 @@ impl Plant {
         }
     }
 
-    /// Advance `state` by `dt` \[s\] with `command` held. A command of the wrong kind (a caller
-    /// bug the engine rules out at validation) acts as zero input.
+    /// This plant with its parameters scaled by `m` (the plant as it is against the one the
+    /// controllers assume): the inertia `J -> S J S`, `S = diag(sqrt s)` (`diag(s) J` for a
+    /// diagonal `J`), on the identified model as `B -> B / s` (the same acceleration per
+    /// torque); the motor constant on the moment effectiveness (`B`, `tau_max`; the
+    /// quadrotor's is a motor efficiency, [`crate::model::disturbance::DisturbanceRun`]);
+    /// the quadrotor's mass.
+    pub fn with_mismatch(&self, m: &crate::model::disturbance::Mismatch) -> Self {
+        let scale_inertia = |inertia: &Inertia| {
+            let s = Matrix3::from_diagonal(&m.inertia.map(f64::sqrt));
+            Inertia::new(s * inertia.matrix() * s).unwrap_or(*inertia)
+        };
+        if *m == crate::model::disturbance::Mismatch::default() {
+            return self.clone();
+        }
+        match self {
+            Self::Kinematic => Self::Kinematic,
+            Self::RigidBody { inertia } => Self::RigidBody {
+                inertia: scale_inertia(inertia),
+            },
+            Self::AntxIdentified(axes) => Self::AntxIdentified(IdentifiedAxes {
+                moment_gain: axes.moment_gain.component_div(&m.inertia) * m.motor_constant,
+                torque_inertia: axes.torque_inertia.component_mul(&m.inertia),
+                ..*axes
+            }),
+            Self::AntxPhysical {
+                inertia,
+                torque_max,
+                actuator_time_constant,
+            } => Self::AntxPhysical {
+                inertia: scale_inertia(inertia),
+                torque_max: torque_max * m.motor_constant,
+                actuator_time_constant: *actuator_time_constant,
+            },
+            Self::Quadrotor(quad) => {
+                let mut params = quad.params;
+                params.mass *= m.mass;
+                params.inertia = scale_inertia(&params.inertia);
+                Self::Quadrotor(Quadrotor::new(params).unwrap_or_else(|| quad.clone()))
+            }
+        }
+    }
+
+    /// Advance `state` by `dt` \[s\] with `command` held and no disturbance. A command of the
+    /// wrong kind (a caller bug the engine rules out at validation) acts as zero input.
     pub fn step(&self, state: &PlantState, command: &Command, dt: f64) -> PlantState {
+        self.step_with(state, command, dt, &Exogenous::default())
+    }
+
+    /// Advance `state` by `dt` \[s\] with `command` and the disturbances `exo` held (the
+    /// kinematic plant has no dynamics for them to act on: it ignores them).
+    pub fn step_with(
+        &self,
+        state: &PlantState,
+        command: &Command,
+        dt: f64,
+        exo: &Exogenous,
+    ) -> PlantState {
         if let Self::Quadrotor(quad) = self {
             let thrust = match command {
                 Command::MotorThrusts(t) => *t,
                 _ => [0.0; 4],
             };
-            return quad_step(quad, state, &thrust, dt);
+            return quad_step(quad, state, &thrust, dt, exo);
         }
         let u = if command.kind() == self.input() {
             command.vector()
         } else {
             Vector3::zeros()
         };
+        let gain = exo.moment_gain;
+        let torque_d = exo.torque_body;
         match self {
             Self::Quadrotor(_) => *state,
             Self::Kinematic => PlantState::new(exp_map_step(&state.q, &u, dt), u),
             Self::RigidBody { inertia } => {
+                let torque = u.component_mul(&gain) + torque_d;
                 let (q, omega, _) =
                     rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
-                        let accel = inertia.angular_acceleration(w, &u);
+                        let accel = inertia.angular_acceleration(w, &torque);
                         (accel, Vector3::zeros())
                     });
                 PlantState::new(q, omega)
             }
             Self::AntxIdentified(axes) => {
-                let u = u.map(|x| x.clamp(-1.0, 1.0));
+                let u = u.map(|x| x.clamp(-1.0, 1.0)).component_mul(&gain);
+                let extra = torque_d.component_div(&axes.torque_inertia);
                 let (q, omega, _) =
                     rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
-                        (axes.angular_acceleration(w, &u), Vector3::zeros())
+                        (axes.angular_acceleration(w, &u) + extra, Vector3::zeros())
                     });
                 PlantState::new(q, omega)
             }
@@ -381,9 +491,10 @@ impl Plant {
             } => {
                 let u = u.map(|x| x.clamp(-1.0, 1.0));
                 let inv_tau = 1.0 / actuator_time_constant;
+                let scale = torque_max.component_mul(&gain);
                 let (q, omega, actuator) =
                     rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
-                        let torque = a.component_mul(torque_max);
+                        let torque = a.component_mul(&scale) + torque_d;
                         (inertia.angular_acceleration(w, &torque), (u - a) * inv_tau)
                     });
                 PlantState {
@@ -395,7 +506,13 @@ impl Plant {
     }
 }
 
-fn quad_step(quad: &Quadrotor, s: &PlantState, thrust: &[f64; 4], dt: f64) -> PlantState {
+fn quad_step(
+    quad: &Quadrotor,
+    s: &PlantState,
+    thrust: &[f64; 4],
+    dt: f64,
+    exo: &Exogenous,
+) -> PlantState {
     let start = QuadrotorState {
         position: s.position,
         velocity: s.velocity,
@@ -403,7 +520,7 @@ fn quad_step(quad: &Quadrotor, s: &PlantState, thrust: &[f64; 4], dt: f64) -> Pl
         omega: s.omega,
         rotor_speed: s.rotor_speed,
     };
-    let n = quad.step(&start, thrust, dt);
+    let n = quad.step_with(&start, thrust, dt, exo);
     PlantState {
         q: n.q,
         omega: n.omega,

@@ -1,10 +1,20 @@
 //! The full quadrotor: 6-DOF rigid body in NED with gravity, four motors
 //! with first-order speed lag, `T_i = K_T Omega_i^2`, `Q_i = K_Q Omega_i^2`,
 //! `Omega_i in [0, Omega_max]`, the quad X geometry of (1.20)-(1.24) (PX4 numbering), a
-//! linear rate damping (the identified model's `M`) and an optional linear drag. It shares the rigid-body rotation code and the RK4 integrator with
-//! the attitude plants ([`crate::model::rigid_body`]).
+//! linear rate damping (the identified model's `M`) and optional drag on the velocity relative
+//! to the air (wind): linear per NED axis, linear rotor drag in the rotor plane, quadratic body
+//! drag. It shares the rigid-body rotation code and the RK4 integrator with the attitude
+//! plants ([`crate::model::rigid_body`]).
+//!
+//! Drag force, with `v_a = v - w` the velocity relative to the air (NED, `w` the wind) and
+//! `v_a,b = R(q)^T v_a` in body FRD axes:
+//! `F_drag = -D v_a + R(q) (-c_r P v_a,b) - c_b |v_a| v_a`, `P = diag(1, 1, 0)`:
+//! `D` the linear drag per NED axis \[kg/s\], `c_r` the linear rotor drag \[kg/s\] (induced drag
+//! and blade flapping: the rotors resist air flowing through the rotor plane sideways,
+//! linearly in the speed; taken constant, its value at hover), `c_b = rho C_d A / 2` the
+//! quadratic body drag \[kg/m\].
 
-use crate::model::plant::{ANTX_RATE_DAMPING, Inertia};
+use crate::model::plant::{ANTX_RATE_DAMPING, Exogenous, Inertia};
 use crate::model::rigid_body::{quaternion_rate, rk4};
 use hybrid_core::mixer::{QuadXMixer, QuadXMixerConfig};
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
@@ -29,8 +39,13 @@ pub struct QuadrotorParams {
     pub motor_time_constant: f64,
     /// Largest rotor speed `Omega_max` \[rad/s\]; `K_T = T_max / Omega_max^2`.
     pub rotor_speed_max: f64,
-    /// Linear drag coefficients (NED x, y, z) \[kg/s\]: force `-D v`.
+    /// Linear drag coefficients (NED x, y, z) \[kg/s\]: force `-D v_a` (`v_a` the velocity
+    /// relative to the air).
     pub linear_drag: Vector3<f64>,
+    /// Linear rotor drag `c_r` \[kg/s\]: force `-c_r P v_a,b` in the rotor plane (body x, y).
+    pub rotor_drag: f64,
+    /// Quadratic body drag `c_b = rho C_d A / 2` \[kg/m\]: force `-c_b |v_a| v_a`.
+    pub body_drag: f64,
     /// Angular rate damping `d` per body axis (FRD x, y, z) \[1/s\]: torque `-J (d (.) omega)`,
     /// so that on a diagonal `J` each axis has `omega_dot_i = -d_i omega_i + ...`, the
     /// identified model's `M_i = -d_i` (aerodynamic and rotor damping, linear in the rate).
@@ -89,6 +104,8 @@ impl QuadrotorParams {
             motor_time_constant: 0.03,
             rotor_speed_max: 2000.0,
             linear_drag: Vector3::zeros(),
+            rotor_drag: 0.0,
+            body_drag: 0.0,
             angular_damping: Vector3::from(ANTX_RATE_DAMPING),
         }
     }
@@ -154,9 +171,24 @@ impl Quadrotor {
     }
 
     /// Advance `(p, v, q, omega, Omega)` by `dt` \[s\] with the motor thrust commands
-    /// `thrust_cmd` \[N\] held (each turned into a rotor-speed command).
+    /// `thrust_cmd` \[N\] held (each turned into a rotor-speed command), no disturbance.
     pub fn step(&self, x: &QuadrotorState, thrust_cmd: &[f64; 4], dt: f64) -> QuadrotorState {
+        self.step_with(x, thrust_cmd, dt, &Exogenous::default())
+    }
+
+    /// [`Self::step`] with the disturbances `exo` held: wind in the drag, external force and
+    /// torque, motor efficiencies (motor `i` gives `efficiency_i K_T Omega_i^2`: the speed
+    /// controller still maps commands to speeds with the nominal `K_T`), the moment channels'
+    /// gains on the rotors' moments.
+    pub fn step_with(
+        &self,
+        x: &QuadrotorState,
+        thrust_cmd: &[f64; 4],
+        dt: f64,
+        exo: &Exogenous,
+    ) -> QuadrotorState {
         let p = &self.params;
+        let efficiency = Vector4::from(exo.motor_efficiency);
         let k_t = p.thrust_coefficient();
         let omega_cmd = thrust_cmd.map(|t| p.rotor_speed_for(t));
         let inv_tau = 1.0 / p.motor_time_constant;
@@ -170,12 +202,17 @@ impl Quadrotor {
         let omega_cmd = Vector4::from(omega_cmd);
         let next = rk4(&start, dt, |s| {
             let qu = safe_normalize(&s.q).unwrap_or(UnitQuaternion::identity());
-            let thrust = s.rotor.map(|o| k_t * o.max(0.0) * o.max(0.0));
+            let thrust = s
+                .rotor
+                .map(|o| k_t * o.max(0.0) * o.max(0.0))
+                .component_mul(&efficiency);
             let (total, moments) = self
                 .mixer
                 .wrench(&[thrust[0], thrust[1], thrust[2], thrust[3]]);
+            let moments = moments.component_mul(&exo.moment_gain) + exo.torque_body;
             let force = qu.transform_vector(&Vector3::new(0.0, 0.0, -total))
-                - p.linear_drag.component_mul(&s.velocity);
+                + self.drag(&qu, &(s.velocity - exo.wind_ned))
+                + exo.force_ned;
             QuadState {
                 position: s.velocity,
                 velocity: force / p.mass + Vector3::new(0.0, 0.0, GRAVITY),
@@ -193,6 +230,21 @@ impl Quadrotor {
             omega: next.omega,
             rotor_speed: [0, 1, 2, 3].map(|i| next.rotor[i].clamp(0.0, p.rotor_speed_max)),
         }
+    }
+
+    /// The drag force, NED \[N\], at attitude `q` and air-relative velocity `v_air` (NED
+    /// \[m/s\]): the module docs' `F_drag`.
+    pub fn drag(&self, q: &UnitQuaternion<f64>, v_air: &Vector3<f64>) -> Vector3<f64> {
+        let p = &self.params;
+        let mut force = -p.linear_drag.component_mul(v_air);
+        if p.rotor_drag != 0.0 {
+            let v_b = q.inverse_transform_vector(v_air);
+            force -= q.transform_vector(&Vector3::new(v_b.x, v_b.y, 0.0)) * p.rotor_drag;
+        }
+        if p.body_drag != 0.0 {
+            force -= v_air * (p.body_drag * v_air.norm());
+        }
+        force
     }
 
     /// The thrust of each motor at rotor speeds `rotor` \[N\].

@@ -130,6 +130,8 @@ impl PlantModel {
                 "motor_time_constant_s",
                 "rotor_speed_max_rad_s",
                 "linear_drag_kg_s",
+                "rotor_drag_kg_s",
+                "body_drag_kg_m",
             ],
         }
     }
@@ -287,8 +289,12 @@ pub struct QuadrotorKeys {
     pub motor_time_constant_s: Option<f64>,
     /// Largest rotor speed \[rad/s\], default 2000.
     pub rotor_speed_max_rad_s: Option<f64>,
-    /// Linear drag per NED axis \[kg/s\], default zero.
+    /// Linear drag per NED axis \[kg/s\] on the velocity relative to the air, default zero.
     pub linear_drag_kg_s: Option<[f64; 3]>,
+    /// Linear rotor drag in the rotor plane \[kg/s\], default zero.
+    pub rotor_drag_kg_s: Option<f64>,
+    /// Quadratic body drag `rho C_d A / 2` \[kg/m\], default zero.
+    pub body_drag_kg_m: Option<f64>,
 }
 
 /// The ANT-X attitude plant's two models.
@@ -433,11 +439,11 @@ fn identified(k: &IdentifiedKeys) -> Result<Plant, Problem> {
             ),
         ));
     }
-    Ok(Plant::AntxIdentified(IdentifiedAxes {
+    Ok(Plant::AntxIdentified(IdentifiedAxes::with_authority(
         damping,
         moment_gain,
         input_delay_samples,
-    }))
+    )))
 }
 
 fn physical(k: &PhysicalKeys) -> Result<Plant, Problem> {
@@ -475,6 +481,8 @@ fn quadrotor(k: &QuadrotorKeys) -> Result<Plant, Problem> {
             "plant.linear_drag_kg_s",
             k.linear_drag_kg_s.unwrap_or([0.0; 3]),
         )?,
+        rotor_drag: non_negative("plant.rotor_drag_kg_s", k.rotor_drag_kg_s.unwrap_or(0.0))?,
+        body_drag: non_negative("plant.body_drag_kg_m", k.body_drag_kg_m.unwrap_or(0.0))?,
         angular_damping: vector3(
             "plant.rate_damping_1_s",
             k.rate_damping_1_s.unwrap_or(ANTX_RATE_DAMPING),
@@ -540,7 +548,9 @@ mod tests {
                     | "yaw_moment_ratio_m"
                     | "motor_time_constant_s"
                     | "rotor_speed_max_rad_s"
-                    | "actuator_time_constant_s" => 0.5.into(),
+                    | "actuator_time_constant_s"
+                    | "rotor_drag_kg_s"
+                    | "body_drag_kg_m" => 0.5.into(),
                     _ => toml::Value::Array(vec![1.0.into(); 3]),
                 };
                 entry.insert((*key).into(), value);

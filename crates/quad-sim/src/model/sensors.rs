@@ -238,6 +238,11 @@ impl Sensors {
         meas
     }
 
+    /// Add `by` [rad/s] to the gyro's bias from the next sample on (a bias step).
+    pub fn shift_bias(&mut self, by: Vector3<f64>) {
+        self.bias += by;
+    }
+
     /// The latest angular-acceleration estimate [rad/s^2].
     pub fn angular_acceleration(&self) -> Vector3<f64> {
         self.alpha

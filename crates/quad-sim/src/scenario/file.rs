@@ -1,6 +1,7 @@
 //! The scenario file as written: serde types, unknown keys rejected, units in key names.
 
 use crate::control::registry::ControllerSpec;
+use crate::model::disturbance_spec::DisturbancesSpec;
 use crate::model::noise_spec::AttitudeNoiseSpec;
 use crate::model::registry::PlantSpec;
 use crate::setpoint::trajectory::CircleEntry;
@@ -235,6 +236,8 @@ pub struct ScenarioFile {
     /// Sensor noise.
     #[serde(default)]
     pub noise: NoiseSpec,
+    /// Disturbances, faults and model mismatch, none by default.
+    pub disturbances: Option<DisturbancesSpec>,
     /// The controllers, each run on the same conditions.
     pub controllers: Vec<ControllerSpec>,
 }

@@ -33,6 +33,8 @@
 use crate::control::registry::{ControllerSetup, controller, unique_labels};
 use crate::control::timing::Timing;
 use crate::fields::{Problem, non_negative, problem, vector3};
+use crate::model::disturbance::Disturbances;
+use crate::model::disturbance_spec::DisturbanceContext;
 use crate::model::plant::{Plant, PlantState};
 use crate::model::quadrotor::Quadrotor;
 use crate::model::sensors::SensorConfig;
@@ -88,6 +90,12 @@ pub struct Scenario {
     pub transient_s: f64,
     /// Sensors.
     pub sensors: SensorConfig,
+    /// Disturbances and faults (none by default).
+    pub disturbances: Disturbances,
+    /// The plant as simulated: [`Self::plant`] with the model mismatch of
+    /// `[disturbances.mismatch]` applied (equal to it without one). The controllers, the
+    /// mixer and the position loop's hover thrust keep [`Self::plant`], the nominal one.
+    pub actual_plant: Plant,
     /// The controllers.
     pub controllers: Vec<ControllerSetup>,
 }
@@ -204,6 +212,11 @@ impl Scenario {
             .transpose()?;
         let transient_s = non_negative("transient_s", file.transient_s.unwrap_or(0.0))?;
         let sensors = sensors(&file.noise, &timing)?;
+        let disturbances = match &file.disturbances {
+            Some(spec) => spec.disturbances(&disturbance_context(&plant, &initial, &timing))?,
+            None => Disturbances::default(),
+        };
+        let actual_plant = plant.with_mismatch(&disturbances.mismatch);
         if file.controllers.is_empty() {
             return Err(problem("controllers", "at least one controller is needed"));
         }
@@ -222,8 +235,37 @@ impl Scenario {
             filter,
             transient_s,
             sensors,
+            disturbances,
+            actual_plant,
             controllers,
         })
+    }
+}
+
+/// What `[disturbances]` is checked against.
+fn disturbance_context(
+    plant: &Plant,
+    initial: &PlantState,
+    timing: &Timing,
+) -> DisturbanceContext {
+    let (quadrotor, has_drag) = match plant {
+        Plant::Quadrotor(q) => {
+            let p = &q.params;
+            (
+                true,
+                p.linear_drag.iter().any(|d| *d != 0.0)
+                    || p.rotor_drag > 0.0
+                    || p.body_drag > 0.0,
+            )
+        }
+        _ => (false, false),
+    };
+    DisturbanceContext {
+        quadrotor,
+        has_dynamics: !matches!(plant, Plant::Kinematic),
+        has_drag,
+        start_height_m: -initial.position.z,
+        dt: timing.dt(),
     }
 }
 

@@ -15,7 +15,14 @@
 //!    given the command of `d` ticks before (zero before the first `d` ticks), while the
 //!    record and the metrics keep the controller's own command;
 //! 5. the row is recorded;
-//! 6. `x_(k+1)` = one plant step (RK4 or the exact exponential map) with the held command.
+//! 6. `x_(k+1)` = one plant step (RK4 or the exact exponential map) of the plant as simulated
+//!    (`Scenario::actual_plant`: the nominal one with any model mismatch) with the held
+//!    command, after the added actuator delay if any, and the disturbances of the step
+//!    (wind, force, torque, motor and moment-channel faults) held over it.
+//!
+//! Sensor faults act in steps 3 and 4: a gyro bias step shifts the gyro's bias at its time,
+//! an attitude dropout keeps the last attitude sample (the noise is still drawn, so the
+//! realization after it is the undisturbed one), an outlier rotates a sample.
 //!
 //! Values flow forward; nothing holds a reference to another component. One seeded RNG per
 //! run, re-seeded identically for every controller, so all controllers of a scenario see the
@@ -24,6 +31,7 @@
 
 use crate::control::controllers::{SimController, Tick};
 use crate::control::registry::{ControllerKind, ControllerSetup};
+use crate::model::disturbance::DisturbanceRun;
 use crate::model::plant::{Command, CommandKind, Plant, PlantState};
 use crate::model::sensors::{Sensors, SimRng, Truth, seeded_rng};
 use crate::scenario::{Scenario, SetpointSource};
@@ -350,6 +358,10 @@ struct Loop<'a> {
     input_delay: CommandDelay,
     /// The command the plant acts on (after the input delay).
     applied: Command,
+    /// The disturbances as the run goes.
+    disturbance: DisturbanceRun,
+    /// The added actuator delay line, per plant step (`None`: no added delay).
+    actuator_delay: Option<CommandDelay>,
     /// The quadrotor's motor thrusts from the mixer [N].
     motor_cmd: [f64; 4],
     /// The row of the last step.
@@ -394,6 +406,18 @@ impl<'a> Loop<'a> {
                     .motor_thrust_n
             })
             .unwrap_or([0.0; 4]);
+        let disturbance = DisturbanceRun::new(&scenario.disturbances, timing.dt(), scenario.seed());
+        let actuator_delay = match disturbance.actuator_delay_steps() {
+            0 => None,
+            n => Some(CommandDelay::new(
+                u32::try_from(n).unwrap_or(u32::MAX),
+                if position_loop.is_some() {
+                    Command::MotorThrusts(motor_cmd)
+                } else {
+                    zero_command(plant_input)
+                },
+            )),
+        };
         Ok(Self {
             scenario,
             setup,
@@ -423,6 +447,8 @@ impl<'a> Loop<'a> {
                 zero_command(plant_input),
             ),
             applied: zero_command(plant_input),
+            disturbance,
+            actuator_delay,
             motor_cmd,
             row: Row::at_rest(state.q, state.omega),
             jump_now: None,
@@ -477,7 +503,10 @@ impl<'a> Loop<'a> {
             self.setpoint_tick(t);
         }
         if attitude_tick {
-            self.q_meas = self.sensors.attitude(&self.setpoint.q_d, &mut self.rng).q;
+            let sample = self.sensors.attitude(&self.setpoint.q_d, &mut self.rng).q;
+            if !self.disturbance.dropout(t) {
+                self.q_meas = self.disturbance.outlier(sample);
+            }
         }
         if rate_tick {
             self.control_tick(t, attitude_tick);
@@ -512,6 +541,9 @@ impl<'a> Loop<'a> {
     /// The gyro, the controller, the input delay and (quadrotor) the mixer.
     fn control_tick(&mut self, t: f64, attitude_tick: bool) {
         let rate_dt = self.scenario.timing.rate_dt();
+        if let Some(bias) = self.disturbance.bias_step(t) {
+            self.sensors.shift_bias(bias);
+        }
         self.gyro = self.sensors.gyro(rate_dt, &mut self.rng);
         let meas = Measurement {
             q_wb: self.q_meas,
@@ -590,15 +622,21 @@ impl<'a> Loop<'a> {
 
     /// One plant step with the held command; a non-finite state ends the run.
     fn advance(&mut self, t: f64) -> Result<(), ExitStatus> {
-        let command = if self.position_loop.is_some() {
+        let mut command = if self.position_loop.is_some() {
             Command::MotorThrusts(self.motor_cmd)
         } else {
             self.applied
         };
-        let next = self
-            .scenario
-            .plant
-            .step(&self.state, &command, self.scenario.timing.dt());
+        if let Some(line) = self.actuator_delay.as_mut() {
+            command = line.push(command);
+        }
+        let exo = self.disturbance.exogenous(t);
+        let next = self.scenario.actual_plant.step_with(
+            &self.state,
+            &command,
+            self.scenario.timing.dt(),
+            &exo,
+        );
         if !next.is_finite() {
             return Err(ExitStatus::NonFinite { t });
         }
