@@ -264,7 +264,7 @@ impl NoiseSweep {
     fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
         let axes = SweptParameters {
             noise_level: false,
-            ..campaign.swept
+            ..campaign.swept.clone()
         };
         let mut keyed = Keyed::new();
         let mut curves: Vec<Curve> = Vec::new();
@@ -275,7 +275,7 @@ impl NoiseSweep {
             };
             let key = Setting {
                 noise_level: None,
-                ..s.setting
+                ..s.setting.clone()
             };
             let i = keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
             if i == curves.len() {
@@ -363,7 +363,7 @@ impl Tradeoff {
     fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Self {
         let axes = SweptParameters {
             delta: false,
-            ..campaign.swept
+            ..campaign.swept.clone()
         };
         let mut keyed = Keyed::new();
         let mut curves: [Vec<Curve>; 4] = Default::default();
@@ -373,7 +373,7 @@ impl Tradeoff {
         for s in summaries {
             let key = Setting {
                 delta: None,
-                ..s.setting
+                ..s.setting.clone()
             };
             let i = keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
             let values = tradeoff_quantities(s);

@@ -10,6 +10,7 @@
 mod campaign;
 mod campaign_plot;
 mod loops;
+mod margins;
 mod plot;
 mod table;
 
@@ -57,6 +58,10 @@ enum Command {
     /// and attitude-loop crossover, phase, gain and delay margins, closed-loop poles per
     /// axis, and Bode plots (`--plot`).
     Loops(loops::LoopsArgs),
+    /// Search each controller's margins: for each `[[margins]]` family of a campaign (a
+    /// disturbance or fault level), the harshest level it survives, per seed by bisection;
+    /// prints the median and spread per controller and writes tables and plots.
+    Margins(margins::MarginsArgs),
 }
 
 /// Which scenario, seed and controllers.
@@ -227,6 +232,7 @@ fn main() -> ExitCode {
         }
         Command::Plot(args) => plot_cmd(&args),
         Command::Campaign(args) => campaign::command(&args),
+        Command::Margins(args) => margins::command(&args),
         Command::Loops(args) => loops::command(&args),
     };
     match result {

@@ -174,6 +174,13 @@ fn setting_dict(s: &qc::Setting, d: &Bound<'_, PyDict>) -> PyResult<()> {
     d.set_item("delta", s.delta)?;
     d.set_item("yaw_error_deg", s.yaw_error_deg)?;
     d.set_item("rate_norm_rad_s", s.rate_norm_rad_s)?;
+    if !s.parameters.is_empty() {
+        let p = PyDict::new(d.py());
+        for (path, value) in &s.parameters {
+            p.set_item(path, value)?;
+        }
+        d.set_item("parameters", p)?;
+    }
     Ok(())
 }
 
@@ -304,9 +311,9 @@ impl Campaign {
     }
 
     /// The swept parameters (more than one value), among `noise_kind`, `noise_level`,
-    /// `delta`, `yaw_error_deg`, `rate_norm_rad_s`.
+    /// `delta`, `yaw_error_deg`, `rate_norm_rad_s`, then the `[sweep]` scenario paths.
     #[getter]
-    fn swept(&self) -> Vec<&'static str> {
+    fn swept(&self) -> Vec<String> {
         let a = &self.inner.swept;
         [
             (a.noise_kind, "noise_kind"),
@@ -316,7 +323,8 @@ impl Campaign {
             (a.rate_norm, "rate_norm_rad_s"),
         ]
         .into_iter()
-        .filter_map(|(on, name)| on.then_some(name))
+        .filter_map(|(on, name)| on.then_some(name.to_string()))
+        .chain(a.parameters.iter().cloned())
         .collect()
     }
 

@@ -5,8 +5,8 @@
 //!
 //! The discretization is exact, so the sampled sequence's PSD is the continuous one folded
 //! at Nyquist (`sum_k Phi(|omega + k omega_s|)`, `omega_s = 2 pi / dt`): the estimate is
-//! compared with that (near a quarter of Nyquist the folded terms of the `1/omega^2` tails
-//! add about 4 %); the unfolded ratio is printed too. A model with the length scales 25 %
+//! compared with that (in the top band, up to a quarter of Nyquist, the folded `1/omega^2`
+//! tails add about 2 %); the unfolded ratio is printed too. A model with the length scales 25 %
 //! off must fail the same comparison (the test can fail).
 
 use quad_sim::hybrid_core::nalgebra::Vector3;
@@ -17,13 +17,15 @@ use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Plant step [s]: Nyquist 314 rad/s.
-const DT: f64 = 0.01;
+/// Step [s]: Nyquist 157 rad/s, a quarter of it 24 times the w knee (1.64 rad/s). The
+/// discretization is exact, so the step changes nothing but the band covered.
+const DT: f64 = 0.02;
 /// Welch segment [samples]: 655 s, bins of 0.0096 rad/s, 1/23 of the u and v knee
 /// (0.217 rad/s).
-const SEGMENT: usize = 1 << 16;
-/// Run length [steps]: 200 000 s, about 610 segments with the overlap.
-const STEPS: usize = 20_000_000;
+const SEGMENT: usize = 1 << 15;
+/// Run length [steps]: 200 000 s, about 610 segments with the overlap (the lowest u and v
+/// bands then have a relative standard error of about 2.5 %).
+const STEPS: usize = 10_000_000;
 /// Bands per axis, log-spaced from knee / 8 to Nyquist / 4.
 const BANDS: usize = 6;
 /// Tolerance on each band's ratio.
@@ -149,8 +151,11 @@ fn welch_psd_of_the_generated_turbulence_matches_the_dryden_psd() {
     }
     let est = welch.psd(DT);
     println!(
-        "{} steps of {DT} s, {} segments of {SEGMENT}, sigma {:.4}, L {:.4}, V {}",
-        STEPS, welch.segments, p.sigma_m_s, p.length_m, p.airspeed_m_s
+        "{STEPS} steps of {DT} s, {} segments of {SEGMENT}, sigma {:.4?} m/s, L {:.4?} m, V {} m/s",
+        welch.segments,
+        p.sigma_m_s.as_slice(),
+        p.length_m.as_slice(),
+        p.airspeed_m_s
     );
     let mut worst: f64 = 0.0;
     for (i, axis) in ["u", "v", "w"].iter().enumerate() {
@@ -161,7 +166,7 @@ fn welch_psd_of_the_generated_turbulence_matches_the_dryden_psd() {
         );
         for (lo, hi, folded, unfolded) in band_ratios(&est[i], &p, i) {
             println!(
-                "  [{lo:8.4}, {hi:8.4}) rad/s: estimate / model {folded:.4} (unfolded {unfolded:.4})"
+                "  [{lo:8.4}, {hi:8.4}) rad/s: estimate/model {folded:.4} (unfolded {unfolded:.4})"
             );
             worst = worst.max((folded - 1.0).abs());
         }

@@ -20,6 +20,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/antx_circle_noisy.toml"),
     ),
     (
+        "antx_hover_disturbed",
+        include_str!("../../../../scenarios/antx_hover_disturbed.toml"),
+    ),
+    (
         "antx_position_step",
         include_str!("../../../../scenarios/antx_position_step.toml"),
     ),
@@ -62,6 +66,10 @@ pub const CAMPAIGNS: &[(&str, &str)] = &[
     (
         "noise_sweep",
         include_str!("../../../../scenarios/campaigns/noise_sweep.toml"),
+    ),
+    (
+        "robustness_margins",
+        include_str!("../../../../scenarios/campaigns/robustness_margins.toml"),
     ),
     (
         "uniform_so3",

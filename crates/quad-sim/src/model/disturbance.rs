@@ -359,8 +359,8 @@ impl DisturbanceRun {
         }
         let axis = loop {
             let v: Vector3<f64> = Vector3::from_fn(|_, _| rng.sample(StandardNormal));
-            if v.norm() > 1e-9 {
-                break v.normalize();
+            if let Some(unit) = v.try_normalize(1e-9) {
+                break unit;
             }
         };
         q * UnitQuaternion::from_scaled_axis(axis * o.size)
@@ -387,7 +387,10 @@ mod tests {
         assert_eq!(step.value(0.999, 0.001), Vector3::zeros());
         assert_eq!(step.value(1.0, 0.001), v);
         assert_eq!(step.value(2.0, 0.001), Vector3::zeros());
-        let imp = Profile::Impulse { at: 1.0, impulse: v };
+        let imp = Profile::Impulse {
+            at: 1.0,
+            impulse: v,
+        };
         // the impulse, summed over the steps, is exactly `impulse`
         let dt = 0.001;
         let total: Vector3<f64> = (0..3000)

@@ -451,9 +451,7 @@ fn wind(w: &WindSpec, ctx: &DisturbanceContext) -> Result<Wind, Problem> {
         (Some(TurbulenceSpec::Moderate), None) => {
             Some(TurbulenceLevel::Moderate.wind_speed_20ft_m_s())
         }
-        (Some(TurbulenceSpec::Severe), None) => {
-            Some(TurbulenceLevel::Severe.wind_speed_20ft_m_s())
-        }
+        (Some(TurbulenceSpec::Severe), None) => Some(TurbulenceLevel::Severe.wind_speed_20ft_m_s()),
         (Some(TurbulenceSpec::None) | None, None) => None,
     };
     if level.is_none() {
@@ -476,12 +474,13 @@ fn wind(w: &WindSpec, ctx: &DisturbanceContext) -> Result<Wind, Problem> {
         .map(|w20| -> Result<DrydenParams, Problem> {
             let altitude = positive(
                 &f("altitude_m"),
-                w.altitude_m.unwrap_or(ctx.start_height_m.max(0.0)).max(1e-3),
+                w.altitude_m
+                    .unwrap_or(ctx.start_height_m.max(0.0))
+                    .max(1e-3),
             )?;
             let airspeed = positive(
                 &f("turbulence_airspeed_m_s"),
-                w.turbulence_airspeed_m_s
-                    .unwrap_or(mean.norm().max(1.0)),
+                w.turbulence_airspeed_m_s.unwrap_or(mean.norm().max(1.0)),
             )?;
             let heading = if mean.xy().norm() > 0.0 {
                 mean.y.atan2(mean.x)
@@ -668,7 +667,10 @@ fn sensor(s: &SensorFaultSpec) -> Result<SensorFaults, Problem> {
             });
         }
         (Some(_), None) => {
-            return Err(problem(f("attitude_outlier_deg"), "missing: the outliers' size"));
+            return Err(problem(
+                f("attitude_outlier_deg"),
+                "missing: the outliers' size",
+            ));
         }
         (None, Some(_)) => {
             return Err(problem(
@@ -739,7 +741,10 @@ mod tests {
         let text: String = doc[start..stop]
             .lines()
             .map(|l| l.trim_start_matches("//!").trim_start())
-            .map(|l| l.replace("[disturbances.", "[").replace("[[disturbances.", "[["))
+            .map(|l| {
+                l.replace("[disturbances.", "[")
+                    .replace("[[disturbances.", "[[")
+            })
             .collect::<Vec<_>>()
             .join("\n");
         let d = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));

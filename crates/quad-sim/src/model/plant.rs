@@ -302,6 +302,8 @@ impl IdentifiedAxes {
 }
 
 /// A plant; see the module docs.
+// One per scenario, read on every step: the quadrotor's parameters inline, not boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Plant {
     /// Attitude driven by a commanded body rate.

@@ -12,10 +12,10 @@
 //! ```
 //!
 //! each integrating to `sigma^2` over `omega` in `[0, inf)`. `sigma` [m/s] are the
-//! intensities, `L` [m] the length scales, `V` [m/s] the speed of the air past the vehicle
+//! intensities, `L` \[m\] the length scales, `V` [m/s] the speed of the air past the vehicle
 //! (its airspeed; for a hovering vehicle, the mean wind speed): the spatial field is frozen
 //! and carried past the vehicle at `V` (Taylor's hypothesis), so a length `L` becomes the
-//! time scale `L / V` [s] and the knee of each spectrum sits near `omega = V / L`. The model
+//! time scale `L / V` \[s\] and the knee of each spectrum sits near `omega = V / L`. The model
 //! needs `V > 0`; it says nothing sensible about a vehicle at rest in still air.
 //!
 //! **Shaping filters**, driven by white noise of one-sided PSD 1 per rad/s (intensity `pi`,
@@ -61,13 +61,13 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
 
-/// One foot [m].
+/// One foot \[m\].
 const FOOT_M: f64 = 0.3048;
 
 /// One knot [m/s].
 const KNOT_M_S: f64 = 1852.0 / 3600.0;
 
-/// The lower limit of the low-altitude model, 10 ft [m]: lower altitudes are clamped to it.
+/// The lower limit of the low-altitude model, 10 ft \[m\]: lower altitudes are clamped to it.
 pub const LOW_ALTITUDE_MIN_M: f64 = 10.0 * FOOT_M;
 
 /// Turbulence severity: the wind speed at 20 ft, W20 (MIL-F-8785C): light 15 kt, moderate
@@ -108,26 +108,26 @@ impl TurbulenceLevel {
 }
 
 /// Dryden parameters in force: intensities `sigma_u, sigma_v, sigma_w` [m/s] and length
-/// scales `L_u, L_v, L_w` [m], the airspeed `V` [m/s] that turns lengths into time (frozen
+/// scales `L_u, L_v, L_w` \[m\], the airspeed `V` [m/s] that turns lengths into time (frozen
 /// turbulence), and the mean wind direction (heading of the mean wind in the horizontal
 /// plane, rad from north toward east, the u axis).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DrydenParams {
     /// `(sigma_u, sigma_v, sigma_w)` [m/s], each `>= 0`.
     pub sigma_m_s: Vector3<f64>,
-    /// `(L_u, L_v, L_w)` [m], each `> 0`.
+    /// `(L_u, L_v, L_w)` \[m\], each `> 0`.
     pub length_m: Vector3<f64>,
     /// `V` [m/s], `> 0`.
     pub airspeed_m_s: f64,
-    /// Heading of the u axis [rad] from north toward east.
+    /// Heading of the u axis \[rad\] from north toward east.
     pub heading_rad: f64,
 }
 
 impl DrydenParams {
-    /// Low-altitude MIL-F-8785C parameters at height `altitude_m` above ground [m] (clamped
+    /// Low-altitude MIL-F-8785C parameters at height `altitude_m` above ground \[m\] (clamped
     /// up to [`LOW_ALTITUDE_MIN_M`], 10 ft; valid below 1000 ft) for the wind speed at 20 ft
     /// `wind_speed_20ft_m_s` [m/s], airspeed `airspeed_m_s` [m/s] and mean-wind heading
-    /// `heading_rad` [rad]. The formulas are in the module docs.
+    /// `heading_rad` \[rad\]. The formulas are in the module docs.
     pub fn low_altitude(
         altitude_m: f64,
         wind_speed_20ft_m_s: f64,
@@ -244,7 +244,10 @@ fn van_loan(a: &DMatrix<f64>, bqb: &DMatrix<f64>, dt: f64) -> Option<(DMatrix<f6
     let e = m.exp();
     let phi = e.view((n, n), (n, n)).transpose();
     let qd = symmetric(&(&phi * e.view((0, n), (n, n))));
-    (phi.iter().chain(qd.iter()).all(|v| v.is_finite())).then_some((phi, qd))
+    phi.iter()
+        .chain(qd.iter())
+        .all(|v| v.is_finite())
+        .then_some((phi, qd))
 }
 
 /// The stationary covariance `P` of `x' = A x + B n`: `A P + P A^T + BQB^T = 0`, solved
@@ -302,7 +305,7 @@ pub struct Dryden {
 }
 
 impl Dryden {
-    /// Built for plant step `dt` [s]; the filter states start at a draw from their
+    /// Built for plant step `dt` \[s\]; the filter states start at a draw from their
     /// stationary distribution (so statistics hold from `t = 0`), drawn from `rng` (five
     /// standard-normal draws).
     pub fn new(params: DrydenParams, dt: f64, rng: &mut SimRng) -> Self {
@@ -554,21 +557,41 @@ mod tests {
 
     #[test]
     fn the_discretization_is_exact_for_any_step() {
-        // The first-order axis has Phi = e^{-dt/T}, Qd = (P)(1 - Phi^2), P = pi / (2 T).
+        // First order (u), r = dt / T: Phi = e^{-r}, Qd = P (1 - e^{-2r}), P = pi / (2 T).
+        // The cascade (w): Phi = e^{-r} [[1, 0], [r, 1]], P = (pi / (2 T)) [[1, 1/2], [1/2, 1/2]],
+        // Qd = P - Phi P Phi^T = (pi / (2 T)) [[1 - e, 1/2 - e (r + 1/2)],
+        // [., 1/2 - e (r^2 + r + 1/2)]], e = e^{-2r} (written with expm1: no cancellation).
+        // dt = 1e4 is far beyond L/V: the block exponential overflows and the fallback runs.
         let p = low_moderate();
-        let t = p.length_m.x / p.airspeed_m_s;
-        for dt in [1e-4, 0.01, 1.0, 50.0] {
+        for dt in [1e-4, 0.01, 1.0, 50.0, 1e4] {
             let d = Dryden::new(p, dt, &mut seeded_rng(1));
-            let phi = (-dt / t).exp();
-            let qd = PI / (2.0 * t) * (1.0 - phi * phi);
+            let t = p.length_m.x / p.airspeed_m_s;
+            let (r, p11) = (dt / t, PI / (2.0 * t));
+            let phi = (-r).exp();
             assert!(close(d.u.phi[(0, 0)], phi, 1e-10), "dt {dt}: {}", d.u.phi);
-            assert!(
-                close(d.u.noise[(0, 0)], qd.sqrt(), 1e-8),
-                "dt {dt}: {}",
-                d.u.noise
-            );
+            let qd = -p11 * (-2.0 * r).exp_m1();
+            let got = d.u.noise[(0, 0)].powi(2);
+            assert!(close(got, qd, 1e-8), "dt {dt}: {got} vs {qd}");
+
+            let t = p.length_m.z / p.airspeed_m_s;
+            let (r, p11) = (dt / t, PI / (2.0 * t));
+            let e = (-r).exp();
+            let phi = SMatrix::<f64, 2, 2>::new(e, 0.0, r * e, e);
+            let em = (-2.0 * r).exp_m1();
+            let q12 = -r - em * (r + 0.5);
+            let q22 = -(r * r + r) - em * (r * r + r + 0.5);
+            let qd = SMatrix::<f64, 2, 2>::new(-em, q12, q12, q22) * p11;
+            let got = d.w.noise * d.w.noise.transpose();
+            for i in 0..4 {
+                let tol = 1e-12 * phi.amax();
+                assert!(
+                    (d.w.phi[i] - phi[i]).abs() <= tol,
+                    "dt {dt}: {} vs {phi}",
+                    d.w.phi
+                );
+                assert!(close(got[i], qd[i], 1e-6), "dt {dt}: {got} vs {qd}");
+            }
         }
-        // A step far beyond L/V (block exponential overflows) still gives finite output.
         let mut rng = seeded_rng(2);
         let mut d = Dryden::new(p, 1e4, &mut rng);
         assert!(d.step(&mut rng).iter().all(|v| v.is_finite()));

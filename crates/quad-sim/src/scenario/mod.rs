@@ -243,19 +243,13 @@ impl Scenario {
 }
 
 /// What `[disturbances]` is checked against.
-fn disturbance_context(
-    plant: &Plant,
-    initial: &PlantState,
-    timing: &Timing,
-) -> DisturbanceContext {
+fn disturbance_context(plant: &Plant, initial: &PlantState, timing: &Timing) -> DisturbanceContext {
     let (quadrotor, has_drag) = match plant {
         Plant::Quadrotor(q) => {
             let p = &q.params;
             (
                 true,
-                p.linear_drag.iter().any(|d| *d != 0.0)
-                    || p.rotor_drag > 0.0
-                    || p.body_drag > 0.0,
+                p.linear_drag.iter().any(|d| *d != 0.0) || p.rotor_drag > 0.0 || p.body_drag > 0.0,
             )
         }
         _ => (false, false),

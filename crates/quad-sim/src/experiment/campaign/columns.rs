@@ -185,7 +185,8 @@ impl<'a, R> Table<'a, R> {
     }
 
     /// The setting's columns: `noise_kind` (`none` without noise), `noise_level`,
-    /// `delta`, `yaw_error_deg`, `rate_norm_rad_s` (NaN where not in force).
+    /// `delta`, `yaw_error_deg`, `rate_norm_rad_s` (NaN where not in force), then one column
+    /// per `[sweep]` path, named by the path.
     fn setting(&mut self, f: impl Fn(&R) -> &Setting) {
         let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
         self.str("noise_kind", |r| {
@@ -195,5 +196,13 @@ impl<'a, R> Table<'a, R> {
         self.f64("delta", |r| opt(f(r).delta));
         self.f64("yaw_error_deg", |r| opt(f(r).yaw_error_deg));
         self.f64("rate_norm_rad_s", |r| opt(f(r).rate_norm_rad_s));
+        let paths: Vec<String> = self
+            .rows
+            .first()
+            .map(|r| f(r).parameters.iter().map(|(p, _)| p.clone()).collect())
+            .unwrap_or_default();
+        for path in paths {
+            self.f64(&path, |r| opt(f(r).parameter(&path)));
+        }
     }
 }

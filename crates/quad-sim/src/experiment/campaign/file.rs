@@ -108,6 +108,33 @@ pub struct SuccessSpec {
     pub within_deg: Option<f64>,
     /// The latest settling time \[s\], default the scenario's duration.
     pub by_s: Option<f64>,
+    /// Quadrotor: also the position error stays within this \[m\] after the scenario's
+    /// `transient_s` (its largest value, `pos_err_max_m`); default: not checked.
+    pub position_within_m: Option<f64>,
+}
+
+/// `[[margins]]`: a margin search over one scenario value, from its benign end `from` to its
+/// harsh end `to` (either way round), on the grid `from + k resolution`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarginSpec {
+    /// The family's name (`noise`, `delay`, ...): letters, digits, `_`, `-`.
+    pub name: String,
+    /// The scenario path searched (`disturbances.actuator.delay_s`).
+    pub parameter: String,
+    /// The benign end: a run is expected to succeed here.
+    pub from: f64,
+    /// The harsh end.
+    pub to: f64,
+    /// The grid step of the search, default `|to - from| / 128`.
+    pub resolution: Option<f64>,
+    /// The value's unit, for tables and plots (`s`, `m/s`, `-`).
+    #[serde(default)]
+    pub unit: String,
+    /// Changes to the scenario for this family only (the disturbance it needs), applied
+    /// before the level; dotted paths as in `[overrides]`.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub overrides: toml::Table,
 }
 
 /// How the initial attitude varies.
@@ -182,6 +209,15 @@ pub struct CampaignFile {
     pub initial_rate: Option<InitialRateSpec>,
     /// How the attitude noise varies (default: the scenario's).
     pub noise: Option<NoiseSweepSpec>,
+    /// Sweeps of any scenario value by its dotted path (`"disturbances.actuator.delay_s" =
+    /// [0, 0.004]`, `"disturbances.wind.mean_ned_m_s[0]" = { from = 0, to = 6, count = 4 }`):
+    /// each a number, a list or a range, like the other sweeps; nested tables work too.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub sweep: toml::Table,
+    /// Margin searches (`hybrid margins`): for each family, the largest level of one
+    /// scenario value each group survives, per seed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub margins: Vec<MarginSpec>,
     /// Changes to the scenario: dotted paths (quote those with brackets,
     /// `"controllers[1].h0" = -1`) and nested tables both work.
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]

@@ -8,6 +8,7 @@ use crate::model::noise_spec::{
     AdversarialNoiseKeys, AttitudeNoiseKind, AttitudeNoiseSpec, NoNoiseKeys, SigmaNoiseKeys,
 };
 use crate::model::sensors::AttitudeNoise;
+use crate::scenario::ScenarioError;
 use crate::scenario::{Scenario, ScenarioFile};
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +16,7 @@ use serde::{Deserialize, Serialize};
 /// level and the `delta` in force (swept or the scenario's; `None`: no noise level for this
 /// kind, no `delta` for this law), and the swept yaw error and rate norm (`None`: not
 /// swept).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Setting {
     /// Attitude noise kind in force.
     pub noise_kind: Option<AttitudeNoiseKind>,
@@ -27,6 +28,9 @@ pub struct Setting {
     pub yaw_error_deg: Option<f64>,
     /// Swept `|omega(0)|` [rad/s].
     pub rate_norm_rad_s: Option<f64>,
+    /// `[sweep]`: each scenario path and its value in this group, in path order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<(String, f64)>,
 }
 
 /// One controller under one setting; every group runs every seed.
@@ -44,25 +48,61 @@ pub struct Group {
 
 impl Setting {
     /// A hashable identity (bit patterns of the values).
-    pub(super) fn key(&self) -> [Option<u64>; 5] {
-        [
+    pub(super) fn key(&self) -> Vec<Option<u64>> {
+        let mut key = vec![
             self.noise_kind.map(|k| k as u64),
             self.noise_level.map(f64::to_bits),
             self.delta.map(f64::to_bits),
             self.yaw_error_deg.map(f64::to_bits),
             self.rate_norm_rad_s.map(f64::to_bits),
-        ]
+        ];
+        key.extend(self.parameters.iter().map(|(_, v)| Some(v.to_bits())));
+        key
+    }
+
+    /// The value of `[sweep]` path `path` in this setting.
+    pub fn parameter(&self, path: &str) -> Option<f64> {
+        self.parameters
+            .iter()
+            .find(|(p, _)| p == path)
+            .map(|(_, v)| *v)
     }
 }
 
 impl Group {
+    /// `base` with the `[sweep]` values `values` written at `paths` (errors name
+    /// `sweep."PATH"`); `base` itself when there are none.
+    pub(super) fn apply_sweep(
+        base: &Scenario,
+        paths: &[&str],
+        values: &[f64],
+    ) -> Result<Scenario, Problem> {
+        if paths.is_empty() {
+            return Ok(base.clone());
+        }
+        base.with_overrides(
+            paths
+                .iter()
+                .zip(values)
+                .map(|(p, v)| (*p, super::margins::toml_number(*v))),
+            "sweep",
+        )
+        .map_err(|e| match e {
+            ScenarioError::Invalid { field, reason, .. } => {
+                problem(format!("sweep.\"{field}\""), reason)
+            }
+            other => problem("sweep", other),
+        })
+    }
+
     /// Controller `c` of `base` at `point`: its one-controller scenario file (the point's
     /// `delta` and noise written in), validated, and the setting in force as the validated
     /// scenario has it.
     pub(super) fn new(
         base: &Scenario,
         c: usize,
-        point: Point,
+        point: &Point,
+        paths: &[&str],
         base_noise: Option<AttitudeNoiseSpec>,
     ) -> Result<Self, Problem> {
         let Point {
@@ -71,7 +111,8 @@ impl Group {
             delta,
             yaw,
             rate,
-        } = point;
+            ref parameters,
+        } = *point;
         let setup = &base.controllers[c];
         let mut spec = base.file.controllers[c].clone();
         spec.set_label(setup.label.clone());
@@ -94,6 +135,11 @@ impl Group {
             delta: validated.controllers[0].delta(),
             yaw_error_deg: yaw,
             rate_norm_rad_s: rate,
+            parameters: paths
+                .iter()
+                .zip(parameters)
+                .map(|(p, v)| (p.to_string(), *v))
+                .collect(),
         };
         Ok(Self {
             controller: setup.label.clone(),
@@ -138,6 +184,11 @@ impl Group {
             && let Some(r) = s.rate_norm_rad_s
         {
             parts.push(format!("|omega0| {r} rad/s"));
+        }
+        for path in &axes.parameters {
+            if let Some(v) = s.parameter(path) {
+                parts.push(format!("{path} {v}"));
+            }
         }
         parts.join(", ")
     }

@@ -2,6 +2,7 @@
 //! file's own fields, then the sweeps expanded into groups ([`super::sweeps`]).
 
 use super::file::{CampaignFile, ScenarioRef, SuccessSpec};
+use super::margins::MarginFamily;
 use super::sweeps::Sweeps;
 use super::{Campaign, MAX_RUNS, Problem, SuccessCriterion, problem};
 use crate::experiment::bundled;
@@ -87,6 +88,7 @@ impl Campaign {
         let groups = sweeps.groups(&base, &controllers)?;
         check_run_count(groups.len(), model.seeds)?;
         let text = self_contained_text(&model, &base)?;
+        let margins = MarginFamily::all_of(&model.margins, &groups)?;
         Ok(Self {
             file: model,
             base,
@@ -94,6 +96,7 @@ impl Campaign {
             groups,
             swept: sweeps.swept(),
             success,
+            margins,
             origin: file.to_string(),
             attitude,
             text,
@@ -236,9 +239,26 @@ fn success_criterion(spec: &SuccessSpec, base: &Scenario) -> Result<SuccessCrite
             format!("must be in [0, duration_s = {duration}] (got {by_s})"),
         ));
     }
+    let position_within_m = match spec.position_within_m {
+        None => None,
+        Some(_) if !crate::sim::engine::has_vehicle_rows(base) => {
+            return Err(problem(
+                "success.position_within_m",
+                "only for a quadrotor following a [trajectory] (the only runs with a position)",
+            ));
+        }
+        Some(x) if x.is_finite() && x > 0.0 => Some(x),
+        Some(x) => {
+            return Err(problem(
+                "success.position_within_m",
+                format!("must be > 0 (got {x})"),
+            ));
+        }
+    };
     Ok(SuccessCriterion {
         within_deg: within,
         by_s,
+        position_within_m,
     })
 }
 

@@ -66,6 +66,7 @@ mod draws;
 mod file;
 mod groups;
 mod load;
+mod margins;
 mod run;
 mod stats;
 mod sweeps;
@@ -76,10 +77,11 @@ pub use columns::{
 };
 pub use draws::representative_angle;
 pub use file::{
-    CampaignFile, InitialAttitudeKind, InitialAttitudeSpec, InitialRateSpec, NoiseSweepSpec,
-    OneOrMany, RangeSpec, ScenarioRef, SuccessSpec, ValuesSpec,
+    CampaignFile, InitialAttitudeKind, InitialAttitudeSpec, InitialRateSpec, MarginSpec,
+    NoiseSweepSpec, OneOrMany, RangeSpec, ScenarioRef, SuccessSpec, ValuesSpec,
 };
 pub use groups::{Group, Setting};
+pub use margins::{Bracket, MarginFamily, MarginResult, MarginSummary, SeedMargin, margin_columns};
 pub use run::{CampaignError, RunRow, merge};
 pub use stats::{GroupSummary, quantile};
 pub use sweeps::SweptParameters;
@@ -131,12 +133,19 @@ pub struct SuccessCriterion {
     pub within_deg: f64,
     /// Latest settling time \[s\].
     pub by_s: f64,
+    /// Quadrotor: the largest position error after the transient \[m\], if checked.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_within_m: Option<f64>,
 }
 
 impl SuccessCriterion {
     /// Whether a run with this status and these metrics succeeded.
     pub fn holds(&self, completed: bool, m: &Metrics) -> bool {
-        completed && self.settle_time(m).is_some_and(|t| t <= self.by_s)
+        completed
+            && self.settle_time(m).is_some_and(|t| t <= self.by_s)
+            && self
+                .position_within_m
+                .is_none_or(|x| m.pos_err_max_m.is_some_and(|e| e <= x))
     }
 
     /// The run's settling time into the band \[s\]: `None` if it ends outside.
@@ -150,8 +159,12 @@ impl SuccessCriterion {
 
     /// One line for tables: `within 10 deg from 2.5 s to the end`.
     pub fn describe(&self) -> String {
+        let position = self
+            .position_within_m
+            .map(|x| format!(", position within {x} m after the transient"))
+            .unwrap_or_default();
         format!(
-            "within {} deg of the setpoint from {} s to the end",
+            "within {} deg of the setpoint from {} s to the end{position}",
             self.within_deg, self.by_s
         )
     }
@@ -174,6 +187,8 @@ pub struct Campaign {
     pub swept: SweptParameters,
     /// The success criterion.
     pub success: SuccessCriterion,
+    /// The margin searches of `[[margins]]`, validated (empty: none).
+    pub margins: Vec<MarginFamily>,
     /// The name errors give the file (a path, `scenarios/campaigns/NAME.toml (bundled)`,
     /// `<string>`).
     pub origin: String,

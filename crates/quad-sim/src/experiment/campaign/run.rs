@@ -186,7 +186,7 @@ impl Campaign {
             seed,
             controller: g.controller.clone(),
             kind: g.kind,
-            setting: g.setting,
+            setting: g.setting.clone(),
             initial_q_e: [q_e0.w, q_e0.i, q_e0.j, q_e0.k],
             initial_error_deg: representative_angle(&q_e0).to_degrees(),
             initial_rate_rad_s: scenario.initial.omega.into(),

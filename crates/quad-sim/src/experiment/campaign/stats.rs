@@ -138,7 +138,7 @@ fn summarize_group(
         group: index,
         controller: g.controller.clone(),
         kind: g.kind,
-        setting: g.setting,
+        setting: g.setting.clone(),
         describe: g.describe(axes),
         runs: rows.len() as u64,
         successes,

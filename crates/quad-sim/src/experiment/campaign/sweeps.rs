@@ -14,7 +14,7 @@ use serde::Serialize;
 use std::collections::HashSet;
 
 /// Which parameters a campaign sweeps (more than one value).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize)]
 pub struct SweptParameters {
     /// Noise kind.
     pub noise_kind: bool,
@@ -26,6 +26,8 @@ pub struct SweptParameters {
     pub yaw_error: bool,
     /// Initial rate norm.
     pub rate_norm: bool,
+    /// The scenario paths of `[sweep]` that take more than one value, in sweep order.
+    pub parameters: Vec<String>,
 }
 
 /// The values of every sweep, in sweep order; a parameter the file leaves to the scenario
@@ -37,13 +39,15 @@ pub(super) struct Sweeps {
     deltas: Vec<Option<f64>>,
     yaws: Vec<Option<f64>>,
     rates: Vec<Option<f64>>,
+    /// `[sweep]`: each scenario path and its values, in path order.
+    parameters: Vec<(String, Vec<f64>)>,
     /// The scenario's `[noise.attitude]`, which a setting's noise starts from.
     base_noise: Option<AttitudeNoiseSpec>,
 }
 
 /// One point of the sweeps' product: the values asked for (a [`super::Setting`] has the
 /// values in force).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub(super) struct Point {
     /// Attitude noise kind.
     pub kind: AttitudeNoiseKind,
@@ -55,6 +59,8 @@ pub(super) struct Point {
     pub yaw: Option<f64>,
     /// `|omega(0)|` [rad/s].
     pub rate: Option<f64>,
+    /// `[sweep]`: a value per path of [`Sweeps::parameters`], in order.
+    pub parameters: Vec<f64>,
 }
 
 impl Sweeps {
@@ -71,12 +77,14 @@ impl Sweeps {
         let deltas = deltas(model.delta.as_ref(), base, controllers)?;
         let (attitude, yaws) = initial_attitude(model.initial_attitude.as_ref())?;
         let rates = rate_norms(model.initial_rate.as_ref())?;
+        let parameters = parameter_sweeps(&model.sweep)?;
         let sweeps = Self {
             kinds,
             levels,
             deltas,
             yaws,
             rates,
+            parameters,
             base_noise,
         };
         sweeps.check(controllers.len())?;
@@ -91,6 +99,12 @@ impl Sweeps {
             delta: self.deltas.len() > 1,
             yaw_error: self.yaws.len() > 1,
             rate_norm: self.rates.len() > 1,
+            parameters: self
+                .parameters
+                .iter()
+                .filter(|(_, v)| v.len() > 1)
+                .map(|(p, _)| p.clone())
+                .collect(),
         }
     }
 
@@ -102,6 +116,7 @@ impl Sweeps {
         {
             return Err(problem("noise.level", "noise kind \"none\" takes no level"));
         }
+        let lengths = self.parameters.iter().map(|(_, v)| v.len());
         let product = [
             self.kinds.len(),
             self.levels.len(),
@@ -110,33 +125,50 @@ impl Sweeps {
             self.rates.len(),
             controllers,
         ]
-        .iter()
-        .try_fold(1_u64, |acc, &n| acc.checked_mul(n as u64));
+        .into_iter()
+        .chain(lengths)
+        .try_fold(1_u64, |acc, n| acc.checked_mul(n as u64));
         match product {
             Some(n) if n <= MAX_GROUPS => Ok(()),
             _ => Err(problem(
-                "noise, delta, initial_attitude, initial_rate",
+                "noise, delta, initial_attitude, initial_rate, sweep",
                 format!("the sweeps make more than {MAX_GROUPS} (controller, setting) groups"),
             )),
         }
     }
 
     /// The Cartesian product in sweep order: noise kind, noise level, delta, yaw error,
-    /// rate norm, the last varying fastest.
+    /// rate norm, then the `[sweep]` paths in path order, the last varying fastest.
     fn points(&self) -> Vec<Point> {
+        let mut combos: Vec<Vec<f64>> = vec![Vec::new()];
+        for (_, values) in &self.parameters {
+            combos = combos
+                .iter()
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push(*v);
+                        c
+                    })
+                })
+                .collect();
+        }
         let mut out = Vec::new();
         for &kind in &self.kinds {
             for &level in &self.levels {
                 for &delta in &self.deltas {
                     for &yaw in &self.yaws {
                         for &rate in &self.rates {
-                            out.push(Point {
-                                kind,
-                                level,
-                                delta,
-                                yaw,
-                                rate,
-                            });
+                            for parameters in &combos {
+                                out.push(Point {
+                                    kind,
+                                    level,
+                                    delta,
+                                    yaw,
+                                    rate,
+                                    parameters: parameters.clone(),
+                                });
+                            }
                         }
                     }
                 }
@@ -156,9 +188,11 @@ impl Sweeps {
     ) -> Result<Vec<Group>, Problem> {
         let mut groups: Vec<Group> = Vec::new();
         let mut seen = HashSet::new();
+        let paths: Vec<&str> = self.parameters.iter().map(|(p, _)| p.as_str()).collect();
         for point in self.points() {
+            let swept = Group::apply_sweep(base, &paths, &point.parameters)?;
             for &c in controllers {
-                let group = Group::new(base, c, point, self.base_noise)?;
+                let group = Group::new(&swept, c, &point, &paths, self.base_noise)?;
                 if seen.insert((c, group.setting.key())) {
                     groups.push(group);
                 }
@@ -166,6 +200,48 @@ impl Sweeps {
         }
         Ok(groups)
     }
+}
+
+/// `[sweep]`: every leaf a sweep of a scenario path (a number, a list, or a
+/// `{ from, to, count }` table), nested tables joined with dots; at most 8 paths.
+fn parameter_sweeps(table: &toml::Table) -> Result<Vec<(String, Vec<f64>)>, Problem> {
+    fn leaves(
+        prefix: &str,
+        table: &toml::Table,
+        out: &mut Vec<(String, Vec<f64>)>,
+    ) -> Result<(), Problem> {
+        for (key, value) in table {
+            let path = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            let field = format!("sweep.\"{path}\"");
+            let is_range = value
+                .as_table()
+                .is_some_and(|t| t.contains_key("from") || t.contains_key("count"));
+            match value {
+                toml::Value::Table(t) if !is_range => leaves(&path, t, out)?,
+                other => {
+                    let spec: ValuesSpec = other
+                        .clone()
+                        .try_into()
+                        .map_err(|e: toml::de::Error| problem(&field, e.message().trim()))?;
+                    out.push((path, spec.values(&field)?));
+                }
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    leaves("", table, &mut out)?;
+    if out.len() > 8 {
+        return Err(problem(
+            "sweep",
+            format!("at most 8 paths (got {})", out.len()),
+        ));
+    }
+    Ok(out)
 }
 
 /// `noise.kind`: the listed kinds, default the scenario's (`none` without noise).
