@@ -26,7 +26,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::Campaign;
 use quad_sim::experiment::campaign::{
-    CampaignError, MarginResult, MarginSummary, margin_columns, quantile,
+    CampaignError, MarginResult, margin_columns, margin_table, quantile,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -107,7 +107,7 @@ pub fn command(args: &MarginsArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::Run(format!("encoding JSON: {e}")))?;
         println!("{text}");
     } else {
-        println!("{}", table(&campaign, &result.summaries));
+        println!("{}", margin_table(&campaign, &result.summaries));
         let runs: u64 = result.summaries.iter().map(|s| s.runs).sum();
         println!(
             "{searches} searches, {runs} runs in {wall:.2} s on {threads} threads; margin: the \
@@ -165,93 +165,6 @@ fn search_all(
         }
         Err(e) => Err(Failure::Run(format!("{}: {e}", campaign.name()))),
     }
-}
-
-/// A margin as text: `0.018`, `>= 0.5` (every seed survived the end), with `<` when some
-/// seeds fail at the start.
-fn cell(s: &MarginSummary) -> String {
-    let v = |x: f64| format!("{}", (x * 1e6).round() / 1e6);
-    let above = if s.above == s.seeds && s.seeds > 0 {
-        ">= "
-    } else {
-        ""
-    };
-    let below = if s.below > 0 {
-        format!(" ({} <)", s.below)
-    } else {
-        String::new()
-    };
-    let partial = if s.above > 0 && s.above < s.seeds {
-        format!(" ({} >=)", s.above)
-    } else {
-        String::new()
-    };
-    format!(
-        "{above}{} [{}, {}]{below}{partial}",
-        v(s.median),
-        v(s.p10),
-        v(s.p90)
-    )
-}
-
-/// One row per family, one column per group (controller and setting).
-pub fn table(campaign: &Campaign, summaries: &[MarginSummary]) -> String {
-    let groups: Vec<String> = campaign
-        .groups
-        .iter()
-        .map(|g| {
-            let d = g.describe(&campaign.swept);
-            if d.is_empty() {
-                g.controller.clone()
-            } else {
-                format!("{}, {d}", g.controller)
-            }
-        })
-        .collect();
-    let mut rows: Vec<Vec<String>> = vec![
-        ["family", "parameter", "range"]
-            .iter()
-            .map(|s| s.to_string())
-            .chain(groups.iter().cloned())
-            .collect(),
-    ];
-    for (f, fam) in campaign.margins.iter().enumerate() {
-        let unit = if fam.unit.is_empty() {
-            String::new()
-        } else {
-            format!(" [{}]", fam.unit)
-        };
-        let mut row = vec![
-            fam.name.clone(),
-            format!("{}{unit}", fam.parameter),
-            format!("{} -> {}", fam.from, fam.to),
-        ];
-        for g in 0..campaign.groups.len() {
-            row.push(
-                summaries
-                    .iter()
-                    .find(|s| s.group == g && s.family == fam.name)
-                    .map_or_else(String::new, cell),
-            );
-        }
-        rows.push(row);
-        let _ = f;
-    }
-    let widths: Vec<usize> = (0..rows[0].len())
-        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-        .collect();
-    rows.iter()
-        .map(|r| {
-            r.iter()
-                .zip(&widths)
-                .map(|(s, w)| format!("{s:<w$}"))
-                .collect::<Vec<_>>()
-                .join("  ")
-                .trim_end()
-                .to_string()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// `margins.csv`, `margin_summary.csv`, `campaign.toml`.

@@ -412,6 +412,54 @@ impl Campaign {
         })
     }
 
+    /// Search the margins of `[[margins]]` (what `hybrid margins` does): for every family,
+    /// group and seed the harshest level that still meets the success criterion, by
+    /// bisection on the family's grid; the results do not depend on `threads`. `progress`:
+    /// a progress bar over the searches. Raises `ValueError` when the campaign has no
+    /// `[[margins]]`.
+    #[pyo3(signature = (*, threads = None, progress = false))]
+    fn margins(
+        &self,
+        py: Python<'_>,
+        threads: Option<Bound<'_, PyAny>>,
+        progress: bool,
+    ) -> PyResult<MarginResult> {
+        let threads = thread_count(threads.as_ref())?;
+        let c = &self.inner;
+        if c.margins.is_empty() {
+            return Err(PyValueError::new_err(format!(
+                "{}: no [[margins]] to search (give a family: name, parameter, from, to)",
+                c.origin
+            )));
+        }
+        let total = c.margins.len() as u64 * c.groups.len() as u64 * c.seeds();
+        let result = in_background(py, c.name(), total, progress, |on_done| {
+            c.run_margins(threads, &|_| on_done())
+        })?;
+        Ok(MarginResult {
+            campaign: self.clone(),
+            result,
+        })
+    }
+
+    /// The `[[margins]]` families: one dict each, `name`, `parameter`, `from`, `to`,
+    /// `resolution`, `unit`.
+    #[getter]
+    fn margin_families<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for m in &self.inner.margins {
+            let d = PyDict::new(py);
+            d.set_item("name", &m.name)?;
+            d.set_item("parameter", &m.parameter)?;
+            d.set_item("from", m.from)?;
+            d.set_item("to", m.to)?;
+            d.set_item("resolution", m.resolution)?;
+            d.set_item("unit", &m.unit)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
     fn __eq__(&self, other: PyRef<'_, Self>) -> bool {
         self.toml == other.toml
     }
@@ -505,13 +553,13 @@ struct Stops {
 /// Wait for the campaign thread's result on `rx`, waking up every [`POLL`] (GIL released
 /// in between) to check for signals (the first sets `stop`, which ends the campaign within a
 /// run or so) and to show the `done` count on `bar` (a display error is raised at the end).
-fn wait(
+fn wait<T: Send>(
     py: Python<'_>,
-    mut rx: mpsc::Receiver<Result<Vec<RunRow>, CampaignError>>,
+    mut rx: mpsc::Receiver<Result<T, CampaignError>>,
     (done, stop): (&AtomicU64, &AtomicBool),
     bar: Option<&Progress>,
     stops: &mut Stops,
-) -> Result<Vec<RunRow>, CampaignError> {
+) -> Result<T, CampaignError> {
     loop {
         let (back, got) = py.detach(move || {
             let got = rx.recv_timeout(POLL);
@@ -546,9 +594,7 @@ fn wait(
     }
 }
 
-/// Run `ids` of `campaign` on `threads` threads: the campaign runs on a helper thread
-/// while this one waits (see [`wait`]); Ctrl-C stops the campaign through `on_done` and
-/// raises `KeyboardInterrupt`.
+/// Run `ids` of `campaign` on `threads` threads (see [`in_background`]).
 fn run_range(
     py: Python<'_>,
     campaign: &qc::Campaign,
@@ -557,8 +603,24 @@ fn run_range(
     progress: bool,
 ) -> PyResult<Vec<RunRow>> {
     let total = ids.end.saturating_sub(ids.start);
+    in_background(py, campaign.name(), total, progress, |on_done| {
+        campaign.run(ids, threads, &|_| on_done())
+    })
+}
+
+/// Run `job` on a helper thread while this one waits (see [`wait`]): `job` calls the
+/// `on_done` it is given once per finished unit of work (`total` of them, counted on the
+/// progress display when `progress`); Ctrl-C makes `on_done` break, which stops the job,
+/// and raises `KeyboardInterrupt`.
+fn in_background<T: Send>(
+    py: Python<'_>,
+    name: &str,
+    total: u64,
+    progress: bool,
+    job: impl FnOnce(&(dyn Fn() -> ControlFlow<()> + Sync)) -> Result<T, CampaignError> + Send,
+) -> PyResult<T> {
     let bar = progress
-        .then(|| Progress::start(py, campaign.name(), total))
+        .then(|| Progress::start(py, name, total))
         .transpose()?;
     let done = AtomicU64::new(0);
     let stop = AtomicBool::new(false);
@@ -567,7 +629,7 @@ fn run_range(
         let (tx, rx) = mpsc::channel();
         let (done, stop) = (&done, &stop);
         s.spawn(move || {
-            let on_done = |_: &RunRow| {
+            let on_done = || {
                 done.fetch_add(1, Ordering::Relaxed);
                 if stop.load(Ordering::Relaxed) {
                     ControlFlow::Break(())
@@ -575,7 +637,7 @@ fn run_range(
                     ControlFlow::Continue(())
                 }
             };
-            let _ = tx.send(campaign.run(ids, threads, &on_done));
+            let _ = tx.send(job(&on_done));
         });
         wait(py, rx, (done, stop), bar.as_ref(), &mut stops)
     });
@@ -586,12 +648,134 @@ fn run_range(
     if let Some(e) = stops.signal {
         return Err(e);
     }
-    let rows = result.map_err(campaign_error)?;
+    let value = result.map_err(campaign_error)?;
     closed?;
     if let Some(e) = stops.display {
         return Err(e);
     }
-    Ok(rows)
+    Ok(value)
+}
+
+// ------------------------------------------------------------------ margins
+
+/// The margin searches of a campaign's `[[margins]]` (`Campaign.margins()`): every
+/// family's margin for every group and seed (the harshest level survived, by bisection),
+/// and their summaries.
+#[pyclass(module = "hybrid_attitude", frozen)]
+pub struct MarginResult {
+    campaign: Campaign,
+    result: qc::MarginResult,
+}
+
+#[pymethods]
+impl MarginResult {
+    /// The campaign.
+    #[getter]
+    fn campaign(&self) -> Campaign {
+        self.campaign.clone()
+    }
+
+    /// One row per family, group and seed: `family`, `parameter`, `group`, `controller`,
+    /// `seed`, `margin` (in the family's unit), `bracket` (`within`; `below`: failed at
+    /// `from` already; `above`: survived `to`, a lower bound), `runs` (of the search). A
+    /// pandas DataFrame when pandas is installed, else a dict of numpy arrays.
+    #[getter]
+    fn seeds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.seeds_table(py, false)
+    }
+
+    /// `seeds` as a dict of numpy arrays, pandas or not.
+    fn seeds_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.seeds_table(py, true)
+    }
+
+    /// One dict per family and group: `family`, `parameter`, `unit`, `group`,
+    /// `controller`, `setting`, `seeds`, `median`, `p10`, `p90`, `min`, `max`, `below`,
+    /// `above`, `runs` (the CLI's `margin_summary.csv`).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for s in &self.result.summaries {
+            let d = PyDict::new(py);
+            d.set_item("family", &s.family)?;
+            d.set_item("parameter", &s.parameter)?;
+            d.set_item("unit", &s.unit)?;
+            d.set_item("group", s.group)?;
+            d.set_item("controller", &s.controller)?;
+            d.set_item("setting", &s.setting)?;
+            d.set_item("seeds", s.seeds)?;
+            d.set_item("median", s.median)?;
+            d.set_item("p10", s.p10)?;
+            d.set_item("p90", s.p90)?;
+            d.set_item("min", s.min)?;
+            d.set_item("max", s.max)?;
+            d.set_item("below", s.below)?;
+            d.set_item("above", s.above)?;
+            d.set_item("runs", s.runs)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The table `hybrid margins` prints: a row per family, a column per group, each cell
+    /// the median and `[p10, p90]` over the seeds.
+    #[getter]
+    fn table(&self) -> String {
+        qc::margin_table(&self.campaign.inner, &self.result.summaries)
+    }
+
+    /// The margins of `family` (name) for the group of `controller` (label), in seed
+    /// order, as a numpy array.
+    fn margins<'py>(
+        &self,
+        py: Python<'py>,
+        family: &str,
+        controller: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let c = &self.campaign.inner;
+        let f = c
+            .margins
+            .iter()
+            .position(|m| m.name == family)
+            .ok_or_else(|| {
+                let names: Vec<&str> = c.margins.iter().map(|m| m.name.as_str()).collect();
+                PyValueError::new_err(format!(
+                    "family: no `{family}` (the campaign has: {})",
+                    names.join(", ")
+                ))
+            })?;
+        let groups: Vec<usize> = (0..c.groups.len())
+            .filter(|&g| c.groups[g].controller == controller)
+            .collect();
+        let &[g] = groups.as_slice() else {
+            let labels: Vec<&str> = c.groups.iter().map(|g| g.controller.as_str()).collect();
+            return Err(PyValueError::new_err(format!(
+                "controller: `{controller}` is not one group of the campaign (its groups: {})",
+                labels.join(", ")
+            )));
+        };
+        Ok(PyArray1::from_vec(py, self.result.margins_of(f, g)).into_any())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "MarginResult({:?}, {} families x {} groups x {} seeds)",
+            self.campaign.inner.name(),
+            self.campaign.inner.margins.len(),
+            self.campaign.inner.groups.len(),
+            self.campaign.inner.seeds()
+        )
+    }
+}
+
+impl MarginResult {
+    fn seeds_table<'py>(&self, py: Python<'py>, dict: bool) -> PyResult<Bound<'py, PyAny>> {
+        let cols = qc::margin_columns(&self.campaign.inner, &self.result)
+            .into_iter()
+            .map(|c| Ok((c.name, column_array(py, c.values)?)))
+            .collect::<PyResult<Vec<_>>>()?;
+        table(py, cols, dict)
+    }
 }
 
 // ------------------------------------------------------------------ Shard
@@ -1095,6 +1279,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Campaign>()?;
     m.add_class::<Shard>()?;
     m.add_class::<CampaignResult>()?;
+    m.add_class::<MarginResult>()?;
     m.add_function(wrap_pyfunction!(run_shard, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(bundled_campaigns, m)?)?;

@@ -18,6 +18,13 @@ executor (Dask, Ray, ``concurrent.futures``)::
     shards = ha.Campaign("delta_sweep").shards(8)
     result = ha.merge(executor.map(ha.run_shard, shards))   # any executor, then one table
 
+Margins by search (a campaign's ``[[margins]]``: per controller, the harshest level of a
+disturbance or fault it survives, seed by seed)::
+
+    m = ha.margins("robustness_margins", seeds=8)
+    print(m.table)                                   # median [p10, p90] per controller
+    m.seeds                                          # one row per family, group and seed
+
 Conventions: NED inertial frame, FRD body frame, quaternions ``[w, x, y, z]`` (Hamilton)
 rotating body vectors into NED, attitude error ``q_e = q_d^-1 q``; SI units (rad, rad/s,
 m, s); arrays are float64.
@@ -34,6 +41,7 @@ from ._core import (
     Cascade,
     HybridPidLike,
     HybridTorque,
+    MarginResult,
     ReferenceFilter,
     RunResult,
     Runs,
@@ -58,6 +66,7 @@ __all__ = [
     "Cascade",
     "HybridPidLike",
     "HybridTorque",
+    "MarginResult",
     "ReferenceFilter",
     "RunResult",
     "Runs",
@@ -68,6 +77,7 @@ __all__ = [
     "bundled_campaigns",
     "bundled_scenarios",
     "loops",
+    "margins",
     "merge",
     "run",
     "run_batch",
@@ -93,3 +103,20 @@ def run_campaign(
     """
     return Campaign(campaign, seeds=seeds).run(threads=threads, progress=progress)
 
+
+
+def margins(
+    campaign: _t.Union[Campaign, str, "_os.PathLike[str]", _t.Mapping[str, _t.Any]],
+    *,
+    seeds: _t.Optional[int] = None,
+    threads: _t.Optional[int] = None,
+    progress: bool = False,
+) -> MarginResult:
+    """Search a campaign's ``[[margins]]`` on this machine (what ``hybrid margins`` does):
+    ``Campaign(campaign, seeds=seeds).margins(...)``. For every family (a scenario value
+    from its benign end ``from`` to its harsh end ``to``), every group and seed, the
+    harshest level that still meets the campaign's success criterion, by bisection.
+    ``threads`` defaults to one per core (the results do not depend on it); ``progress``
+    shows a progress bar over the searches; Ctrl-C raises ``KeyboardInterrupt``.
+    """
+    return Campaign(campaign, seeds=seeds).margins(threads=threads, progress=progress)

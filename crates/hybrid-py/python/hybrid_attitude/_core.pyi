@@ -297,6 +297,13 @@ class Campaign:
         """Every run, on `threads` threads (default one per core; the rows do not depend on
         it), GIL released; `progress`: tqdm if installed, else a line on stderr. Ctrl-C
         raises KeyboardInterrupt."""
+    def margins(self, *, threads: Optional[int] = None, progress: bool = False) -> "MarginResult":
+        """The `[[margins]]` searches (`hybrid margins`): per family, group and seed the
+        harshest level that meets the success criterion, by bisection; the results do not
+        depend on `threads`. ValueError without `[[margins]]`."""
+    @property
+    def margin_families(self) -> list[dict[str, Any]]:
+        """One dict per `[[margins]]` family: name, parameter, from, to, resolution, unit."""
     def __eq__(self, other: object, /) -> bool:
         """Same `to_toml()`."""
     def __hash__(self) -> int: ...
@@ -382,6 +389,29 @@ class CampaignResult:
     def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool:
         """Same campaign and the same rows (NaN equal to NaN)."""
+
+@final
+class MarginResult:
+    """A campaign's margin searches: per family, group and seed the harshest level survived
+    (in the family's unit), and per family and group their distribution."""
+
+    @property
+    def campaign(self) -> Campaign: ...
+    @property
+    def seeds(self) -> _Table:
+        """One row per family, group and seed: family, parameter, group, controller, seed,
+        margin, bracket ("within"; "below": failed at `from`; "above": survived `to`, a
+        lower bound), runs."""
+    def seeds_dict(self) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def summary(self) -> list[dict[str, Any]]:
+        """One dict per family and group: family, parameter, unit, group, controller,
+        setting, seeds, median, p10, p90, min, max, below, above, runs."""
+    @property
+    def table(self) -> str:
+        """The table `hybrid margins` prints."""
+    def margins(self, family: str, controller: str) -> npt.NDArray[np.float64]:
+        """The margins of one family for one controller's group, in seed order."""
 
 def run_shard(shard: Shard, *, threads: Optional[int] = None) -> CampaignResult:
     """Run one shard (default one thread per core, GIL released)."""

@@ -132,7 +132,9 @@ pub struct MarginSpec {
     #[serde(default)]
     pub unit: String,
     /// Changes to the scenario for this family only (the disturbance it needs), applied
-    /// before the level; dotted paths as in `[overrides]`.
+    /// before the level; dotted paths as in `[overrides]`, except that a table with a
+    /// `kind` (`"noise.attitude" = { kind = "adversarial", alpha = 0 }`) replaces the table
+    /// there whole.
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
     pub overrides: toml::Table,
 }

@@ -179,7 +179,9 @@ fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value
             format!("{prefix}.{k}")
         };
         match v {
-            toml::Value::Table(t) => flatten(&path, t, out),
+            // a tagged entry (`noise.attitude = { kind = .. }`) replaces the one there whole:
+            // its keys depend on its kind
+            toml::Value::Table(t) if !t.contains_key("kind") => flatten(&path, t, out),
             other => out.push((path, other.clone())),
         }
     }
@@ -460,6 +462,94 @@ impl Campaign {
         }
         out
     }
+}
+
+/// A margin as text: `0.018`, `>= 0.5` (every seed survived the end), with `<` when some
+/// seeds fail at the start.
+pub fn margin_cell(s: &MarginSummary) -> String {
+    let v = |x: f64| format!("{}", (x * 1e6).round() / 1e6);
+    let above = if s.above == s.seeds && s.seeds > 0 {
+        ">= "
+    } else {
+        ""
+    };
+    let below = if s.below > 0 {
+        format!(" ({} <)", s.below)
+    } else {
+        String::new()
+    };
+    let partial = if s.above > 0 && s.above < s.seeds {
+        format!(" ({} >=)", s.above)
+    } else {
+        String::new()
+    };
+    format!(
+        "{above}{} [{}, {}]{below}{partial}",
+        v(s.median),
+        v(s.p10),
+        v(s.p90)
+    )
+}
+
+/// The margins as a text table: one row per family, one column per group (controller and
+/// setting), each cell the median and `[p10, p90]` over the seeds (what `hybrid margins`
+/// prints and Python's `MarginResult.table` gives).
+pub fn margin_table(campaign: &Campaign, summaries: &[MarginSummary]) -> String {
+    let groups: Vec<String> = campaign
+        .groups
+        .iter()
+        .map(|g| {
+            let d = g.describe(&campaign.swept);
+            if d.is_empty() {
+                g.controller.clone()
+            } else {
+                format!("{}, {d}", g.controller)
+            }
+        })
+        .collect();
+    let mut rows: Vec<Vec<String>> = vec![
+        ["family", "parameter", "range"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(groups.iter().cloned())
+            .collect(),
+    ];
+    for fam in &campaign.margins {
+        let unit = if fam.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", fam.unit)
+        };
+        let mut row = vec![
+            fam.name.clone(),
+            format!("{}{unit}", fam.parameter),
+            format!("{} -> {}", fam.from, fam.to),
+        ];
+        for g in 0..campaign.groups.len() {
+            row.push(
+                summaries
+                    .iter()
+                    .find(|s| s.group == g && s.family == fam.name)
+                    .map_or_else(String::new, margin_cell),
+            );
+        }
+        rows.push(row);
+    }
+    let widths: Vec<usize> = (0..rows[0].len())
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    rows.iter()
+        .map(|r| {
+            r.iter()
+                .zip(&widths)
+                .map(|(s, w)| format!("{s:<w$}"))
+                .collect::<Vec<_>>()
+                .join("  ")
+                .trim_end()
+                .to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The one-row-per-seed table of a margin search: `family`, `parameter`, `group`,

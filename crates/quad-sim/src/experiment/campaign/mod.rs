@@ -81,7 +81,10 @@ pub use file::{
     NoiseSweepSpec, OneOrMany, RangeSpec, ScenarioRef, SuccessSpec, ValuesSpec,
 };
 pub use groups::{Group, Setting};
-pub use margins::{Bracket, MarginFamily, MarginResult, MarginSummary, SeedMargin, margin_columns};
+pub use margins::{
+    Bracket, MarginFamily, MarginResult, MarginSummary, SeedMargin, margin_cell, margin_columns,
+    margin_table,
+};
 pub use run::{CampaignError, RunRow, merge};
 pub use stats::{GroupSummary, quantile};
 pub use sweeps::SweptParameters;
