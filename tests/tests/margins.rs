@@ -66,19 +66,19 @@ resolution = 0.001
     let c = campaign(&toml::to_string(&model).unwrap());
     let found = all_margins(&c, 2).seeds[0].margin;
 
-    // the linear model of the same loop: with the added delay at the plant input (the
-    // identified model's own input delay line, here 1 + d samples of 1 ms), the smallest d
-    // whose linear closed loop is unstable; and the rate loop's margin, the outer loop open
+    // the linear model of the same loop with the same added delay (the loop model holds it
+    // as more samples of the plant's input delay line): the smallest whose linear closed
+    // loop is unstable; and the rate loop's margin, the outer loop open
     let base = Scenario::from_toml(STEP).unwrap();
-    let with_input_delay = |d: u32| {
-        Scenario::from_toml(&STEP.replace(
-            "kind = \"antx_attitude\"",
-            &format!("kind = \"antx_attitude\"\ninput_delay_samples = {}", 1 + d),
+    let with_added_delay = |ms: u32| {
+        Scenario::from_toml(&format!(
+            "{STEP}\n[disturbances.actuator]\ndelay_s = {}\n",
+            f64::from(ms) * 0.001
         ))
         .unwrap()
     };
     let first_unstable = (0..100)
-        .find(|&d| !closed_loop_poles(&with_input_delay(d), 0).unwrap().1)
+        .find(|&ms| !closed_loop_poles(&with_added_delay(ms), 0).unwrap().1)
         .unwrap();
     let linear = f64::from(first_unstable - 1) * 0.001;
     let rate_loop = analyze(&base, 0).unwrap().axes[0]
@@ -211,4 +211,43 @@ fn the_bundled_margin_campaign_is_the_same_whatever_the_thread_count() {
         delay.iter().all(|d| (d - delay[0]).abs() <= 0.002),
         "{delay:?}"
     );
+}
+
+#[test]
+fn the_loop_model_takes_the_added_actuator_delay_and_moment_gains() {
+    // an added actuator delay of 5 ms at a 1 kHz rate loop is 5 more samples of the input
+    // delay line; a moment gain scales the plant's input: the same margins as the plant
+    // with those built in
+    let with = |disturbances: &str, plant: &str| {
+        Scenario::from_toml(&format!(
+            "{}\n{disturbances}\n",
+            STEP.replace(
+                "kind = \"antx_attitude\"",
+                &format!("kind = \"antx_attitude\"\n{plant}")
+            )
+        ))
+        .unwrap()
+    };
+    let rate_margins = |s: &Scenario| {
+        analyze(s, 0).unwrap().axes[0]
+            .rate
+            .as_ref()
+            .unwrap()
+            .margins
+    };
+    let added = with("[disturbances.actuator]\ndelay_s = 0.005", "");
+    let built_in = with("", "input_delay_samples = 6");
+    assert_eq!(rate_margins(&added), rate_margins(&built_in));
+    let weak = with("[disturbances.actuator]\nmoment_gain = [0.5, 1, 1]", "");
+    let weak_plant = with("", "moment_gain_rad_s2 = [225.355, 450.71, 163.9]");
+    let (a, b) = (rate_margins(&weak), rate_margins(&weak_plant));
+    assert!((a.crossover_rad_s.unwrap() - b.crossover_rad_s.unwrap()).abs() < 1e-9);
+    // a delay of a fraction of a rate period cannot be held by the model: said so
+    let fine = Scenario::from_toml(&format!(
+        "{}\n[disturbances.actuator]\ndelay_s = 0.0005\n",
+        STEP.replace("[plant]", "[rates]\nplant_hz = 2000\n[plant]")
+    ))
+    .unwrap();
+    let e = analyze(&fine, 0).unwrap_err().to_string();
+    assert!(e.contains("disturbances.actuator.delay_s"), "{e}");
 }

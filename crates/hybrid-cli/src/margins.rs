@@ -236,20 +236,27 @@ fn draw(
 }
 
 impl Figures<'_> {
-    fn legend(&self) -> Vec<LegendEntry> {
+    /// Each group's label: `controller` or `controller, setting`.
+    fn labels(&self) -> Vec<String> {
         self.campaign
             .groups
             .iter()
-            .enumerate()
-            .map(|(g, group)| {
+            .map(|group| {
                 let d = group.describe(&self.campaign.swept);
-                let label = if d.is_empty() {
+                if d.is_empty() {
                     group.controller.clone()
                 } else {
                     format!("{}, {d}", group.controller)
-                };
-                LegendEntry::new(label, colour(g), Line::Solid)
+                }
             })
+            .collect()
+    }
+
+    fn legend(&self) -> Vec<LegendEntry> {
+        self.labels()
+            .into_iter()
+            .enumerate()
+            .map(|(g, label)| LegendEntry::new(label, colour(g), Line::Solid))
             .collect()
     }
 
@@ -284,6 +291,7 @@ impl Figures<'_> {
         let groups = self.campaign.groups.len();
         for (f, area) in areas.iter().enumerate().take(n) {
             let mut panel = Panel::new(self.y_desc(f));
+            panel.x_names = self.labels();
             for g in 0..groups {
                 let mut v = self.result.margins_of(f, g);
                 if v.is_empty() {
@@ -332,7 +340,7 @@ impl Figures<'_> {
                 area,
                 &panel,
                 0.4..groups as f64 + 0.8,
-                bottom.then_some("group (see the legend: 1, 2, ... left to right)"),
+                bottom.then_some("controller"),
             )?;
         }
         Ok(())

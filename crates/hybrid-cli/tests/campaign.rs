@@ -57,7 +57,7 @@ fn groups(name: &str) -> usize {
 #[test]
 fn every_bundled_campaign_runs_and_writes_its_files() {
     let root = tempfile::tempdir().unwrap();
-    assert_eq!(quad_sim::experiment::bundled::CAMPAIGNS.len(), 5);
+    assert_eq!(quad_sim::experiment::bundled::CAMPAIGNS.len(), 6);
     for (name, _) in quad_sim::experiment::bundled::CAMPAIGNS {
         let dir = root.path().join(name);
         let o = campaign(&[name, "--seeds", "8"], &dir);

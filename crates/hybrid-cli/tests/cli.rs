@@ -53,7 +53,7 @@ fn every_bundled_scenario_runs_prints_its_table_and_logs() {
         .take_while(|l| !l.is_empty())
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    assert_eq!(names.len(), 10, "{}", list.stdout);
+    assert_eq!(names.len(), 11, "{}", list.stdout);
     for name in &names {
         let path = logs.join(format!("{name}.mcap"));
         let o = run(hybrid().args(["run", name, "-o"]).arg(&path));
@@ -77,7 +77,7 @@ fn every_bundled_scenario_runs_prints_its_table_and_logs() {
         assert!(o.stdout.contains("log: "), "{}", o.stdout);
         assert!(std::fs::metadata(&path).unwrap().len() > 1000);
     }
-    assert_eq!(entries(&logs).len(), 10, "no temporary files left behind");
+    assert_eq!(entries(&logs).len(), 11, "no temporary files left behind");
 }
 
 /// The controller labels of a scenario text (`label`, else `kind`), in order.

@@ -284,6 +284,8 @@ pub(crate) struct Panel {
     /// With a fitted range, keep 0 as its lower end (error angles).
     pub(crate) from_zero: bool,
     pub(crate) ticks: YTicks,
+    /// Names of categories at x = 1, 2, ...: the x ticks show them (and nothing between).
+    pub(crate) x_names: Vec<String>,
 }
 
 impl Panel {
@@ -295,6 +297,7 @@ impl Panel {
             y_range: None,
             from_zero: false,
             ticks: YTicks::Auto,
+            x_names: Vec::new(),
         }
     }
 }
@@ -462,7 +465,16 @@ pub(crate) fn draw_panel<DB: Canvas>(
         .y_label_area_size(96)
         .build_cartesian_2d(x, y)
         .drawn()?;
-    let x_label = |v: &f64| tick_label(*v, x_span);
+    let x_label = |v: &f64| {
+        if panel.x_names.is_empty() {
+            return tick_label(*v, x_span);
+        }
+        let k = v.round();
+        match panel.x_names.get((k as usize).wrapping_sub(1)) {
+            Some(name) if (v - k).abs() < 1e-6 && k >= 1.0 => name.clone(),
+            _ => String::new(),
+        }
+    };
     let y_label = |v: &f64| match panel.ticks {
         YTicks::Auto => tick_label(*v, y_span),
         YTicks::PlusMinusOne if (v - 1.0).abs() < 1e-9 => "+1".to_string(),

@@ -129,6 +129,18 @@ pub enum LoopError {
         /// [`MAX_LOOP_STATES`].
         max: usize,
     },
+    /// An added actuator delay (`disturbances.actuator.delay_s`) that is not a whole number
+    /// of rate-loop periods: the model holds commands per rate tick.
+    #[error(
+        "disturbances.actuator.delay_s: {steps} plant steps is not a whole number of rate-loop \
+         periods ({divider} plant steps each), which the loop model needs"
+    )]
+    ActuatorDelay {
+        /// The delay [plant steps].
+        steps: usize,
+        /// Plant steps per rate-loop period.
+        divider: u32,
+    },
     /// A law and plant the engine does not pair (validation rules these out).
     #[error("controller `{label}`: a {kind} law on this plant is not supported")]
     Unsupported {
@@ -669,7 +681,22 @@ impl Model {
         let plant = &scenario.plant;
         let timing = &scenario.timing;
         let law = Law::of(setup, plant)?;
-        let cp = continuous_plant(&scenario.actual_plant);
+        let mut cp = continuous_plant(&scenario.actual_plant);
+        // [disturbances.actuator]: the moment channels' gains on the plant's input, the added
+        // delay as more samples of the input delay line (the mismatch is in actual_plant)
+        let act = &scenario.disturbances.actuator;
+        for c in 0..3 {
+            let mut col = cp.b.column_mut(c);
+            col *= act.moment_gain[c];
+        }
+        let divider = timing.rate_divider as usize;
+        if act.delay_steps % divider != 0 {
+            return Err(LoopError::ActuatorDelay {
+                steps: act.delay_steps,
+                divider: timing.rate_divider,
+            });
+        }
+        cp.input_delay += act.delay_steps / divider;
         let layout = Layout::new(&cp, scenario.sensors.attitude_delay_steps, &law)?;
         let dt = timing.dt();
         let (ad, bd) = zoh(&cp.a, &cp.b, dt);
