@@ -690,7 +690,7 @@ impl Model {
             col *= act.moment_gain[c];
         }
         let divider = timing.rate_divider as usize;
-        if act.delay_steps % divider != 0 {
+        if !act.delay_steps.is_multiple_of(divider) {
             return Err(LoopError::ActuatorDelay {
                 steps: act.delay_steps,
                 divider: timing.rate_divider,
