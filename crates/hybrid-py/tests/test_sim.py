@@ -127,7 +127,7 @@ def test_scenario_forms_agree():
     assert s.with_seed(4).seed == 4
     assert ha.Scenario.from_toml(s.to_toml()).to_dict() == s.to_dict()
     names = [n for n, _ in ha.bundled_scenarios()]
-    assert "yaw180_noise" in names and len(names) == 10
+    assert "yaw180_noise" in names and len(names) == 11
 
 
 def test_batch_rows_equal_single_runs_whatever_the_threads():

@@ -18,6 +18,7 @@ __all__ = [
     "Cascade",
     "HybridPidLike",
     "HybridTorque",
+    "MarginResult",
     "ReferenceFilter",
     "RunResult",
     "Runs",
