@@ -80,3 +80,25 @@ def test_margins_from_python_are_the_cli_table(tmp_path):
     csv = (tmp_path / "m" / "margins.csv").read_text().splitlines()
     assert csv[0] == "family,parameter,group,controller,seed,margin,bracket,runs"
     assert len(csv) == 1 + 36
+
+
+def test_plot_margins_draws_a_panel_per_family(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    m = ha.Campaign({
+        "name": "two", "scenario": "adversarial_noise", "seeds": 2,
+        "success": {"within_deg": 10},
+        "margins": [
+            {"name": "adversarial", "parameter": "noise.attitude.alpha",
+             "from": 0.0, "to": 0.3, "resolution": 0.01},
+            {"name": "delay", "parameter": "disturbances.actuator.delay_s",
+             "from": 0.0, "to": 0.1, "resolution": 0.002, "unit": "s"},
+        ],
+    }).margins()
+    for kind in ("box", "survival"):
+        fig = ha.plot_margins(m, kind=kind)
+        assert len(fig.axes) == 2
+        fig.savefig(tmp_path / f"{kind}.png")
+        assert (tmp_path / f"{kind}.png").stat().st_size > 10_000
+    with pytest.raises(ValueError, match="kind"):
+        ha.plot_margins(m, kind="violin")

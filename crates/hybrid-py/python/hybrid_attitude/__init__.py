@@ -24,6 +24,7 @@ disturbance or fault it survives, seed by seed)::
     m = ha.margins("robustness_margins", seeds=8)
     print(m.table)                                   # median [p10, p90] per controller
     m.seeds                                          # one row per family, group and seed
+    ha.plot_margins(m).savefig("margins.png")        # matplotlib: a box per controller
 
 Conventions: NED inertial frame, FRD body frame, quaternions ``[w, x, y, z]`` (Hamilton)
 rotating body vectors into NED, attitude error ``q_e = q_d^-1 q``; SI units (rad, rad/s,
@@ -57,6 +58,7 @@ from ._core import (
     run_batch,
     run_shard,
 )
+from ._plots import plot_margins
 
 __all__ = [
     "SIGNALS",
@@ -79,6 +81,7 @@ __all__ = [
     "loops",
     "margins",
     "merge",
+    "plot_margins",
     "run",
     "run_batch",
     "run_campaign",
