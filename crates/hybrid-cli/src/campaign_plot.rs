@@ -4,6 +4,8 @@
 //!
 //! - `success_vs_noise`: when the noise level is swept: success rate \[%\] against the level,
 //!   one line with markers per controller (and per other swept setting);
+//! - `success_vs_sweep`: when a `[sweep]` path is swept: success rate against its value, a
+//!   panel per path, a line per controller (and per other swept setting);
 //! - `settle_cdf`: always: the empirical CDF of the settling time into the criterion's band
 //!   (share of runs settled by `t`, from 0 to the duration; runs that never settle keep
 //!   a curve below 100 %), one curve per group when there are at most [`MAX_CDF_GROUPS`],
@@ -93,6 +95,12 @@ struct NoiseSweep {
     x_desc: String,
 }
 
+/// The `success_vs_sweep` data: per `[sweep]` path swept, success rate against its value.
+struct ParameterSweeps {
+    /// `(path, curves, x range)`, one panel each.
+    panels: Vec<(String, Vec<Curve>, Range<f64>)>,
+}
+
 /// The `delta_tradeoff` data: four quantities against `delta`.
 struct Tradeoff {
     curves: [Vec<Curve>; 4],
@@ -116,6 +124,7 @@ pub struct Figures {
     duration: f64,
     by_s: f64,
     noise: Option<NoiseSweep>,
+    sweeps: Option<ParameterSweeps>,
     cdf: Vec<Curve>,
     tradeoff: Option<Tradeoff>,
     error_bins: Option<ErrorBins>,
@@ -124,14 +133,16 @@ pub struct Figures {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Figure {
     SuccessVsNoise,
+    SuccessVsSweep,
     SettleCdf,
     DeltaTradeoff,
     ErrorVsInitial,
 }
 
 impl Figure {
-    const ALL: [Self; 4] = [
+    const ALL: [Self; 5] = [
         Self::SuccessVsNoise,
+        Self::SuccessVsSweep,
         Self::SettleCdf,
         Self::DeltaTradeoff,
         Self::ErrorVsInitial,
@@ -140,6 +151,7 @@ impl Figure {
     fn name(self) -> &'static str {
         match self {
             Self::SuccessVsNoise => "success_vs_noise",
+            Self::SuccessVsSweep => "success_vs_sweep",
             Self::SettleCdf => "settle_cdf",
             Self::DeltaTradeoff => "delta_tradeoff",
             Self::ErrorVsInitial => "error_vs_initial",
@@ -148,6 +160,7 @@ impl Figure {
 
     fn size(self) -> (u32, u32) {
         match self {
+            Self::SuccessVsSweep => (1200, 1100),
             Self::SuccessVsNoise | Self::SettleCdf => (1200, 800),
             Self::DeltaTradeoff => (1200, 1350),
             Self::ErrorVsInitial => (1200, 950),
@@ -258,6 +271,46 @@ fn subtitle(campaign: &Campaign) -> String {
 
 // ---------------------------------------------------------------------------------------
 // The figures' data, one builder per figure
+
+impl ParameterSweeps {
+    /// A panel per `[sweep]` path with more than one value: a curve per controller and
+    /// other setting; `None` when no path is swept.
+    fn new(campaign: &Campaign, summaries: &[GroupSummary]) -> Option<Self> {
+        let paths = &campaign.swept.parameters;
+        if paths.is_empty() {
+            return None;
+        }
+        let panels = paths
+            .iter()
+            .map(|path| {
+                let axes = SweptParameters {
+                    parameters: paths.iter().filter(|p| *p != path).cloned().collect(),
+                    ..campaign.swept.clone()
+                };
+                let mut keyed = Keyed::new();
+                let mut curves: Vec<Curve> = Vec::new();
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for s in summaries {
+                    let Some(v) = s.setting.parameter(path) else {
+                        continue;
+                    };
+                    let mut key = s.setting.clone();
+                    key.parameters.retain(|(p, _)| p != path);
+                    let i =
+                        keyed.index(&s.controller, key, || group_label(campaign, s.group, &axes));
+                    if i == curves.len() {
+                        curves.push(Curve::sweep(keyed.label(i).to_string(), colour(i)));
+                    }
+                    curves[i].points.push((v, 100.0 * s.success_rate));
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                (path.clone(), curves, pad_range(lo, hi))
+            })
+            .collect();
+        Some(Self { panels })
+    }
+}
 
 impl NoiseSweep {
     /// Success rate against the noise level: a curve per controller and other setting.
@@ -538,6 +591,7 @@ impl Figures {
             noise: axes
                 .noise_level
                 .then(|| NoiseSweep::new(campaign, summaries)),
+            sweeps: ParameterSweeps::new(campaign, summaries),
             cdf: settle_cdf_curves(campaign, &by_group, &chosen),
             tradeoff: axes.delta.then(|| Tradeoff::new(campaign, summaries)),
             error_bins: initial_error_varies(rows)
@@ -549,6 +603,9 @@ impl Figures {
         let mut v = Vec::new();
         if self.noise.is_some() {
             v.push(Figure::SuccessVsNoise);
+        }
+        if self.sweeps.is_some() {
+            v.push(Figure::SuccessVsSweep);
         }
         v.push(Figure::SettleCdf);
         if self.tradeoff.is_some() {
@@ -596,6 +653,30 @@ impl Figures {
             &legend,
         )?;
         draw_panel(&body, &panel, x.clone(), Some(x_desc))
+    }
+
+    fn success_vs_sweep<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let Some(ParameterSweeps { panels }) = &self.sweeps else {
+            return Ok(());
+        };
+        let body = frame(
+            root,
+            &self.caption("success rate against each swept scenario value"),
+            &[],
+        )?;
+        let areas = body.split_evenly((panels.len().max(1), 1));
+        for (area, (path, curves, x)) in areas.iter().zip(panels) {
+            // each panel its own legend: its curves are the other values held
+            let legend: Vec<LegendEntry> = curves.iter().map(Curve::entry).collect();
+            let inner = frame(area, &format!("against {path}"), &legend)?;
+            let mut panel = Panel::new("success [% of runs]");
+            panel.y_range = Some(PERCENT);
+            for (k, c) in curves.iter().enumerate() {
+                c.series(&mut panel.series, k, curves.len());
+            }
+            draw_panel(&inner, &panel, x.clone(), Some(path.as_str()))?;
+        }
+        Ok(())
     }
 
     fn settle_cdf<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
@@ -730,6 +811,7 @@ impl Render for (&Figures, Figure) {
         root.fill(&WHITE).drawn()?;
         match figure {
             Figure::SuccessVsNoise => f.success_vs_noise(root),
+            Figure::SuccessVsSweep => f.success_vs_sweep(root),
             Figure::SettleCdf => f.settle_cdf(root),
             Figure::DeltaTradeoff => f.delta_tradeoff(root),
             Figure::ErrorVsInitial => f.error_vs_initial(root),

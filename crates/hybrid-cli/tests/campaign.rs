@@ -57,7 +57,7 @@ fn groups(name: &str) -> usize {
 #[test]
 fn every_bundled_campaign_runs_and_writes_its_files() {
     let root = tempfile::tempdir().unwrap();
-    assert_eq!(quad_sim::experiment::bundled::CAMPAIGNS.len(), 6);
+    assert_eq!(quad_sim::experiment::bundled::CAMPAIGNS.len(), 7);
     for (name, _) in quad_sim::experiment::bundled::CAMPAIGNS {
         let dir = root.path().join(name);
         let o = campaign(&[name, "--seeds", "8"], &dir);
@@ -77,7 +77,17 @@ fn every_bundled_campaign_runs_and_writes_its_files() {
         assert!(o.stdout.contains(&format!("wrote {}", dir.display())));
 
         let (header, rows) = read_csv(&dir.join("runs.csv"));
-        assert_eq!(header, column_names(), "{name}");
+        // a column per [sweep] path, after the named settings
+        let mut expected_columns = column_names();
+        let at = expected_columns
+            .iter()
+            .position(|c| c == "rate_norm_rad_s")
+            .unwrap();
+        let resolved = quad_sim::Campaign::resolve(name).unwrap().0;
+        for (k, (path, _)) in resolved.groups[0].setting.parameters.iter().enumerate() {
+            expected_columns.insert(at + 1 + k, path.clone());
+        }
+        assert_eq!(header, expected_columns, "{name}");
         assert_eq!(rows.len(), n * 8, "{name}");
         for (i, row) in rows.iter().enumerate() {
             assert_eq!(row[0], i.to_string(), "run ids in order");
@@ -98,6 +108,9 @@ fn every_bundled_campaign_runs_and_writes_its_files() {
         }
         if again.swept.delta {
             expected.push("delta_tradeoff.png");
+        }
+        if !again.swept.parameters.is_empty() {
+            expected.push("success_vs_sweep.png");
         }
         if again.file.initial_attitude.is_some() {
             expected.push("error_vs_initial.png");

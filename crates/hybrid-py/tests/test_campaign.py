@@ -106,8 +106,8 @@ def test_campaign_properties(yaw180, delta_sweep):
         assert other == c and other.to_toml() == c.to_toml()
     assert ha.Campaign(c, seeds=5).seeds == 5 and c.seeds == 30
     names = [n for n, _ in ha.bundled_campaigns()]
-    assert names == ["adversarial_band", "delta_sweep", "noise_sweep", "uniform_so3",
-                     "yaw180_seeds"]
+    assert names == ["adversarial_band", "delta_sweep", "noise_sweep", "robustness_margins",
+                     "uniform_so3", "wind_sweep", "yaw180_seeds"]
     assert "Campaign(\"yaw180_seeds\", 2 groups x 30 seeds = 60 runs" in repr(c)
 
 

@@ -76,6 +76,10 @@ pub const CAMPAIGNS: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/campaigns/uniform_so3.toml"),
     ),
     (
+        "wind_sweep",
+        include_str!("../../../../scenarios/campaigns/wind_sweep.toml"),
+    ),
+    (
         "yaw180_seeds",
         include_str!("../../../../scenarios/campaigns/yaw180_seeds.toml"),
     ),
