@@ -355,6 +355,34 @@ pub struct DisturbanceContext {
 
 const D: &str = "disturbances";
 
+/// At most this many entries in each list of `[disturbances]` (gusts, forces, torques,
+/// motor faults, dropouts): each is evaluated at every plant step.
+pub const MAX_ENTRIES: usize = 1000;
+/// The Dryden low-altitude model's upper limit, 1000 ft \[m\].
+pub const MAX_TURBULENCE_ALTITUDE_M: f64 = 304.8;
+/// The largest `W20` and frozen-turbulence speed accepted \[m/s\].
+pub const MAX_TURBULENCE_SPEED_M_S: f64 = 200.0;
+/// The longest added actuator delay \[plant steps\] (its delay line holds one command per
+/// step).
+pub const MAX_ACTUATOR_DELAY_STEPS: f64 = 100_000.0;
+
+fn at_most(field: String, len: usize) -> Result<(), Problem> {
+    if len > MAX_ENTRIES {
+        return Err(problem(
+            field,
+            format!("at most {MAX_ENTRIES} entries (got {len})"),
+        ));
+    }
+    Ok(())
+}
+
+fn at_most_value(field: &str, x: f64, max: f64, what: &str) -> Result<f64, Problem> {
+    if x > max {
+        return Err(problem(field, format!("must be <= {max} {what} (got {x})")));
+    }
+    Ok(x)
+}
+
 fn only_quadrotor(ctx: &DisturbanceContext, key: &str) -> Result<(), Problem> {
     if ctx.quadrotor {
         Ok(())
@@ -387,6 +415,8 @@ fn scale(field: &str, v: Vector3<f64>, allow_zero: bool) -> Result<Vector3<f64>,
 impl DisturbancesSpec {
     /// Validate into [`Disturbances`]; problems name `disturbances.KEY`.
     pub fn disturbances(&self, ctx: &DisturbanceContext) -> Result<Disturbances, Problem> {
+        at_most(format!("{D}.force_ned_n"), self.force_ned_n.len())?;
+        at_most(format!("{D}.torque_body_n_m"), self.torque_body_n_m.len())?;
         let wind = self.wind.as_ref().map(|w| wind(w, ctx)).transpose()?;
         if !self.force_ned_n.is_empty() {
             only_quadrotor(ctx, "force_ned_n")?;
@@ -446,7 +476,12 @@ fn wind(w: &WindSpec, ctx: &DisturbanceContext) -> Result<Wind, Problem> {
                 "give either turbulence or wind_speed_20ft_m_s, not both",
             ));
         }
-        (_, Some(w20)) => Some(non_negative(&f("wind_speed_20ft_m_s"), w20)?),
+        (_, Some(w20)) => Some(at_most_value(
+            &f("wind_speed_20ft_m_s"),
+            non_negative(&f("wind_speed_20ft_m_s"), w20)?,
+            MAX_TURBULENCE_SPEED_M_S,
+            "m/s",
+        )?),
         (Some(TurbulenceSpec::Light), None) => Some(TurbulenceLevel::Light.wind_speed_20ft_m_s()),
         (Some(TurbulenceSpec::Moderate), None) => {
             Some(TurbulenceLevel::Moderate.wind_speed_20ft_m_s())
@@ -478,9 +513,21 @@ fn wind(w: &WindSpec, ctx: &DisturbanceContext) -> Result<Wind, Problem> {
                     .unwrap_or(ctx.start_height_m.max(0.0))
                     .max(1e-3),
             )?;
+            let altitude = at_most_value(
+                &f("altitude_m"),
+                altitude,
+                MAX_TURBULENCE_ALTITUDE_M,
+                "m (1000 ft: the low-altitude Dryden model's limit)",
+            )?;
             let airspeed = positive(
                 &f("turbulence_airspeed_m_s"),
                 w.turbulence_airspeed_m_s.unwrap_or(mean.norm().max(1.0)),
+            )?;
+            let airspeed = at_most_value(
+                &f("turbulence_airspeed_m_s"),
+                airspeed,
+                MAX_TURBULENCE_SPEED_M_S,
+                "m/s",
             )?;
             let heading = if mean.xy().norm() > 0.0 {
                 mean.y.atan2(mean.x)
@@ -490,6 +537,7 @@ fn wind(w: &WindSpec, ctx: &DisturbanceContext) -> Result<Wind, Problem> {
             Ok(DrydenParams::low_altitude(altitude, w20, airspeed, heading))
         })
         .transpose()?;
+    at_most(f("gusts"), w.gusts.len())?;
     let gusts = w
         .gusts
         .iter()
@@ -571,12 +619,15 @@ fn actuator(a: &ActuatorSpec, ctx: &DisturbanceContext) -> Result<ActuatorFaults
     let f = |k: &str| format!("{D}.actuator.{k}");
     let delay = non_negative(&f("delay_s"), a.delay_s.unwrap_or(0.0))?;
     let steps = delay / ctx.dt;
-    if delay > MAX_ACTUATOR_DELAY_S || (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+    if delay > MAX_ACTUATOR_DELAY_S
+        || steps > MAX_ACTUATOR_DELAY_STEPS
+        || (steps - steps.round()).abs() > 1e-6 * steps.max(1.0)
+    {
         return Err(problem(
             f("delay_s"),
             format!(
                 "must be a whole number of plant steps of {} s, at most {MAX_ACTUATOR_DELAY_S} s \
-                 (got {delay})",
+                 and {MAX_ACTUATOR_DELAY_STEPS} steps (got {delay})",
                 ctx.dt
             ),
         ));
@@ -596,6 +647,7 @@ fn actuator(a: &ActuatorSpec, ctx: &DisturbanceContext) -> Result<ActuatorFaults
     if !a.motor_faults.is_empty() {
         only_quadrotor(ctx, "actuator.motor_faults")?;
     }
+    at_most(f("motor_faults"), a.motor_faults.len())?;
     let motors = a
         .motor_faults
         .iter()
@@ -680,6 +732,7 @@ fn sensor(s: &SensorFaultSpec) -> Result<SensorFaults, Problem> {
         }
         (None, None) => {}
     }
+    at_most(f("attitude_dropouts"), s.attitude_dropouts.len())?;
     for (i, d) in s.attitude_dropouts.iter().enumerate() {
         let f = |k: &str| format!("{D}.sensor.attitude_dropouts[{i}].{k}");
         let start = non_negative(&f("start_s"), d.start_s)?;

@@ -33,6 +33,9 @@ use serde::Serialize;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// At most this many `[[margins]]` families per campaign.
+pub const MAX_FAMILIES: usize = 32;
+
 /// At most this many grid points per family.
 pub const MAX_GRID_POINTS: u64 = 1_000_000;
 
@@ -94,6 +97,12 @@ impl MarginFamily {
     /// distinct, the grid at most [`MAX_GRID_POINTS`], and the first group's scenario valid
     /// at both ends (errors name `margins[i].KEY`).
     pub(super) fn all_of(specs: &[MarginSpec], groups: &[Group]) -> Result<Vec<Self>, Problem> {
+        if specs.len() > MAX_FAMILIES {
+            return Err(problem(
+                "margins",
+                format!("at most {MAX_FAMILIES} families (got {})", specs.len()),
+            ));
+        }
         let mut out: Vec<Self> = Vec::with_capacity(specs.len());
         for (i, spec) in specs.iter().enumerate() {
             let f = |k: &str| format!("margins[{i}].{k}");
