@@ -111,8 +111,8 @@ pub fn command(args: &MarginsArgs) -> Result<(), Failure> {
         let runs: u64 = result.summaries.iter().map(|s| s.runs).sum();
         println!(
             "{searches} searches, {runs} runs in {wall:.2} s on {threads} threads; margin: the \
-             harshest level survived, median [p10, p90] over seeds; `>=`: some seeds survive the \
-             range's end, `<`: some fail at its start"
+             harshest level survived, median [p10, p90] over seeds; `>=` / `<=`: seeds survive \
+             the range's harsh end (a bound), `(n <)`: n seeds fail at its benign end"
         );
     }
     for (name, bytes) in &files {

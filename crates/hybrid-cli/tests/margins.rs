@@ -80,7 +80,7 @@ fn the_bundled_margin_campaign_prints_its_table_and_writes_its_files() {
 #[test]
 fn bad_margin_input_exits_2_with_one_line_and_writes_nothing() {
     let root = tempfile::tempdir().unwrap();
-    let cases: [(&str, &[&str]); 4] = [
+    let cases: [(&str, &[&str]); 6] = [
         (
             "name = \"x\"\nscenario = \"yaw180_noise\"\nseeds = 1\n",
             &["no [[margins]]"],
@@ -99,6 +99,16 @@ fn bad_margin_input_exits_2_with_one_line_and_writes_nothing() {
             "name = \"x\"\nscenario = \"yaw180_noise\"\nseeds = 1\n[[margins]]\nname = \"d\"\n\
              parameter = \"noise.attitude.sigma\"\nfrom = 0\nto = 1\nresolution = 1e-9\n",
             &["margins[0].resolution", "at most 1000000"],
+        ),
+        (
+            // the default resolution (0.2 / 128) is not whole plant steps of the delay
+            "name = \"x\"\nscenario = \"yaw180_noise\"\nseeds = 1\n[[margins]]\nname = \"d\"\n\
+             parameter = \"disturbances.actuator.delay_s\"\nfrom = 0\nto = 0.2\n",
+            &["margins[0].resolution", "whole number of plant steps"],
+        ),
+        (
+            "name = \"x\"\nscenario = \"yaw180_noise\"\nseeds = 1\n[sweep]\nseed = [1, 2]\n",
+            &["sweep.\"seed\"", "first_seed"],
         ),
     ];
     for (i, (text, needles)) in cases.iter().enumerate() {

@@ -328,15 +328,18 @@ impl Campaign {
         .collect()
     }
 
-    /// The success criterion: `within_deg` [deg] (5 or 10), `by_s` [s] and `describe`. A
-    /// run succeeds when it completes and its true attitude error stays within
-    /// `within_deg` of the setpoint from `by_s` (at the latest) to the end.
+    /// The success criterion: `within_deg` [deg] (5 or 10), `by_s` [s],
+    /// `position_within_m` [m] (None: not checked) and `describe`. A run succeeds when it
+    /// completes, its true attitude error stays within `within_deg` of the setpoint from
+    /// `by_s` (at the latest) to the end and, for a quadrotor with `position_within_m`, its
+    /// largest position error after the transient is within that.
     #[getter]
     fn criterion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = &self.inner.success;
         let d = PyDict::new(py);
         d.set_item("within_deg", c.within_deg)?;
         d.set_item("by_s", c.by_s)?;
+        d.set_item("position_within_m", c.position_within_m)?;
         d.set_item("describe", c.describe())?;
         Ok(d)
     }

@@ -80,6 +80,7 @@ def test_campaign_properties(yaw180, delta_sweep):
     assert c.criterion == {
         "within_deg": 10.0,
         "by_s": 2.5,
+        "position_within_m": None,
         "describe": "within 10 deg of the setpoint from 2.5 s to the end",
     }
     assert [g["controller"] for g in c.groups] == ["baseline", "hybrid"]

@@ -396,3 +396,60 @@ fn an_added_actuator_delay_of_d_steps_delays_the_torque_response_by_d_steps() {
     // until the delayed command arrives, the plant holds still
     assert_eq!(b.omega[5], [0.0; 3]);
 }
+
+#[test]
+fn a_motor_constant_mismatch_alone_acts_on_the_quadrotor() {
+    // the quadrotor's motor constant is a motor efficiency: with nothing else disturbed the
+    // run must still see it (a hover at 80 % thrust per command sinks until the loop answers)
+    let text = |scale: f64| {
+        format!(
+            r#"
+            name = "kt"
+            duration_s = 1.0
+            [plant]
+            kind = "quadrotor"
+            [trajectory]
+            kind = "hold"
+            position_ned_m = [0, 0, -1.5]
+            [disturbances.mismatch]
+            motor_constant_scale = {scale}
+            [[controllers]]
+            kind = "baseline"
+            "#
+        )
+    };
+    let sink = |scale: f64| {
+        let s = Scenario::from_toml(&text(scale)).unwrap();
+        let r = quad_sim::sim::engine::run(&s, 0).unwrap().record;
+        r.position
+            .iter()
+            .map(|p| p[2])
+            .fold(f64::NEG_INFINITY, f64::max)
+            + 1.5
+    };
+    assert!(sink(1.0).abs() < 1e-9);
+    assert!(sink(0.8) > 0.01, "sank {} m", sink(0.8));
+    // the rigid body has no motors: said so
+    let e = Scenario::from_toml(
+        r#"
+        name = "rb"
+        duration_s = 1.0
+        [plant]
+        kind = "rigid_body"
+        inertia_kg_m2 = 1.0
+        [reference]
+        kind = "hold"
+        attitude_euler_deg = [0, 0, 0]
+        [disturbances.mismatch]
+        motor_constant_scale = 0.5
+        [[controllers]]
+        kind = "mayhew"
+        "#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("disturbances.mismatch.motor_constant_scale"),
+        "{e}"
+    );
+}

@@ -275,14 +275,18 @@ class Campaign:
     def groups(self) -> list[dict[str, Any]]:
         """One dict per group, in run order: group, controller, kind, noise_kind,
         noise_level (sigma or alpha), delta, yaw_error_deg [deg], rate_norm_rad_s [rad/s]
-        (None where not applicable or not varied), describe (str), runs (range of ids)."""
+        (None where not applicable or not varied), parameters (a dict of the `[sweep]` paths
+        and their values, present when the campaign has a `[sweep]`), describe (str), runs
+        (range of ids)."""
     @property
     def swept(self) -> list[str]:
         """The parameters with more than one value."""
     @property
     def criterion(self) -> dict[str, Any]:
-        """within_deg [deg] (5 or 10), by_s [s], describe: a run succeeds when it completes
-        and its true attitude error stays within within_deg from by_s to the end."""
+        """within_deg [deg] (5 or 10), by_s [s], position_within_m [m] (None: not checked),
+        describe: a run succeeds when it completes, its true attitude error stays within
+        within_deg from by_s to the end and (quadrotor) its largest position error after the
+        transient is within position_within_m."""
     def __len__(self) -> int:
         """Runs: groups x seeds."""
     def run_key(self, run: int) -> tuple[int, int]:

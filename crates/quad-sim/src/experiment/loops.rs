@@ -685,9 +685,14 @@ impl Model {
         // [disturbances.actuator]: the moment channels' gains on the plant's input, the added
         // delay as more samples of the input delay line (the mismatch is in actual_plant)
         let act = &scenario.disturbances.actuator;
+        // the quadrotor's motor constant is a motor efficiency, not in its parameters
+        let motors = match scenario.actual_plant {
+            Plant::Quadrotor(_) => scenario.disturbances.mismatch.motor_constant,
+            _ => 1.0,
+        };
         for c in 0..3 {
             let mut col = cp.b.column_mut(c);
-            col *= act.moment_gain[c];
+            col *= act.moment_gain[c] * motors;
         }
         let divider = timing.rate_divider as usize;
         if !act.delay_steps.is_multiple_of(divider) {

@@ -42,7 +42,7 @@ pub enum Profile {
         value: Vector3<f64>,
     },
     /// The impulse `impulse` (value x s) delivered within the plant step that contains
-    /// `at` \[s\]: `impulse / dt` over that one step.
+    /// `at` \[s\]: `impulse / (t_next - t)` over that one step `[t, t_next)`.
     Impulse {
         /// When \[s\].
         at: f64,
@@ -65,11 +65,12 @@ pub enum Profile {
 }
 
 impl Profile {
-    /// The value held over the plant step `[t, t + dt)`.
-    pub fn value(&self, t: f64, dt: f64) -> Vector3<f64> {
+    /// The value held over the plant step `[t, t_next)` (the engine's step times, so that
+    /// consecutive steps tile time exactly and an impulse falls in one of them).
+    pub fn value(&self, t: f64, t_next: f64) -> Vector3<f64> {
         match *self {
             Self::Step { start, end, value } if t >= start && t < end => value,
-            Self::Impulse { at, impulse } if at >= t && at < t + dt => impulse / dt,
+            Self::Impulse { at, impulse } if at >= t && at < t_next => impulse / (t_next - t),
             Self::Sine {
                 start,
                 end,
@@ -138,7 +139,7 @@ pub struct ActuatorFaults {
     pub motors: Vec<MotorFault>,
     /// What each moment channel delivers as a fraction of its command (1: nominal).
     pub moment_gain: Vector3<f64>,
-    /// Added delay between the command and the actuators \\[plant steps\\].
+    /// Added delay between the command and the actuators \[plant steps\].
     pub delay_steps: usize,
 }
 
@@ -230,6 +231,7 @@ impl Disturbances {
             && self.torque_body.is_empty()
             && self.actuator.motors.is_empty()
             && self.actuator.moment_gain == Vector3::repeat(1.0)
+            && self.mismatch.motor_constant == 1.0
     }
 }
 
@@ -243,7 +245,6 @@ pub struct DisturbanceRun {
     outlier_rng: SimRng,
     quiet: bool,
     bias_applied: usize,
-    dt: f64,
 }
 
 fn stream(seed: u64, stream: u64) -> SimRng {
@@ -268,11 +269,16 @@ impl DisturbanceRun {
             turbulence_rng,
             outlier_rng: stream(seed, OUTLIER_STREAM),
             bias_applied: 0,
-            dt,
         }
     }
 
-    /// The added actuator delay \\[plant steps\\].
+    /// Whether nothing acts on the plant's dynamics ([`Disturbances::is_quiet`]): the
+    /// engine then steps the plant without the exogenous input.
+    pub fn is_quiet(&self) -> bool {
+        self.quiet
+    }
+
+    /// The added actuator delay \[plant steps\].
     pub fn actuator_delay_steps(&self) -> usize {
         self.spec.actuator.delay_steps
     }
@@ -292,13 +298,12 @@ impl DisturbanceRun {
         v
     }
 
-    /// What acts on the plant over the step `[t, t + dt)`; advances the turbulence one step
-    /// (call once per plant step, in order).
-    pub fn exogenous(&mut self, t: f64) -> Exogenous {
+    /// What acts on the plant over the step `[t, t_next)` (the engine's times of steps `k`
+    /// and `k + 1`); advances the turbulence one step (call once per plant step, in order).
+    pub fn exogenous(&mut self, t: f64, t_next: f64) -> Exogenous {
         if self.quiet {
             return Exogenous::default();
         }
-        let dt = self.dt;
         let wind_ned = self.wind(t);
         if let Some(d) = self.turbulence.as_mut() {
             d.step(&mut self.turbulence_rng);
@@ -306,7 +311,7 @@ impl DisturbanceRun {
         let sum = |profiles: &[Profile]| {
             profiles
                 .iter()
-                .fold(Vector3::zeros(), |acc, p| acc + p.value(t, dt))
+                .fold(Vector3::zeros(), |acc, p| acc + p.value(t, t_next))
         };
         let mut motor_efficiency = [self.spec.mismatch.motor_constant; 4];
         for f in &self.spec.actuator.motors {
@@ -384,19 +389,20 @@ mod tests {
             end: 2.0,
             value: v,
         };
-        assert_eq!(step.value(0.999, 0.001), Vector3::zeros());
-        assert_eq!(step.value(1.0, 0.001), v);
-        assert_eq!(step.value(2.0, 0.001), Vector3::zeros());
-        let imp = Profile::Impulse {
-            at: 1.0,
-            impulse: v,
-        };
-        // the impulse, summed over the steps, is exactly `impulse`
+        assert_eq!(step.value(0.999, 1.0), Vector3::zeros());
+        assert_eq!(step.value(1.0, 1.001), v);
+        assert_eq!(step.value(2.0, 2.001), Vector3::zeros());
+        // the impulse, summed over the engine's steps (t = k / hz), is `impulse` once, also
+        // at times where k / hz + 1 / hz rounds past (k + 1) / hz
+        let time = |k: u64| k as f64 / 1000.0;
+        for at in [1.0, 4.01, 4.02, 0.009, 2.5005] {
+            let imp = Profile::Impulse { at, impulse: v };
+            let total: Vector3<f64> = (0..6000)
+                .map(|k| imp.value(time(k), time(k + 1)) * (time(k + 1) - time(k)))
+                .fold(Vector3::zeros(), |a, b| a + b);
+            assert!((total - v).norm() < 1e-12, "at {at}: {total}");
+        }
         let dt = 0.001;
-        let total: Vector3<f64> = (0..3000)
-            .map(|k| imp.value(k as f64 * dt, dt) * dt)
-            .fold(Vector3::zeros(), |a, b| a + b);
-        assert!((total - v).norm() < 1e-12, "{total}");
         let sine = Profile::Sine {
             start: 1.0,
             end: f64::INFINITY,
@@ -404,7 +410,7 @@ mod tests {
             frequency_hz: 2.0,
             phase: 0.0,
         };
-        assert!((sine.value(1.125, dt) - v).norm() < 1e-12);
+        assert!((sine.value(1.125, 1.125 + dt) - v).norm() < 1e-12);
     }
 
     #[test]
@@ -424,7 +430,7 @@ mod tests {
     #[test]
     fn a_quiet_run_gives_the_nominal_exogenous_input() {
         let mut run = DisturbanceRun::new(&Disturbances::default(), 0.001, 7);
-        assert_eq!(run.exogenous(0.5), Exogenous::default());
+        assert_eq!(run.exogenous(0.5, 0.501), Exogenous::default());
         assert_eq!(run.bias_step(10.0), None);
         assert!(!run.dropout(1.0));
     }
@@ -450,8 +456,11 @@ mod tests {
             ..Default::default()
         };
         let mut run = DisturbanceRun::new(&spec, 0.001, 1);
-        assert_eq!(run.exogenous(0.9).motor_efficiency, [1.0; 4]);
-        assert_eq!(run.exogenous(1.0).motor_efficiency, [1.0, 1.0, 0.6, 1.0]);
+        assert_eq!(run.exogenous(0.9, 0.901).motor_efficiency, [1.0; 4]);
+        assert_eq!(
+            run.exogenous(1.0, 1.001).motor_efficiency,
+            [1.0, 1.0, 0.6, 1.0]
+        );
         assert_eq!(run.bias_step(0.4), None);
         assert_eq!(run.bias_step(0.5), Some(Vector3::x()));
         assert_eq!(run.bias_step(0.6), None);

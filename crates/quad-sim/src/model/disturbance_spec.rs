@@ -345,6 +345,9 @@ pub struct DisturbanceContext {
     pub quadrotor: bool,
     /// The plant has dynamics a torque acts on (not the kinematic plant).
     pub has_dynamics: bool,
+    /// The plant has actuators with a motor constant (the ANT-X attitude plants and the
+    /// quadrotor; not the torque-driven rigid body).
+    pub has_motors: bool,
     /// The quadrotor has some drag for the wind to act through.
     pub has_drag: bool,
     /// The start's height above ground, `-z` \[m\].
@@ -742,27 +745,58 @@ fn sensor(s: &SensorFaultSpec) -> Result<SensorFaults, Problem> {
     Ok(out)
 }
 
+/// The range of every mismatch scale.
+pub const MISMATCH_SCALE_RANGE: (f64, f64) = (1e-3, 1e3);
+
 fn mismatch(m: &MismatchSpec, ctx: &DisturbanceContext) -> Result<Mismatch, Problem> {
     let f = |k: &str| format!("{D}.mismatch.{k}");
     if m.mass_scale.is_some() {
         only_quadrotor(ctx, "mismatch.mass_scale")?;
     }
-    if !ctx.has_dynamics && (m.inertia_scale.is_some() || m.motor_constant_scale.is_some()) {
+    for (key, given) in [
+        ("inertia_scale", m.inertia_scale.is_some()),
+        ("motor_constant_scale", m.motor_constant_scale.is_some()),
+    ] {
+        if given && !ctx.has_dynamics {
+            return Err(problem(
+                f(key),
+                "the kinematic plant has no inertia or motors",
+            ));
+        }
+    }
+    if m.motor_constant_scale.is_some() && !ctx.has_motors {
         return Err(problem(
-            f("inertia_scale"),
-            "the kinematic plant has no inertia or motors",
+            f("motor_constant_scale"),
+            "the rigid body takes torques, it has no motors (scale its inertia instead)",
         ));
     }
+    let (lo, hi) = MISMATCH_SCALE_RANGE;
+    let in_range = |field: String, x: f64| -> Result<f64, Problem> {
+        if !(lo..=hi).contains(&x) {
+            return Err(problem(field, format!("must be in [{lo}, {hi}] (got {x})")));
+        }
+        Ok(x)
+    };
+    let inertia = scale(
+        &f("inertia_scale"),
+        m.inertia_scale.map_or(Vector3::repeat(1.0), |s| s.vector()),
+        false,
+    )?;
+    for i in 0..3 {
+        in_range(format!("{}[{i}]", f("inertia_scale")), inertia[i])?;
+    }
     Ok(Mismatch {
-        mass: positive(&f("mass_scale"), m.mass_scale.unwrap_or(1.0))?,
-        inertia: scale(
-            &f("inertia_scale"),
-            m.inertia_scale.map_or(Vector3::repeat(1.0), |s| s.vector()),
-            false,
+        mass: in_range(
+            f("mass_scale"),
+            positive(&f("mass_scale"), m.mass_scale.unwrap_or(1.0))?,
         )?,
-        motor_constant: positive(
-            &f("motor_constant_scale"),
-            m.motor_constant_scale.unwrap_or(1.0),
+        inertia,
+        motor_constant: in_range(
+            f("motor_constant_scale"),
+            positive(
+                &f("motor_constant_scale"),
+                m.motor_constant_scale.unwrap_or(1.0),
+            )?,
         )?,
     })
 }
@@ -775,6 +809,7 @@ mod tests {
         DisturbanceContext {
             quadrotor: true,
             has_dynamics: true,
+            has_motors: true,
             has_drag: true,
             start_height_m: 1.5,
             dt: 0.001,

@@ -439,17 +439,31 @@ impl Plant {
     /// Advance `state` by `dt` \[s\] with `command` held and no disturbance. A command of the
     /// wrong kind (a caller bug the engine rules out at validation) acts as zero input.
     pub fn step(&self, state: &PlantState, command: &Command, dt: f64) -> PlantState {
-        self.step_with(state, command, dt, &Exogenous::default())
+        self.advance(state, command, dt, None)
     }
 
     /// Advance `state` by `dt` \[s\] with `command` and the disturbances `exo` held (the
-    /// kinematic plant has no dynamics for them to act on: it ignores them).
+    /// kinematic plant has no dynamics for them to act on: it ignores them). With
+    /// `Exogenous::default()` it gives [`Self::step`]'s state.
     pub fn step_with(
         &self,
         state: &PlantState,
         command: &Command,
         dt: f64,
         exo: &Exogenous,
+    ) -> PlantState {
+        self.advance(state, command, dt, Some(exo))
+    }
+
+    /// The one step of every plant; `exo: None` (no disturbance) compiles to the plain
+    /// step, without the disturbance terms.
+    #[inline(always)]
+    fn advance(
+        &self,
+        state: &PlantState,
+        command: &Command,
+        dt: f64,
+        exo: Option<&Exogenous>,
     ) -> PlantState {
         if let Self::Quadrotor(quad) = self {
             let thrust = match command {
@@ -463,13 +477,14 @@ impl Plant {
         } else {
             Vector3::zeros()
         };
-        let gain = exo.moment_gain;
-        let torque_d = exo.torque_body;
         match self {
             Self::Quadrotor(_) => *state,
             Self::Kinematic => PlantState::new(exp_map_step(&state.q, &u, dt), u),
             Self::RigidBody { inertia } => {
-                let torque = u.component_mul(&gain) + torque_d;
+                let torque = match exo {
+                    Some(e) => u.component_mul(&e.moment_gain) + e.torque_body,
+                    None => u,
+                };
                 let (q, omega, _) =
                     rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
                         let accel = inertia.angular_acceleration(w, &torque);
@@ -478,12 +493,21 @@ impl Plant {
                 PlantState::new(q, omega)
             }
             Self::AntxIdentified(axes) => {
-                let u = u.map(|x| x.clamp(-1.0, 1.0)).component_mul(&gain);
-                let extra = torque_d.component_div(&axes.torque_inertia);
-                let (q, omega, _) =
-                    rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
-                        (axes.angular_acceleration(w, &u) + extra, Vector3::zeros())
-                    });
+                let u = u.map(|x| x.clamp(-1.0, 1.0));
+                let (q, omega, _) = match exo {
+                    None => {
+                        rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
+                            (axes.angular_acceleration(w, &u), Vector3::zeros())
+                        })
+                    }
+                    Some(e) => {
+                        let u = u.component_mul(&e.moment_gain);
+                        let extra = e.torque_body.component_div(&axes.torque_inertia);
+                        rk4_attitude(&state.q, &state.omega, &Vector3::zeros(), dt, |_, w, _| {
+                            (axes.angular_acceleration(w, &u) + extra, Vector3::zeros())
+                        })
+                    }
+                };
                 PlantState::new(q, omega)
             }
             Self::AntxPhysical {
@@ -493,12 +517,22 @@ impl Plant {
             } => {
                 let u = u.map(|x| x.clamp(-1.0, 1.0));
                 let inv_tau = 1.0 / actuator_time_constant;
-                let scale = torque_max.component_mul(&gain);
-                let (q, omega, actuator) =
-                    rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
-                        let torque = a.component_mul(&scale) + torque_d;
+                let (scale, torque_d) = match exo {
+                    Some(e) => (torque_max.component_mul(&e.moment_gain), e.torque_body),
+                    None => (*torque_max, Vector3::zeros()),
+                };
+                let (q, omega, actuator) = match exo {
+                    None => rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
+                        let torque = a.component_mul(&scale);
                         (inertia.angular_acceleration(w, &torque), (u - a) * inv_tau)
-                    });
+                    }),
+                    Some(_) => {
+                        rk4_attitude(&state.q, &state.omega, &state.actuator, dt, |_, w, a| {
+                            let torque = a.component_mul(&scale) + torque_d;
+                            (inertia.angular_acceleration(w, &torque), (u - a) * inv_tau)
+                        })
+                    }
+                };
                 PlantState {
                     actuator,
                     ..PlantState::new(q, omega)
@@ -513,7 +547,7 @@ fn quad_step(
     s: &PlantState,
     thrust: &[f64; 4],
     dt: f64,
-    exo: &Exogenous,
+    exo: Option<&Exogenous>,
 ) -> PlantState {
     let start = QuadrotorState {
         position: s.position,
@@ -522,7 +556,10 @@ fn quad_step(
         omega: s.omega,
         rotor_speed: s.rotor_speed,
     };
-    let n = quad.step_with(&start, thrust, dt, exo);
+    let n = match exo {
+        Some(e) => quad.step_with(&start, thrust, dt, e),
+        None => quad.step(&start, thrust, dt),
+    };
     PlantState {
         q: n.q,
         omega: n.omega,

@@ -257,6 +257,7 @@ fn disturbance_context(plant: &Plant, initial: &PlantState, timing: &Timing) -> 
     DisturbanceContext {
         quadrotor,
         has_dynamics: !matches!(plant, Plant::Kinematic),
+        has_motors: !matches!(plant, Plant::Kinematic | Plant::RigidBody { .. }),
         has_drag,
         start_height_m: -initial.position.z,
         dt: timing.dt(),

@@ -512,7 +512,7 @@ impl<'a> Loop<'a> {
             self.control_tick(t, attitude_tick);
         }
         self.observe(t);
-        self.advance(t)
+        self.advance(t, timing.time(k + 1))
     }
 
     /// The position sensor and PX4's position loop (quadrotor).
@@ -621,7 +621,7 @@ impl<'a> Loop<'a> {
     }
 
     /// One plant step with the held command; a non-finite state ends the run.
-    fn advance(&mut self, t: f64) -> Result<(), ExitStatus> {
+    fn advance(&mut self, t: f64, t_next: f64) -> Result<(), ExitStatus> {
         let mut command = if self.position_loop.is_some() {
             Command::MotorThrusts(self.motor_cmd)
         } else {
@@ -630,13 +630,14 @@ impl<'a> Loop<'a> {
         if let Some(line) = self.actuator_delay.as_mut() {
             command = line.push(command);
         }
-        let exo = self.disturbance.exogenous(t);
-        let next = self.scenario.actual_plant.step_with(
-            &self.state,
-            &command,
-            self.scenario.timing.dt(),
-            &exo,
-        );
+        let dt = self.scenario.timing.dt();
+        let plant = &self.scenario.actual_plant;
+        let next = if self.disturbance.is_quiet() {
+            plant.step(&self.state, &command, dt)
+        } else {
+            let exo = self.disturbance.exogenous(t, t_next);
+            plant.step_with(&self.state, &command, dt, &exo)
+        };
         if !next.is_finite() {
             return Err(ExitStatus::NonFinite { t });
         }

@@ -211,7 +211,7 @@ pub struct CampaignFile {
     pub initial_rate: Option<InitialRateSpec>,
     /// How the attitude noise varies (default: the scenario's).
     pub noise: Option<NoiseSweepSpec>,
-    /// Sweeps of any scenario value by its dotted path (`"disturbances.actuator.delay_s" =
+    /// Sweeps of any numeric scenario value by its dotted path (`"disturbances.actuator.delay_s" =
     /// [0, 0.004]`, `"disturbances.wind.mean_ned_m_s[0]" = { from = 0, to = 6, count = 4 }`):
     /// each a number, a list or a range, like the other sweeps; nested tables work too.
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]

@@ -71,15 +71,20 @@ pub(super) fn toml_number(x: f64) -> toml::Value {
 }
 
 impl MarginFamily {
-    /// Grid point `k` (`K`: `to`), rounded to 12 significant digits (`0.003`, not
-    /// `0.0030000000000000001`).
+    /// Grid point `k` (`K`: `to`), rounded to three decimals below the resolution's
+    /// (`0.003`, not `0.0030000000000000001`; neighbours stay apart).
     pub fn level(&self, k: u64) -> f64 {
         if k >= self.points {
             return self.to;
         }
-        let sign = if self.to >= self.from { 1.0 } else { -1.0 };
-        let x = self.from + sign * self.resolution * k as f64;
-        format!("{x:.11e}").parse().unwrap_or(x)
+        let x = self.from + self.direction() * self.resolution * k as f64;
+        let decimals = (3.0 - self.resolution.log10().floor()).clamp(0.0, 17.0) as usize;
+        format!("{x:.decimals$}").parse().unwrap_or(x)
+    }
+
+    /// `+1` when larger levels are harsher (`to > from`), `-1` when smaller ones are.
+    pub fn direction(&self) -> f64 {
+        if self.to >= self.from { 1.0 } else { -1.0 }
     }
 
     /// The scenario changes of this family at `level`: its overrides, then the level.
@@ -160,7 +165,14 @@ impl MarginFamily {
             if let Some(g) = groups.first() {
                 let base = Scenario::from_file_model(g.template.clone())
                     .map_err(|e| problem("scenario", e))?;
-                for (key, level) in [("from", family.from), ("to", family.to)] {
+                // the ends, and the grid's first and last inner points (a resolution that is
+                // not whole plant steps of a delay, or not whole for an integer key)
+                let k = family.points;
+                let inner = [1, k.saturating_sub(1)].map(|i| ("resolution", family.level(i)));
+                for (key, level) in [("from", family.from), ("to", family.to)]
+                    .into_iter()
+                    .chain(inner.into_iter().filter(|_| k > 1))
+                {
                     base.with_overrides(family.changes(level), "margins")
                         .map_err(|e| match e {
                             ScenarioError::Invalid { field, reason, .. } => problem(
@@ -255,11 +267,16 @@ pub struct MarginSummary {
     pub setting: String,
     /// Seeds.
     pub seeds: u64,
+    /// The family's benign end.
+    pub from: f64,
+    /// Its harsh end.
+    pub to: f64,
     /// Median margin.
     pub median: f64,
-    /// 10th percentile (the margin 90 % of seeds reach).
+    /// 10th percentile of the margins (numpy's linear quantile; when larger levels are
+    /// harsher, 90 % of seeds reach at least it; when smaller ones are, [`Self::p90`] is).
     pub p10: f64,
-    /// 90th percentile.
+    /// 90th percentile of the margins.
     pub p90: f64,
     /// Smallest.
     pub min: f64,
@@ -457,6 +474,8 @@ impl Campaign {
                     group: g,
                     controller: group.controller.clone(),
                     setting: group.describe(&self.swept),
+                    from: fam.from,
+                    to: fam.to,
                     seeds: mine.len() as u64,
                     median: quantile(&mut v, 0.5),
                     p10: quantile(&mut v, 0.1),
@@ -477,10 +496,12 @@ impl Campaign {
 /// seeds fail at the start.
 pub fn margin_cell(s: &MarginSummary) -> String {
     let v = |x: f64| format!("{}", (x * 1e6).round() / 1e6);
+    // "at least as harsh as": >= when larger levels are harsher, <= when smaller ones are
+    let beyond = if s.to >= s.from { ">=" } else { "<=" };
     let above = if s.above == s.seeds && s.seeds > 0 {
-        ">= "
+        format!("{beyond} ")
     } else {
-        ""
+        String::new()
     };
     let below = if s.below > 0 {
         format!(" ({} <)", s.below)
@@ -488,7 +509,7 @@ pub fn margin_cell(s: &MarginSummary) -> String {
         String::new()
     };
     let partial = if s.above > 0 && s.above < s.seeds {
-        format!(" ({} >=)", s.above)
+        format!(" ({} {beyond})", s.above)
     } else {
         String::new()
     };

@@ -203,7 +203,8 @@ impl Sweeps {
 }
 
 /// `[sweep]`: every leaf a sweep of a scenario path (a number, a list, or a
-/// `{ from, to, count }` table), nested tables joined with dots; at most 8 paths.
+/// `{ from, to, count }` table: numbers only), nested tables joined with dots; at most 8
+/// paths, none named like a column of the results table (`seed`, `delta`, ...).
 fn parameter_sweeps(table: &toml::Table) -> Result<Vec<(String, Vec<f64>)>, Problem> {
     fn leaves(
         prefix: &str,
@@ -240,6 +241,27 @@ fn parameter_sweeps(table: &toml::Table) -> Result<Vec<(String, Vec<f64>)>, Prob
             "sweep",
             format!("at most 8 paths (got {})", out.len()),
         ));
+    }
+    // a path names a column of the runs table: not one the table already has
+    let taken: Vec<String> = super::columns::columns(&[])
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
+    for (path, _) in &out {
+        let field = format!("sweep.\"{path}\"");
+        if path == "seed" || path == "name" {
+            return Err(problem(
+                field,
+                "the campaign sets each run's seed and name (give seeds and first_seed)",
+            ));
+        }
+        if taken.contains(path) {
+            return Err(problem(
+                field,
+                "names a column of the results table already: sweep it with its own \
+                 section (noise, delta, initial_attitude, initial_rate)",
+            ));
+        }
     }
     Ok(out)
 }
