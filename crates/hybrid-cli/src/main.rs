@@ -11,6 +11,7 @@ mod campaign;
 mod campaign_plot;
 mod loops;
 mod margins;
+mod params;
 mod plot;
 mod table;
 
@@ -62,6 +63,9 @@ enum Command {
     /// disturbance or fault level), the harshest level it survives, per seed by bisection;
     /// prints the median and spread per controller and writes tables and plots.
     Margins(margins::MarginsArgs),
+    /// Print the attitude and rate-loop gains of the vehicle in a PX4 flight log (ULog) as a
+    /// `[[controllers]]` entry of a scenario file, ready to paste.
+    Params(params::ParamsArgs),
 }
 
 /// Which scenario, seed and controllers.
@@ -233,6 +237,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => plot_cmd(&args),
         Command::Campaign(args) => campaign::command(&args),
         Command::Margins(args) => margins::command(&args),
+        Command::Params(args) => params::command(&args),
         Command::Loops(args) => loops::command(&args),
     };
     match result {

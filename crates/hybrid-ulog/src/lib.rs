@@ -360,7 +360,11 @@ impl<'a> ReadState<'a> {
             }
             Message::ParameterMessage(p) => {
                 let (name, value, stage) = match p {
-                    ParameterMessage::Float(n, v, s) => (*n, f64::from(*v), s),
+                    // a float parameter as the decimal it prints as (0.15, not the f32's
+                    // 0.15000000596): what was set
+                    ParameterMessage::Float(n, v, s) => {
+                        (*n, v.to_string().parse().unwrap_or(f64::from(*v)), s)
+                    }
                     ParameterMessage::Int32(n, v, s) => (*n, f64::from(*v), s),
                 };
                 match stage {
@@ -439,4 +443,99 @@ fn info_text(type_str: &str, value: &[u8]) -> String {
         _ => None,
     }
     .unwrap_or_else(|| format!("<{type_str}, {} bytes>", value.len()))
+}
+
+/// Which attitude law a log's firmware ran (see `docs/design/px4-attitude-versions.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttitudeLaw {
+    /// The quaternion law with `MC_YAW_WEIGHT` (PX4 v1.8 on): hybrid-core's baseline.
+    Quaternion,
+    /// The older rotation-matrix law (yaw weight computed from the desired tilt, gains
+    /// scaled by `0.2 / MC_*_TC`): not hybrid-core's baseline.
+    LegacyDcm,
+}
+
+/// The attitude and rate-loop gains of a log's vehicle, as hybrid-attitude's cascade keys
+/// take them (SI units; `None`: not in the log).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AttitudeGains {
+    /// The law its firmware ran: `MC_YAW_WEIGHT` present means the quaternion law.
+    pub law: AttitudeLaw,
+    /// Attitude P per axis [1/s] (`MC_ROLL_P`, `MC_PITCH_P`, `MC_YAW_P`; the legacy law's
+    /// roll and pitch scaled by `0.2 / MC_*_TC` as it applies them).
+    pub kp: [Option<f64>; 3],
+    /// `MC_YAW_WEIGHT`.
+    pub yaw_weight: Option<f64>,
+    /// `MC_*RATE_MAX` [rad/s] (logged in deg/s).
+    pub rate_limit_rad_s: [Option<f64>; 3],
+    /// Rate PID P, I, D, FF per axis (`MC_*RATE_P/I/D/FF`, times `MC_*RATE_K` where logged:
+    /// PX4 applies `K` to P, I and D).
+    pub rate_p: [Option<f64>; 3],
+    /// Rate I.
+    pub rate_i: [Option<f64>; 3],
+    /// Rate D.
+    pub rate_d: [Option<f64>; 3],
+    /// Rate feed-forward.
+    pub rate_ff: [Option<f64>; 3],
+    /// Rate integrator limits (`MC_RR_INT_LIM`, `MC_PR_INT_LIM`, `MC_YR_INT_LIM`).
+    pub rate_integrator_limit: [Option<f64>; 3],
+    /// The parameters looked for and not found.
+    pub missing: Vec<String>,
+}
+
+impl Ulog {
+    /// The vehicle's attitude and rate-loop gains.
+    pub fn attitude_gains(&self) -> AttitudeGains {
+        let mut missing = Vec::new();
+        let mut get = |name: String| {
+            let v = self.parameter(&name);
+            if v.is_none() {
+                missing.push(name);
+            }
+            v
+        };
+        let axes = ["ROLL", "PITCH", "YAW"];
+        let short = ["RR", "PR", "YR"];
+        let law = if self.parameters.contains_key("MC_YAW_WEIGHT") {
+            AttitudeLaw::Quaternion
+        } else {
+            AttitudeLaw::LegacyDcm
+        };
+        let yaw_weight = match law {
+            AttitudeLaw::Quaternion => get("MC_YAW_WEIGHT".into()),
+            AttitudeLaw::LegacyDcm => None,
+        };
+        let mut kp = axes.map(|a| get(format!("MC_{a}_P")));
+        if law == AttitudeLaw::LegacyDcm {
+            for (i, a) in axes.iter().take(2).enumerate() {
+                if let (Some(p), Some(tc)) = (kp[i], self.parameter(&format!("MC_{a}_TC"))) {
+                    kp[i] = Some(p * 0.2 / tc);
+                }
+            }
+        }
+        let rate_limit_rad_s = axes.map(|a| get(format!("MC_{a}RATE_MAX")).map(f64::to_radians));
+        let k = axes.map(|a| self.parameter(&format!("MC_{a}RATE_K")).unwrap_or(1.0));
+        let mut pid = |what: &str| {
+            let mut out = [None; 3];
+            for (i, a) in axes.iter().enumerate() {
+                let scale = if what == "FF" { 1.0 } else { k[i] };
+                out[i] = get(format!("MC_{a}RATE_{what}")).map(|v| v * scale);
+            }
+            out
+        };
+        let (rate_p, rate_i, rate_d, rate_ff) = (pid("P"), pid("I"), pid("D"), pid("FF"));
+        let rate_integrator_limit = short.map(|s| get(format!("MC_{s}_INT_LIM")));
+        AttitudeGains {
+            law,
+            kp,
+            yaw_weight,
+            rate_limit_rad_s,
+            rate_p,
+            rate_i,
+            rate_d,
+            rate_ff,
+            rate_integrator_limit,
+            missing,
+        }
+    }
 }

@@ -75,7 +75,7 @@ fn every_shared_log_reads_with_its_attitude_topics_and_gains() {
 fn version_specific_topics_are_where_each_version_puts_them() {
     let small = read(&data("sample_log_small.ulg"), CONTROL).unwrap();
     assert!(small.topic("vehicle_angular_velocity", 0).is_some());
-    assert_eq!(small.parameter("MC_YAW_WEIGHT"), Some(f64::from(0.4_f32)));
+    assert_eq!(small.parameter("MC_YAW_WEIGHT"), Some(0.4));
     let events = read(&data("sample_px4_events.ulg"), CONTROL).unwrap();
     assert!(events.topic("vehicle_torque_setpoint", 0).is_some());
     assert!(events.topic("actuator_controls_0", 0).is_none());
@@ -166,4 +166,29 @@ fn bad_files_are_refused_naming_the_file() {
     }
     let _ = read(&write("damaged.ulg", &damaged), CONTROL);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_gains_follow_each_version_and_its_law() {
+    use hybrid_ulog::AttitudeLaw;
+    let small = read(&data("sample_log_small.ulg"), &[])
+        .unwrap()
+        .attitude_gains();
+    assert_eq!(small.law, AttitudeLaw::Quaternion);
+    assert_eq!(small.kp, [Some(6.5), Some(6.5), Some(2.8)]);
+    assert_eq!(small.yaw_weight, Some(0.4));
+    // MC_ROLLRATE_MAX 60 deg/s in this log
+    assert!((small.rate_limit_rad_s[0].unwrap() - 60f64.to_radians()).abs() < 1e-12);
+    assert!(small.missing.is_empty(), "{:?}", small.missing);
+    // v1.15: MC_ROLLRATE_K = 1.05 multiplies P, I and D, not FF
+    let events = read(&data("sample_px4_events.ulg"), &[]).unwrap();
+    let g = events.attitude_gains();
+    let k = events.parameter("MC_ROLLRATE_K").unwrap();
+    assert!((k - 1.05).abs() < 1e-12, "{k}");
+    assert!((g.rate_p[0].unwrap() - 0.15 * 1.05).abs() < 1e-12);
+    // the old firmware: the DCM law, no yaw weight parameter
+    let old = read(&data("sample.ulg"), &[]).unwrap().attitude_gains();
+    assert_eq!(old.law, AttitudeLaw::LegacyDcm);
+    assert_eq!(old.yaw_weight, None);
+    assert!(old.missing.contains(&"MC_RR_INT_LIM".to_string()));
 }
