@@ -10,6 +10,7 @@ mod controllers;
 mod convert;
 mod loops;
 mod sim;
+mod ulog;
 
 pyo3::create_exception!(
     hybrid_attitude,
@@ -32,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(sim::bundled_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(loops::loops, m)?)?;
+    m.add_function(wrap_pyfunction!(ulog::ulog_params, m)?)?;
     campaign::register(m)?;
     controllers::register(m)?;
     Ok(())

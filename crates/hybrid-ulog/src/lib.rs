@@ -21,6 +21,7 @@ use px4_ulog::stream_parser::{
     LittleEndianParser, LogStage, Message, ParameterMessage, SimpleCallbackResult,
 };
 use std::collections::BTreeMap;
+use std::fmt::Write;
 use std::path::Path;
 
 /// At most this many values (samples x fields, over all topics read) are kept: 400 MB of
@@ -537,5 +538,84 @@ impl Ulog {
             rate_integrator_limit,
             missing,
         }
+    }
+}
+
+/// A number as TOML (shortest form that reads back the same `f64`).
+fn num(x: f64) -> String {
+    let s = format!("{x}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+impl Ulog {
+    /// The vehicle's gains as a `[[controllers]]` entry of a hybrid-attitude scenario file
+    /// (the `baseline` cascade's keys, SI units), with comments: the PX4 version and
+    /// airframe, the attitude law its firmware ran, the parameters the log lacks (what
+    /// `hybrid params` prints).
+    pub fn controller_toml(&self) -> String {
+        let log = self;
+        let g = log.attitude_gains();
+        let mut out = String::new();
+        let version = log
+            .px4_version()
+            .map_or_else(|| "no ver_sw_release".to_string(), |v| v.to_string());
+        let sw = log.info.get("ver_sw").map_or("?", String::as_str);
+        let airframe = log
+            .parameter("SYS_AUTOSTART")
+            .map_or_else(|| "?".to_string(), |a| format!("{a}"));
+        let _ = writeln!(
+            out,
+            "# From {}: PX4 {version} (ver_sw {sw}), SYS_AUTOSTART {airframe}{}.",
+            log.file,
+            if log.complete { "" } else { ", log truncated" }
+        );
+        match g.law {
+            AttitudeLaw::Quaternion => {
+                let _ = writeln!(
+                    out,
+                    "# Its attitude law is the quaternion law with MC_YAW_WEIGHT, the baseline's."
+                );
+            }
+            AttitudeLaw::LegacyDcm => {
+                let _ = writeln!(
+                    out,
+                    "# Its firmware ran the older rotation-matrix attitude law (no MC_YAW_WEIGHT; yaw \
+                 weight from the desired tilt), not the baseline's: kp below is that law's gain \
+                 (roll/pitch MC_*_P x 0.2 / MC_*_TC), yaw_weight left to the default."
+                );
+            }
+        }
+        if !g.missing.is_empty() {
+            let _ = writeln!(
+                out,
+                "# Not in the log (the defaults stand): {}",
+                g.missing.join(", ")
+            );
+        }
+        let _ = writeln!(
+            out,
+            "[[controllers]]\nkind = \"baseline\"\nlabel = \"px4_log\""
+        );
+        let vector = |out: &mut String, key: &str, v: &[Option<f64>; 3]| {
+            if v.iter().all(Option::is_some) {
+                let items: Vec<String> = v.iter().map(|x| num(x.unwrap_or_default())).collect();
+                let _ = writeln!(out, "{key} = [{}]", items.join(", "));
+            }
+        };
+        vector(&mut out, "kp", &g.kp);
+        if let Some(w) = g.yaw_weight {
+            let _ = writeln!(out, "yaw_weight = {}", num(w));
+        }
+        vector(&mut out, "rate_limit_rad_s", &g.rate_limit_rad_s);
+        vector(&mut out, "rate_p", &g.rate_p);
+        vector(&mut out, "rate_i", &g.rate_i);
+        vector(&mut out, "rate_d", &g.rate_d);
+        vector(&mut out, "rate_ff", &g.rate_ff);
+        vector(&mut out, "rate_integrator_limit", &g.rate_integrator_limit);
+        out
     }
 }

@@ -57,6 +57,7 @@ from ._core import (
     run,
     run_batch,
     run_shard,
+    ulog_params,
 )
 from ._plots import plot_margins
 
@@ -86,6 +87,7 @@ __all__ = [
     "run_batch",
     "run_campaign",
     "run_shard",
+    "ulog_params",
 ]
 
 

@@ -36,6 +36,7 @@ __all__ = [
     "run",
     "run_batch",
     "run_shard",
+    "ulog_params",
 ]
 SIGNALS: list[str]
 """Names of the recorded signals, the keys of `RunResult.signals`."""
@@ -417,6 +418,13 @@ class MarginResult:
         """The table `hybrid margins` prints."""
     def margins(self, family: str, controller: str) -> npt.NDArray[np.float64]:
         """The margins of one family for one controller's group, in seed order."""
+
+def ulog_params(path: Union[str, os.PathLike[str]]) -> dict[str, Any]:
+    """The attitude and rate-loop gains of the vehicle in a PX4 flight log (ULog): file,
+    px4_version ("v1.11.2" or None), ver_sw, airframe (SYS_AUTOSTART), law ("quaternion":
+    the baseline's; "legacy_dcm": older firmware), controller (a [[controllers]] entry as a
+    dict, SI units), missing (parameters the log lacks), toml (what `hybrid params` prints).
+    ScenarioError when the file is not a readable ULog."""
 
 def run_shard(shard: Shard, *, threads: Optional[int] = None) -> CampaignResult:
     """Run one shard (default one thread per core, GIL released)."""
