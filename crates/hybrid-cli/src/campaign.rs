@@ -197,14 +197,21 @@ fn run_all(campaign: &Campaign, threads: usize, quiet: bool) -> Result<Vec<RunRo
         keep_going(&bar, started, quiet)
     });
     bar.finish_and_clear();
-    match rows {
-        _ if interrupted() => Err(Failure::Interrupted),
-        Ok(rows) => Ok(rows),
-        Err(CampaignError::Cancelled) => Err(Failure::Interrupted),
-        Err(e @ (CampaignError::Scenario { .. } | CampaignError::Sim { .. })) => {
-            Err(Failure::Input(format!("{}: {e}", campaign.name())))
+    if interrupted() {
+        return Err(Failure::Interrupted);
+    }
+    rows.map_err(|e| failure(campaign, e))
+}
+
+/// A campaign's error (or Ctrl-C) as the command's failure: a run's scenario or start is an
+/// input error, a cancelled campaign an interruption.
+pub fn failure(campaign: &Campaign, e: CampaignError) -> Failure {
+    match e {
+        CampaignError::Cancelled => Failure::Interrupted,
+        e @ (CampaignError::Scenario { .. } | CampaignError::Sim { .. }) => {
+            Failure::Input(format!("{}: {e}", campaign.name()))
         }
-        Err(e) => Err(Failure::Run(format!("{}: {e}", campaign.name()))),
+        e => Failure::Run(format!("{}: {e}", campaign.name())),
     }
 }
 

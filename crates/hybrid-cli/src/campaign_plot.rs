@@ -203,19 +203,9 @@ impl Keyed {
     }
 }
 
-/// `controller` or `controller, setting` from a group's description under `axes`.
-fn label(controller: &str, describe: String) -> String {
-    if describe.is_empty() {
-        controller.to_string()
-    } else {
-        format!("{controller}, {describe}")
-    }
-}
-
 /// The label of group `g`: its controller and its setting along `axes`.
 fn group_label(campaign: &Campaign, g: usize, axes: &SweptParameters) -> String {
-    let group = &campaign.groups[g];
-    label(&group.controller, group.describe(axes))
+    campaign.groups[g].label(axes)
 }
 
 /// The groups the CDF and the error bins draw: `(group, colour, line)`: every group when

@@ -25,9 +25,7 @@ use clap::Args;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use quad_sim::Campaign;
-use quad_sim::experiment::campaign::{
-    CampaignError, MarginResult, margin_columns, margin_table, quantile,
-};
+use quad_sim::experiment::campaign::{MarginResult, margin_columns, margin_table, quantile};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -156,15 +154,10 @@ fn search_all(
         keep_going(&bar, started, quiet)
     });
     bar.finish_and_clear();
-    match result {
-        _ if interrupted() => Err(Failure::Interrupted),
-        Ok(r) => Ok(r),
-        Err(CampaignError::Cancelled) => Err(Failure::Interrupted),
-        Err(e @ (CampaignError::Scenario { .. } | CampaignError::Sim { .. })) => {
-            Err(Failure::Input(format!("{}: {e}", campaign.name())))
-        }
-        Err(e) => Err(Failure::Run(format!("{}: {e}", campaign.name()))),
+    if interrupted() {
+        return Err(Failure::Interrupted);
     }
+    result.map_err(|e| crate::campaign::failure(campaign, e))
 }
 
 /// `margins.csv`, `margin_summary.csv`, `campaign.toml`.
@@ -241,14 +234,7 @@ impl Figures<'_> {
         self.campaign
             .groups
             .iter()
-            .map(|group| {
-                let d = group.describe(&self.campaign.swept);
-                if d.is_empty() {
-                    group.controller.clone()
-                } else {
-                    format!("{}, {d}", group.controller)
-                }
-            })
+            .map(|group| group.label(&self.campaign.swept))
             .collect()
     }
 

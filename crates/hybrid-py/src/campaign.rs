@@ -693,7 +693,7 @@ impl MarginResult {
     }
 
     /// One dict per family and group: `family`, `parameter`, `unit`, `group`,
-    /// `controller`, `setting`, `seeds`, `median`, `p10`, `p90`, `min`, `max`, `below`,
+    /// `controller`, `setting`, `from`, `to`, `seeds`, `median`, `p10`, `p90`, `min`, `max`, `below`,
     /// `above`, `runs` (the CLI's `margin_summary.csv`).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
@@ -706,6 +706,8 @@ impl MarginResult {
             d.set_item("group", s.group)?;
             d.set_item("controller", &s.controller)?;
             d.set_item("setting", &s.setting)?;
+            d.set_item("from", s.from)?;
+            d.set_item("to", s.to)?;
             d.set_item("seeds", s.seeds)?;
             d.set_item("median", s.median)?;
             d.set_item("p10", s.p10)?;

@@ -412,7 +412,7 @@ class MarginResult:
     @property
     def summary(self) -> list[dict[str, Any]]:
         """One dict per family and group: family, parameter, unit, group, controller,
-        setting, seeds, median, p10, p90, min, max, below, above, runs."""
+        setting, from, to, seeds, median, p10, p90, min, max, below, above, runs."""
     @property
     def table(self) -> str:
         """The table `hybrid margins` prints."""

@@ -17,10 +17,10 @@
 //! as before, bit for bit (the sensor noise keeps stream 0).
 
 use crate::model::plant::Exogenous;
-use crate::model::sensors::SimRng;
+use crate::model::sensors::{SimRng, seeded_stream};
 use crate::model::turbulence::{Dryden, DrydenParams};
 use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
 
@@ -247,16 +247,10 @@ pub struct DisturbanceRun {
     bias_applied: usize,
 }
 
-fn stream(seed: u64, stream: u64) -> SimRng {
-    let mut rng = SimRng::seed_from_u64(seed);
-    rng.set_stream(stream);
-    rng
-}
-
 impl DisturbanceRun {
     /// The run of `spec` with plant step `dt` \[s\] and the run's `seed`.
     pub fn new(spec: &Disturbances, dt: f64, seed: u64) -> Self {
-        let mut turbulence_rng = stream(seed, TURBULENCE_STREAM);
+        let mut turbulence_rng = seeded_stream(seed, TURBULENCE_STREAM);
         let turbulence = spec
             .wind
             .as_ref()
@@ -267,7 +261,7 @@ impl DisturbanceRun {
             spec: spec.clone(),
             turbulence,
             turbulence_rng,
-            outlier_rng: stream(seed, OUTLIER_STREAM),
+            outlier_rng: seeded_stream(seed, OUTLIER_STREAM),
             bias_applied: 0,
         }
     }

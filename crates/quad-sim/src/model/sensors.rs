@@ -30,6 +30,14 @@ pub fn seeded_rng(seed: u64) -> SimRng {
     rand::SeedableRng::seed_from_u64(seed)
 }
 
+/// ChaCha8 stream `stream` of `seed` (stream 0 is [`seeded_rng`]'s): independent draws for
+/// one purpose, the same whatever else draws.
+pub fn seeded_stream(seed: u64, stream: u64) -> SimRng {
+    let mut rng = seeded_rng(seed);
+    rng.set_stream(stream);
+    rng
+}
+
 /// Attitude measurement noise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AttitudeNoise {

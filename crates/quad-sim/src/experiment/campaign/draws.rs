@@ -6,7 +6,7 @@ use super::{ATTITUDE_STREAM, Campaign, RATE_STREAM};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::engine::initial_attitude_setpoint;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::StandardNormal;
 
 /// How the initial attitude is drawn.
@@ -87,9 +87,7 @@ impl Campaign {
 
 /// The ChaCha8 stream `stream` of `seed`.
 fn stream(seed: u64, stream: u64) -> rand_chacha::ChaCha8Rng {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(stream);
-    rng
+    crate::model::sensors::seeded_stream(seed, stream)
 }
 
 /// A quaternion uniform on S^3: four normalized Gaussians (both signs of `eta`).

@@ -149,6 +149,17 @@ impl Group {
         })
     }
 
+    /// `controller` or `controller, swept values` (what tables, legends and plots call the
+    /// group).
+    pub fn label(&self, axes: &SweptParameters) -> String {
+        let d = self.describe(axes);
+        if d.is_empty() {
+            self.controller.clone()
+        } else {
+            format!("{}, {d}", self.controller)
+        }
+    }
+
     /// The swept values of this group, e.g. `sigma 0.05, delta 0.3` (`axes` says which are
     /// swept; empty when nothing is).
     pub fn describe(&self, axes: &SweptParameters) -> String {

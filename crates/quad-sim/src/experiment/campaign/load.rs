@@ -17,8 +17,15 @@ pub(super) fn invalid(file: &str) -> impl Fn(Problem) -> ScenarioError + '_ {
     }
 }
 
-/// Flatten a table of overrides into `(dotted path, value)` leaves.
-fn leaves(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+/// Flatten a table of overrides into `(dotted path, value)` leaves; with `whole_tagged`, a
+/// table with a `kind` (a tagged entry, whose keys depend on its kind) is one leaf that
+/// replaces the table there whole.
+pub(super) fn leaves(
+    prefix: &str,
+    table: &toml::Table,
+    whole_tagged: bool,
+    out: &mut Vec<(String, toml::Value)>,
+) {
     for (k, v) in table {
         let path = if prefix.is_empty() {
             k.clone()
@@ -26,7 +33,9 @@ fn leaves(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)
             format!("{prefix}.{k}")
         };
         match v {
-            toml::Value::Table(t) => leaves(&path, t, out),
+            toml::Value::Table(t) if !(whole_tagged && t.contains_key("kind")) => {
+                leaves(&path, t, whole_tagged, out)
+            }
             other => out.push((path, other.clone())),
         }
     }
@@ -146,7 +155,7 @@ fn apply_overrides(
     file: &str,
 ) -> Result<Scenario, ScenarioError> {
     let mut pairs = Vec::new();
-    leaves("", overrides, &mut pairs);
+    leaves("", overrides, false, &mut pairs);
     if pairs.is_empty() {
         return Ok(scenario);
     }

@@ -151,7 +151,7 @@ impl MarginFamily {
                 ));
             }
             let mut overrides = Vec::new();
-            flatten("", &spec.overrides, &mut overrides);
+            super::load::leaves("", &spec.overrides, true, &mut overrides);
             let family = Self {
                 name: spec.name.clone(),
                 parameter: spec.parameter.clone(),
@@ -189,22 +189,6 @@ impl MarginFamily {
             out.push(family);
         }
         Ok(out)
-    }
-}
-
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
-    for (k, v) in table {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match v {
-            // a tagged entry (`noise.attitude = { kind = .. }`) replaces the one there whole:
-            // its keys depend on its kind
-            toml::Value::Table(t) if !t.contains_key("kind") => flatten(&path, t, out),
-            other => out.push((path, other.clone())),
-        }
     }
 }
 
@@ -528,14 +512,7 @@ pub fn margin_table(campaign: &Campaign, summaries: &[MarginSummary]) -> String 
     let groups: Vec<String> = campaign
         .groups
         .iter()
-        .map(|g| {
-            let d = g.describe(&campaign.swept);
-            if d.is_empty() {
-                g.controller.clone()
-            } else {
-                format!("{}, {d}", g.controller)
-            }
-        })
+        .map(|g| g.label(&campaign.swept))
         .collect();
     let mut rows: Vec<Vec<String>> = vec![
         ["family", "parameter", "range"]
