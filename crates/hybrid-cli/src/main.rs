@@ -13,6 +13,7 @@ mod loops;
 mod margins;
 mod params;
 mod plot;
+mod replay;
 mod table;
 
 use clap::{Args, Parser, Subcommand};
@@ -66,6 +67,10 @@ enum Command {
     /// Print the attitude and rate-loop gains of the vehicle in a PX4 flight log (ULog) as a
     /// `[[controllers]]` entry of a scenario file, ready to paste.
     Params(params::ParamsArgs),
+    /// Replay a PX4 flight log's attitude loop (open loop) through the law its firmware ran
+    /// and compare with the rate setpoints PX4 logged; then through the hybrid law. Prints
+    /// the agreement table, writes an MCAP overlay for Foxglove, draws it (`--plot`).
+    Replay(replay::ReplayArgs),
 }
 
 /// Which scenario, seed and controllers.
@@ -238,6 +243,7 @@ fn main() -> ExitCode {
         Command::Campaign(args) => campaign::command(&args),
         Command::Margins(args) => margins::command(&args),
         Command::Params(args) => params::command(&args),
+        Command::Replay(args) => replay::command(&args),
         Command::Loops(args) => loops::command(&args),
     };
     match result {

@@ -65,6 +65,7 @@ mod log;
 pub mod messages;
 pub mod proto;
 mod records;
+pub mod replay;
 mod topics;
 
 use log::{Schemas, Setup};

@@ -16,6 +16,9 @@
 //! ULog gives a parameter change no time of its own: [`ParameterChange::after_us`] is the
 //! last data timestamp before it.
 
+pub mod legacy;
+pub mod replay;
+
 use px4_ulog::stream_parser::model::{Completeness, FlattenedField, FlattenedFieldType};
 use px4_ulog::stream_parser::{
     LittleEndianParser, LogStage, Message, ParameterMessage, SimpleCallbackResult,

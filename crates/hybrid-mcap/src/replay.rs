@@ -1,0 +1,242 @@
+//! The MCAP log of a PX4 flight-log replay (`hybrid replay`): the logged signals and the
+//! replayed ones under PX4's topic names and field names, so Foxglove's Plot panel
+//! overlays `vehicle_rates_setpoint.roll` and `replay/vehicle_rates_setpoint.roll` with no
+//! setup. JSON channels with JSON Schemas (a replay log is small: one message per logged
+//! sample and topic).
+//!
+//! | topic | fields | when |
+//! |---|---|---|
+//! | `vehicle_attitude` | `timestamp` \[us\], `q` (`w, x, y, z`, body -> NED) | each logged attitude the replay used, at its own time |
+//! | `vehicle_attitude_setpoint` | `timestamp`, `q_d`, `yaw_sp_move_rate` \[rad/s\] | each setpoint used, at its own time (after any reset rotation) |
+//! | `vehicle_rates_setpoint` | `timestamp`, `roll`, `pitch`, `yaw` \[rad/s\] | PX4's, each replayed sample |
+//! | `replay/vehicle_rates_setpoint` | same | the firmware's law replayed |
+//! | `replay/baseline/vehicle_rates_setpoint` | same | hybrid-core's baseline (legacy logs only: otherwise it is the line above) |
+//! | `replay/hybrid/vehicle_rates_setpoint` | same | the hybrid law |
+//! | `replay/error` | `timestamp`, `roll`, `pitch`, `yaw` | replayed - logged \[rad/s\] |
+//! | `replay/hybrid/logic` | `timestamp`, `h`, `baseline_sign`, `jumped`, `eta_e`, `error_deg` | each replayed sample |
+//!
+//! Log time is PX4's timestamp in nanoseconds. Metadata `replay` (file, version,
+//! semantics, delta); attachment `replay.json` (the summary `hybrid replay --json` prints).
+//! Written atomically like every log of this crate.
+
+use crate::{LogError, LogStats};
+use hybrid_ulog::replay::{Replay, ReplaySample};
+use mcap::records::MessageHeader;
+use mcap::{WriteOptions, Writer};
+use schemars::JsonSchema;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+use std::path::Path;
+
+/// `vehicle_attitude`.
+#[derive(Serialize, JsonSchema)]
+struct VehicleAttitude {
+    /// \[us\]
+    timestamp: u64,
+    /// `w, x, y, z`, body -> NED.
+    q: [f64; 4],
+}
+
+/// `vehicle_attitude_setpoint`.
+#[derive(Serialize, JsonSchema)]
+struct VehicleAttitudeSetpoint {
+    /// \[us\]
+    timestamp: u64,
+    /// `w, x, y, z`, body -> NED.
+    q_d: [f64; 4],
+    /// \[rad/s\]
+    yaw_sp_move_rate: f64,
+}
+
+/// `vehicle_rates_setpoint` (body rates \[rad/s\]).
+#[derive(Serialize, JsonSchema)]
+struct VehicleRatesSetpoint {
+    /// \[us\]
+    timestamp: u64,
+    roll: f64,
+    pitch: f64,
+    yaw: f64,
+}
+
+/// The hybrid's logic against the baseline's sign.
+#[derive(Serialize, JsonSchema)]
+struct ReplayLogic {
+    /// \[us\]
+    timestamp: u64,
+    /// The hybrid's `h` (+1 or -1).
+    h: i8,
+    /// The baseline's sign.
+    baseline_sign: i8,
+    /// Whether `h` jumped at this sample.
+    jumped: bool,
+    /// Scalar part of the error quaternion.
+    eta_e: f64,
+    /// Attitude error angle `2 acos|eta_e|` \[deg\].
+    error_deg: f64,
+}
+
+fn schema<T: JsonSchema, W: Write + Seek>(w: &mut Writer<W>, name: &str) -> Result<u16, LogError> {
+    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
+    if let Some(obj) = schema.as_object_mut() {
+        obj.insert("title".into(), name.into());
+    }
+    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
+}
+
+fn rates(t: u64, v: [f64; 3]) -> VehicleRatesSetpoint {
+    VehicleRatesSetpoint {
+        timestamp: t,
+        roll: v[0],
+        pitch: v[1],
+        yaw: v[2],
+    }
+}
+
+/// JSON of a message, with non-finite numbers (a law that failed) as `null`.
+fn json<T: Serialize>(m: &T) -> Result<Vec<u8>, LogError> {
+    Ok(serde_json::to_vec(m)?)
+}
+
+/// Write the replay's log to `path`, atomically (a temporary file beside it, renamed once
+/// complete).
+pub fn write_replay_file(path: &Path, replay: &Replay) -> Result<LogStats, LogError> {
+    let (stats, ()) = crate::with_temp_file(path, |file| {
+        let (file, stats) = write_replay(file, replay)?;
+        Ok((file, stats, ()))
+    })?;
+    Ok(stats)
+}
+
+/// Write the replay's log to any seekable writer and hand it back.
+pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogStats), LogError> {
+    let mut w = WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .library(format!("hybrid-attitude {}", env!("CARGO_PKG_VERSION")))
+        .create(out)?;
+    let legacy = replay.semantics == hybrid_ulog::replay::Semantics::LegacyDcm;
+    let attitude_schema = schema::<VehicleAttitude, _>(&mut w, "px4.vehicle_attitude")?;
+    let setpoint_schema =
+        schema::<VehicleAttitudeSetpoint, _>(&mut w, "px4.vehicle_attitude_setpoint")?;
+    let rates_schema = schema::<VehicleRatesSetpoint, _>(&mut w, "px4.vehicle_rates_setpoint")?;
+    let logic_schema = schema::<ReplayLogic, _>(&mut w, "hybrid_attitude.ReplayLogic")?;
+    let none = BTreeMap::new();
+    let channel =
+        |w: &mut Writer<W>, schema: u16, topic: &str| w.add_channel(schema, topic, "json", &none);
+    let ch_attitude = channel(&mut w, attitude_schema, "vehicle_attitude")?;
+    let ch_setpoint = channel(&mut w, setpoint_schema, "vehicle_attitude_setpoint")?;
+    let ch_logged = channel(&mut w, rates_schema, "vehicle_rates_setpoint")?;
+    let ch_replayed = channel(&mut w, rates_schema, "replay/vehicle_rates_setpoint")?;
+    let ch_baseline = if legacy {
+        Some(channel(
+            &mut w,
+            rates_schema,
+            "replay/baseline/vehicle_rates_setpoint",
+        )?)
+    } else {
+        None
+    };
+    let ch_hybrid = channel(&mut w, rates_schema, "replay/hybrid/vehicle_rates_setpoint")?;
+    let ch_error = channel(&mut w, rates_schema, "replay/error")?;
+    let ch_logic = channel(&mut w, logic_schema, "replay/hybrid/logic")?;
+
+    // Every message with its time, then written in time order (the inputs come before
+    // the rate setpoints they produced).
+    let mut messages: Vec<(u64, u16, Vec<u8>)> = Vec::with_capacity(replay.samples.len() * 8);
+    let (mut last_attitude, mut last_setpoint) = (None, None);
+    for s in &replay.samples {
+        let ReplaySample { t_us: t, .. } = *s;
+        let t_att = t.saturating_sub(s.attitude_age_us);
+        if last_attitude != Some(t_att) {
+            last_attitude = Some(t_att);
+            let m = VehicleAttitude {
+                timestamp: t_att,
+                q: s.q,
+            };
+            messages.push((t_att, ch_attitude, json(&m)?));
+        }
+        let t_sp = t.saturating_sub(s.setpoint_age_us);
+        if last_setpoint != Some((t_sp, s.q_d.map(f64::to_bits))) {
+            last_setpoint = Some((t_sp, s.q_d.map(f64::to_bits)));
+            let m = VehicleAttitudeSetpoint {
+                timestamp: t_sp,
+                q_d: s.q_d,
+                yaw_sp_move_rate: s.yaw_rate,
+            };
+            messages.push((t_sp, ch_setpoint, json(&m)?));
+        }
+        messages.push((t, ch_logged, json(&rates(t, s.logged))?));
+        messages.push((t, ch_replayed, json(&rates(t, s.replayed))?));
+        if let Some(ch) = ch_baseline {
+            messages.push((t, ch, json(&rates(t, s.baseline))?));
+        }
+        messages.push((t, ch_hybrid, json(&rates(t, s.hybrid))?));
+        let error: [f64; 3] = std::array::from_fn(|i| s.replayed[i] - s.logged[i]);
+        messages.push((t, ch_error, json(&rates(t, error))?));
+        let logic = ReplayLogic {
+            timestamp: t,
+            h: s.hybrid_h,
+            baseline_sign: s.baseline_sign,
+            jumped: s.hybrid_jumped,
+            eta_e: s.eta_e,
+            error_deg: (2.0 * s.eta_e.abs().min(1.0).acos()).to_degrees(),
+        };
+        messages.push((t, ch_logic, json(&logic)?));
+    }
+    messages.sort_by_key(|m| m.0);
+    let mut sequence: BTreeMap<u16, u32> = BTreeMap::new();
+    for (t, channel_id, data) in &messages {
+        let seq = sequence.entry(*channel_id).or_default();
+        *seq = seq.wrapping_add(1);
+        let ns = t.saturating_mul(1000);
+        w.write_to_known_channel(
+            &MessageHeader {
+                channel_id: *channel_id,
+                sequence: *seq,
+                log_time: ns,
+                publish_time: ns,
+            },
+            data,
+        )?;
+    }
+    let mut metadata = BTreeMap::new();
+    metadata.insert("file".to_string(), replay.file.clone());
+    metadata.insert(
+        "px4_version".to_string(),
+        replay.px4_version.clone().unwrap_or_default(),
+    );
+    metadata.insert(
+        "ver_sw".to_string(),
+        replay.ver_sw.clone().unwrap_or_default(),
+    );
+    metadata.insert("semantics".to_string(), replay.semantics.name().to_string());
+    metadata.insert("delta".to_string(), replay.hybrid.delta.to_string());
+    w.write_metadata(&mcap::records::Metadata {
+        name: "replay".into(),
+        metadata,
+    })?;
+    let summary = serde_json::to_vec_pretty(replay)?;
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "replay.json".into(),
+        media_type: "application/json".into(),
+        data: std::borrow::Cow::Owned(summary),
+    })?;
+    w.finish()?;
+    let channels = 7 + usize::from(legacy);
+    let mut out = w.into_inner();
+    let bytes = out.stream_position().map_err(|source| LogError::Io {
+        path: "<stream>".into(),
+        source,
+    })?;
+    Ok((
+        out,
+        LogStats {
+            messages: messages.len() as u64,
+            channels,
+            bytes,
+        },
+    ))
+}
