@@ -36,3 +36,5 @@ pub fn median(mut xs: Vec<f64>) -> f64 {
 pub fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
+
+pub mod synthetic_ulog;

@@ -226,6 +226,9 @@ pub(crate) fn interrupted() -> bool {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // A malformed ULog record makes the parser panic; the reader turns that into an error
+    // naming the file, so the panic's own message would only be noise.
+    hybrid_ulog::quiet_parser_panics();
     // The first Ctrl-C stops the runs and removes partial files; a second one exits at once.
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, Ordering::Relaxed) {

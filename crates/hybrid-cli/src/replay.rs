@@ -32,6 +32,10 @@ pub struct ReplayArgs {
     /// (up to v1.7).
     #[arg(long, value_name = "NAME", value_parser = parse_semantics)]
     semantics: Option<Semantics>,
+    /// Replay a truncated log (one that ends partway through a record, as after a power
+    /// loss) up to its last whole record instead of refusing it.
+    #[arg(long)]
+    allow_truncated: bool,
     /// Inputs at most this old count as fresh (the table's fresh columns), in ms.
     #[arg(long, value_name = "MS", default_value_t = 5.0)]
     fresh_ms: f64,
@@ -109,8 +113,15 @@ pub fn command(args: &ReplayArgs) -> Result<(), Failure> {
         delta: args.delta,
         semantics: args.semantics,
         fresh_age_s: args.fresh_ms * 1e-3,
+        allow_truncated: args.allow_truncated,
     };
-    let result = replay::replay(&log, &options).map_err(|e| Failure::Input(e.to_string()))?;
+    let result = replay::replay(&log, &options).map_err(|e| match e {
+        replay::ReplayError::Truncated { .. } => Failure::Input(
+            e.to_string()
+                .replace("allow truncated logs", "pass --allow-truncated"),
+        ),
+        e => Failure::Input(e.to_string()),
+    })?;
     let stem = stem(&args.log);
     let mcap = (!args.no_log).then(|| {
         args.output.clone().unwrap_or_else(|| {

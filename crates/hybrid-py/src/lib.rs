@@ -24,6 +24,7 @@ pyo3::create_exception!(
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    hybrid_ulog::quiet_parser_panics();
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("SIGNALS", sim::SIGNALS.to_vec())?;
     m.add_class::<sim::Scenario>()?;
@@ -34,6 +35,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::bundled_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(loops::loops, m)?)?;
     m.add_function(wrap_pyfunction!(ulog::ulog_params, m)?)?;
+    m.add_function(wrap_pyfunction!(ulog::replay, m)?)?;
+    m.add_class::<ulog::ReplayResult>()?;
     campaign::register(m)?;
     controllers::register(m)?;
     Ok(())

@@ -140,7 +140,11 @@ mod tests {
         let out = legacy_rate_setpoint(&q, &q_d, 0.0, &config()).expect("finite");
         let w = pitch.cos().powi(2);
         assert!((out.yaw_weight - w).abs() < 1e-12);
-        assert!((out.rate_sp_b.z - 4.0 * 0.2 * w).abs() < 1e-9, "{:?}", out.rate_sp_b);
+        assert!(
+            (out.rate_sp_b.z - 4.0 * 0.2 * w).abs() < 1e-9,
+            "{:?}",
+            out.rate_sp_b
+        );
         assert!(out.rate_sp_b.x.abs() < 1e-9 && out.rate_sp_b.y.abs() < 1e-9);
     }
 

@@ -18,6 +18,7 @@
 
 pub mod legacy;
 pub mod replay;
+pub mod writer;
 
 use px4_ulog::stream_parser::model::{Completeness, FlattenedField, FlattenedFieldType};
 use px4_ulog::stream_parser::{
@@ -182,6 +183,26 @@ impl Ulog {
     pub fn parameter(&self, name: &str) -> Option<f64> {
         self.parameters.get(name).copied()
     }
+}
+
+/// Keep the parser's own panics off stderr: [`read`] catches them and returns
+/// [`UlogError::Malformed`], but the default panic hook prints each one first. Installs
+/// (once) a hook that stays silent for panics raised inside the `px4-ulog` crate and hands
+/// every other panic to the hook before it. The `hybrid` command and the Python module call
+/// it at start.
+pub fn quiet_parser_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let in_parser = info
+                .location()
+                .is_some_and(|l| l.file().contains("px4-ulog"));
+            if !in_parser {
+                previous(info);
+            }
+        }));
+    });
 }
 
 /// Read `path`, keeping the topics named in `wanted` (every topic when empty).

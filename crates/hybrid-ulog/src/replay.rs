@@ -47,8 +47,7 @@ pub const REPLAY_TOPICS: &[&str] = &[
 pub const AGREEMENT_TOLERANCE_RAD_S: f64 = 1e-3;
 
 /// Which semantics of `mc_att_control` a log's firmware followed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Semantics {
     /// PX4 v1.12 on (v1.15 cited): the quaternion law with `MC_YAW_WEIGHT`, hybrid-core's
     /// baseline; the setpoint used as soon as it is published.
@@ -90,6 +89,13 @@ impl Semantics {
 
     fn is_legacy(self) -> bool {
         self == Self::LegacyDcm
+    }
+}
+
+impl serde::Serialize for Semantics {
+    /// As its [`Semantics::name`].
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
     }
 }
 
@@ -156,6 +162,9 @@ pub struct ReplayOptions {
     /// most this much older than its rate setpoint \[s\] (default 5 ms, a tick of a 200-250 Hz
     /// loop): then no unlogged input can have come between, and the replay should match.
     pub fresh_age_s: f64,
+    /// Replay a truncated log (one that ends partway through a record) up to its last
+    /// whole record; refused otherwise.
+    pub allow_truncated: bool,
 }
 
 impl Default for ReplayOptions {
@@ -165,6 +174,7 @@ impl Default for ReplayOptions {
             delta: 0.11,
             semantics: None,
             fresh_age_s: 0.005,
+            allow_truncated: false,
         }
     }
 }
@@ -209,6 +219,15 @@ pub enum ReplayError {
         file: String,
         /// Why.
         reason: String,
+    },
+    /// The log ends partway through a record.
+    #[error(
+        "replaying {file}: the log is truncated (it ends partway through a record); allow \
+         truncated logs to replay the part before it"
+    )]
+    Truncated {
+        /// The file.
+        file: String,
     },
     /// `delta` out of range.
     #[error("delta must be finite and >= 0, not {0}")]
@@ -302,6 +321,8 @@ pub struct Replay {
     pub ver_sw: Option<String>,
     /// `SYS_AUTOSTART`.
     pub airframe: Option<f64>,
+    /// False when the log was truncated (replayed up to its last whole record).
+    pub complete: bool,
     /// The semantics detected.
     pub detected: Detection,
     /// The semantics replayed with (the detected one unless asked otherwise).
@@ -340,6 +361,11 @@ pub fn replay(log: &Ulog, options: &ReplayOptions) -> Result<Replay, ReplayError
     }
     if !(options.fresh_age_s.is_finite() && options.fresh_age_s >= 0.0) {
         return Err(ReplayError::BadFreshAge(options.fresh_age_s));
+    }
+    if !log.complete && !options.allow_truncated {
+        return Err(ReplayError::Truncated {
+            file: log.file.clone(),
+        });
     }
     let detected = detect(log);
     let semantics = options.semantics.unwrap_or(detected.semantics);
@@ -403,6 +429,7 @@ pub fn replay(log: &Ulog, options: &ReplayOptions) -> Result<Replay, ReplayError
         px4_version: log.px4_version().map(|v| v.to_string()),
         ver_sw: log.info.get("ver_sw").cloned(),
         airframe: log.parameter("SYS_AUTOSTART"),
+        complete: log.complete,
         detected,
         semantics,
         rates_samples: rates.timestamp_us.len(),
@@ -598,7 +625,8 @@ impl Inputs {
         if !semantics.is_legacy() {
             // An estimator reset after the setpoint: PX4 turns the held setpoint with it.
             let counter = |i: usize| self.attitude.get("quat_reset_counter", i);
-            let before = self.attitude.last_before(t_setpoint, false);
+            // The attitude the setpoint met first (the first one when it came before any).
+            let before = self.attitude.last_before(t_setpoint, false).or(Some(0));
             if let (Some(now), Some(then)) = (counter(a), before.and_then(counter))
                 && now != then
                 && let Some(dq) = self.attitude.quaternion("delta_q_reset", a)
@@ -1061,8 +1089,13 @@ pub fn table(r: &Replay) -> String {
     let airframe = r.airframe.map_or_else(|| "?".into(), |a| format!("{a}"));
     let _ = writeln!(
         out,
-        "{}: PX4 {version} (ver_sw {sw}), SYS_AUTOSTART {airframe}",
-        r.file
+        "{}: PX4 {version} (ver_sw {sw}), SYS_AUTOSTART {airframe}{}",
+        r.file,
+        if r.complete {
+            ""
+        } else {
+            " (truncated: replayed up to its last whole record)"
+        }
     );
     let chosen = if r.semantics == r.detected.semantics {
         format!("detected: {}", r.detected.reason)
@@ -1189,4 +1222,91 @@ pub fn table(r: &Replay) -> String {
     }
     let _ = write!(out, "{t}");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log(release: Option<u32>, parameters: &[&str]) -> Ulog {
+        Ulog {
+            file: "x.ulg".into(),
+            complete: true,
+            info: release
+                .map(|r| ("ver_sw_release".to_string(), r.to_string()))
+                .into_iter()
+                .collect(),
+            multi_info: BTreeMap::new(),
+            parameters: parameters.iter().map(|p| (p.to_string(), 1.0)).collect(),
+            parameter_changes: Vec::new(),
+            topics: Vec::new(),
+            available: BTreeMap::new(),
+        }
+    }
+
+    #[test]
+    fn the_semantics_follow_the_version_then_the_parameters() {
+        let cases = [
+            (
+                Some(0x0106_0000),
+                Semantics::LegacyDcm,
+                "ver_sw_release is v1.6.0",
+            ),
+            (
+                Some(0x0107_04FF),
+                Semantics::LegacyDcm,
+                "ver_sw_release is v1.7.4",
+            ),
+            (
+                Some(0x0108_00FF),
+                Semantics::QuaternionV1_11,
+                "ver_sw_release is v1.8.0",
+            ),
+            (
+                Some(0x010B_0200),
+                Semantics::QuaternionV1_11,
+                "ver_sw_release is v1.11.2",
+            ),
+            (
+                Some(0x010C_00FF),
+                Semantics::Quaternion,
+                "ver_sw_release is v1.12.0",
+            ),
+            (
+                Some(0x010F_0000),
+                Semantics::Quaternion,
+                "ver_sw_release is v1.15.0",
+            ),
+        ];
+        for (release, semantics, reason) in cases {
+            // The version wins over the parameters.
+            let d = detect(&log(release, &["MC_YAW_WEIGHT"]));
+            assert_eq!((d.semantics, d.reason.as_str()), (semantics, reason));
+        }
+        let d = detect(&log(None, &["MC_ROLL_TC"]));
+        assert_eq!(d.semantics, Semantics::LegacyDcm);
+        assert_eq!(d.reason, "no ver_sw_release; no MC_YAW_WEIGHT");
+        let d = detect(&log(None, &["MC_YAW_WEIGHT"]));
+        assert_eq!(d.semantics, Semantics::Quaternion);
+        // A release that is not 1.x (a fork's numbering) falls back to the parameters.
+        let d = detect(&log(Some(0x0200_0000), &[]));
+        assert_eq!(d.semantics, Semantics::LegacyDcm);
+        assert!(
+            d.reason
+                .starts_with("ver_sw_release v2.0.0 is not a 1.x release")
+        );
+        for s in Semantics::ALL {
+            assert_eq!(Semantics::from_name(s.name()), Some(s));
+        }
+    }
+
+    #[test]
+    fn percentiles_interpolate_like_numpy() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(percentile(&v, 0.5), 2.5);
+        assert!((percentile(&v, 0.95) - 3.85).abs() < 1e-12);
+        assert_eq!(percentile(&v, 0.0), 1.0);
+        assert_eq!(percentile(&v, 1.0), 4.0);
+        assert!(percentile(&[], 0.5).is_nan());
+    }
 }

@@ -20,6 +20,7 @@ __all__ = [
     "HybridTorque",
     "MarginResult",
     "ReferenceFilter",
+    "ReplayResult",
     "RunResult",
     "Runs",
     "SIGNALS",
@@ -33,6 +34,7 @@ __all__ = [
     "bundled_scenarios",
     "loops",
     "merge",
+    "replay",
     "run",
     "run_batch",
     "run_shard",
@@ -425,6 +427,74 @@ def ulog_params(path: Union[str, os.PathLike[str]]) -> dict[str, Any]:
     the baseline's; "legacy_dcm": older firmware), controller (a [[controllers]] entry as a
     dict, SI units), missing (parameters the log lacks), toml (what `hybrid params` prints).
     ScenarioError when the file is not a readable ULog."""
+
+@final
+class ReplayResult:
+    """A PX4 flight log replayed (`replay(path)`): one row per replayed sample (a logged
+    rate setpoint); rates in rad/s, quaternions [w, x, y, z] body -> NED."""
+
+    @property
+    def file(self) -> str: ...
+    @property
+    def semantics(self) -> str:
+        """"quaternion", "quaternion-v1.11" or "legacy-dcm"."""
+    @property
+    def table(self) -> str:
+        """The table `hybrid replay` prints."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The summary `hybrid replay --json` prints (without `log`)."""
+    @property
+    def t_s(self) -> npt.NDArray[np.float64]:
+        """Log time [s] (PX4's clock)."""
+    @property
+    def logged(self) -> npt.NDArray[np.float64]:
+        """PX4's rate setpoint, (n, 3)."""
+    @property
+    def replayed(self) -> npt.NDArray[np.float64]:
+        """The firmware's law replayed, (n, 3)."""
+    @property
+    def baseline(self) -> npt.NDArray[np.float64]:
+        """hybrid-core's baseline, (n, 3)."""
+    @property
+    def hybrid(self) -> npt.NDArray[np.float64]:
+        """The hybrid law, (n, 3)."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """The attitude used, (n, 4)."""
+    @property
+    def q_d(self) -> npt.NDArray[np.float64]:
+        """The setpoint used, (n, 4)."""
+    @property
+    def yaw_rate(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def h(self) -> npt.NDArray[np.float64]:
+        """The hybrid's h (+1 or -1)."""
+    @property
+    def baseline_sign(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def jumped(self) -> npt.NDArray[np.float64]:
+        """1.0 where h jumped."""
+    @property
+    def eta_e(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def attitude_age_s(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def setpoint_age_s(self) -> npt.NDArray[np.float64]: ...
+    def write_mcap(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Write the MCAP overlay `hybrid replay` writes."""
+    def __len__(self) -> int: ...
+
+def replay(
+    path: Union[str, os.PathLike[str]],
+    *,
+    delta: float = 0.11,
+    semantics: Optional[str] = None,
+    fresh_ms: float = 5.0,
+    allow_truncated: bool = False,
+) -> ReplayResult:
+    """Replay a PX4 flight log's attitude loop (what `hybrid replay` does). ScenarioError for
+    an unreadable log, missing topics or parameters, or a bad argument."""
 
 def run_shard(shard: Shard, *, threads: Optional[int] = None) -> CampaignResult:
     """Run one shard (default one thread per core, GIL released)."""
