@@ -11,7 +11,9 @@ use std::path::PathBuf;
 /// `file`, `px4_version` (`"v1.11.2"`, or None), `ver_sw`, `airframe` (SYS_AUTOSTART),
 /// `law` (`"quaternion"`: the baseline's; `"legacy_dcm"`: an older firmware's),
 /// `controller` (a `[[controllers]]` entry as a dict: `kind = "baseline"`, `label`, and the
-/// gains the log has, SI units, ready for a scenario dict's `controllers` list), `missing`
+/// gains the log has, SI units, ready for a scenario dict's `controllers` list), `rates`
+/// (the loops' rates the log gives, for a scenario's `rates` table: `rate_loop_hz` from
+/// `IMU_GYRO_RATEMAX`, `attitude_loop_hz` from `IMU_INTEG_RATE`; empty for old firmware), `missing`
 /// (the parameters the log lacks) and `toml` (what `hybrid params` prints). A file that is
 /// not a readable ULog raises `ScenarioError` naming it.
 #[pyfunction]
@@ -53,6 +55,14 @@ pub fn ulog_params<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, P
         c.set_item("yaw_weight", w)?;
     }
     d.set_item("controller", c)?;
+    let rates = PyDict::new(py);
+    if let Some(hz) = g.rate_loop_hz {
+        rates.set_item("rate_loop_hz", hz)?;
+    }
+    if let Some(hz) = g.attitude_loop_hz {
+        rates.set_item("attitude_loop_hz", hz)?;
+    }
+    d.set_item("rates", rates)?;
     d.set_item("missing", g.missing.clone())?;
     d.set_item("toml", log.controller_toml())?;
     Ok(d)

@@ -504,7 +504,12 @@ pub struct AttitudeGains {
     pub rate_ff: [Option<f64>; 3],
     /// Rate integrator limits (`MC_RR_INT_LIM`, `MC_PR_INT_LIM`, `MC_YR_INT_LIM`).
     pub rate_integrator_limit: [Option<f64>; 3],
-    /// The parameters looked for and not found.
+    /// The rate loop's rate \[Hz\] (`IMU_GYRO_RATEMAX`, PX4 v1.11 on; older firmware ran it at
+    /// the gyro's rate).
+    pub rate_loop_hz: Option<f64>,
+    /// The attitude loop's rate \[Hz\]: the attitude estimate's (`IMU_INTEG_RATE`, v1.11 on).
+    pub attitude_loop_hz: Option<f64>,
+    /// The parameters looked for and not found (the loop rates' are not counted).
     pub missing: Vec<String>,
 }
 
@@ -560,6 +565,8 @@ impl Ulog {
             rate_d,
             rate_ff,
             rate_integrator_limit,
+            rate_loop_hz: self.parameter("IMU_GYRO_RATEMAX").filter(|v| *v > 0.0),
+            attitude_loop_hz: self.parameter("IMU_INTEG_RATE").filter(|v| *v > 0.0),
             missing,
         }
     }
@@ -640,6 +647,18 @@ impl Ulog {
         vector(&mut out, "rate_d", &g.rate_d);
         vector(&mut out, "rate_ff", &g.rate_ff);
         vector(&mut out, "rate_integrator_limit", &g.rate_integrator_limit);
+        if g.rate_loop_hz.is_some() || g.attitude_loop_hz.is_some() {
+            let _ = writeln!(
+                out,
+                "# The loops' rates, for the scenario's [rates] table (IMU_GYRO_RATEMAX, IMU_INTEG_RATE):"
+            );
+            if let Some(hz) = g.rate_loop_hz {
+                let _ = writeln!(out, "# rate_loop_hz = {hz}");
+            }
+            if let Some(hz) = g.attitude_loop_hz {
+                let _ = writeln!(out, "# attitude_loop_hz = {hz}");
+            }
+        }
         out
     }
 }

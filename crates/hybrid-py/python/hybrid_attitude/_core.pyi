@@ -425,7 +425,8 @@ def ulog_params(path: Union[str, os.PathLike[str]]) -> dict[str, Any]:
     """The attitude and rate-loop gains of the vehicle in a PX4 flight log (ULog): file,
     px4_version ("v1.11.2" or None), ver_sw, airframe (SYS_AUTOSTART), law ("quaternion":
     the baseline's; "legacy_dcm": older firmware), controller (a [[controllers]] entry as a
-    dict, SI units), missing (parameters the log lacks), toml (what `hybrid params` prints).
+    dict, SI units), rates (rate_loop_hz, attitude_loop_hz where the log has them), missing
+    (parameters the log lacks), toml (what `hybrid params` prints).
     ScenarioError when the file is not a readable ULog."""
 
 @final
