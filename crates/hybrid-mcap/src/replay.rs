@@ -7,7 +7,7 @@
 //! | topic | fields | when |
 //! |---|---|---|
 //! | `vehicle_attitude` | `timestamp` \[us\], `q` (`w, x, y, z`, body -> NED) | each logged attitude the replay used, at its own time |
-//! | `vehicle_attitude_setpoint` | `timestamp`, `q_d`, `yaw_sp_move_rate` \[rad/s\] | each setpoint used, at its own time (after any reset rotation) |
+//! | `vehicle_attitude_setpoint` | `timestamp`, `q_d`, `yaw_sp_move_rate` \[rad/s\] | each setpoint used, at its own time, once (as first used: turned by a reset that came before it was) |
 //! | `vehicle_rates_setpoint` | `timestamp`, `roll`, `pitch`, `yaw` \[rad/s\] | PX4's, each replayed sample |
 //! | `replay/vehicle_rates_setpoint` | same | the firmware's law replayed |
 //! | `replay/baseline/vehicle_rates_setpoint` | same | hybrid-core's baseline (legacy logs only: otherwise it is the line above) |
@@ -25,7 +25,8 @@ use mcap::records::MessageHeader;
 use mcap::{WriteOptions, Writer};
 use schemars::JsonSchema;
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BinaryHeap};
 use std::io::{Seek, Write};
 use std::path::Path;
 
@@ -84,6 +85,9 @@ fn schema<T: JsonSchema, W: Write + Seek>(w: &mut Writer<W>, name: &str) -> Resu
     Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
 }
 
+/// Messages waiting to be written: `(log time [us], arrival, channel, data)`, oldest first.
+type Pending = BinaryHeap<Reverse<(u64, u64, u16, Vec<u8>)>>;
+
 fn rates(t: u64, v: [f64; 3]) -> VehicleRatesSetpoint {
     VehicleRatesSetpoint {
         timestamp: t,
@@ -93,7 +97,7 @@ fn rates(t: u64, v: [f64; 3]) -> VehicleRatesSetpoint {
     }
 }
 
-/// JSON of a message, with non-finite numbers (a law that failed) as `null`.
+/// JSON of a message (the replay's samples are finite: the replay leaves out the others).
 fn json<T: Serialize>(m: &T) -> Result<Vec<u8>, LogError> {
     Ok(serde_json::to_vec(m)?)
 }
@@ -141,39 +145,72 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
     let ch_error = channel(&mut w, rates_schema, "replay/error")?;
     let ch_logic = channel(&mut w, logic_schema, "replay/hybrid/logic")?;
 
-    // Every message with its time, then written in time order (the inputs come before
-    // the rate setpoints they produced).
-    let mut messages: Vec<(u64, u16, Vec<u8>)> = Vec::with_capacity(replay.samples.len() * 8);
+    // Streamed in time order through a small reorder buffer: the attitudes and setpoints
+    // used come in time order, each at or before its sample, but a setpoint can be older
+    // than the previous sample (v1.11 uses it a tick late). Every later message is at or
+    // after the current sample's oldest input, so whatever is older than that can go out.
+    // A setpoint is written once, as first used.
+    let mut sequence: BTreeMap<u16, u32> = BTreeMap::new();
+    let mut messages = 0u64;
+    let mut pending: Pending = BinaryHeap::new();
+    let mut order = 0u64;
+    let mut push = |pending: &mut BinaryHeap<_>, t: u64, ch: u16, data: Vec<u8>| {
+        order += 1;
+        pending.push(Reverse((t, order, ch, data)));
+    };
+    let mut flush =
+        |w: &mut Writer<W>, pending: &mut Pending, until: u64| -> Result<(), LogError> {
+            while pending.peek().is_some_and(|m| m.0.0 <= until) {
+                let Some(Reverse((t, _, channel_id, data))) = pending.pop() else {
+                    break;
+                };
+                let seq = sequence.entry(channel_id).or_default();
+                *seq = seq.wrapping_add(1);
+                messages += 1;
+                let ns = t.saturating_mul(1000);
+                w.write_to_known_channel(
+                    &MessageHeader {
+                        channel_id,
+                        sequence: *seq,
+                        log_time: ns,
+                        publish_time: ns,
+                    },
+                    &data,
+                )?;
+            }
+            Ok(())
+        };
     let (mut last_attitude, mut last_setpoint) = (None, None);
     for s in &replay.samples {
         let ReplaySample { t_us: t, .. } = *s;
         let t_att = t.saturating_sub(s.attitude_age_us);
+        let t_sp = t.saturating_sub(s.setpoint_age_us);
+        flush(&mut w, &mut pending, t_att.min(t_sp).saturating_sub(1))?;
         if last_attitude != Some(t_att) {
             last_attitude = Some(t_att);
             let m = VehicleAttitude {
                 timestamp: t_att,
                 q: s.q,
             };
-            messages.push((t_att, ch_attitude, json(&m)?));
+            push(&mut pending, t_att, ch_attitude, json(&m)?);
         }
-        let t_sp = t.saturating_sub(s.setpoint_age_us);
-        if last_setpoint != Some((t_sp, s.q_d.map(f64::to_bits))) {
-            last_setpoint = Some((t_sp, s.q_d.map(f64::to_bits)));
+        if last_setpoint != Some(t_sp) {
+            last_setpoint = Some(t_sp);
             let m = VehicleAttitudeSetpoint {
                 timestamp: t_sp,
                 q_d: s.q_d,
                 yaw_sp_move_rate: s.yaw_rate,
             };
-            messages.push((t_sp, ch_setpoint, json(&m)?));
+            push(&mut pending, t_sp, ch_setpoint, json(&m)?);
         }
-        messages.push((t, ch_logged, json(&rates(t, s.logged))?));
-        messages.push((t, ch_replayed, json(&rates(t, s.replayed))?));
+        push(&mut pending, t, ch_logged, json(&rates(t, s.logged))?);
+        push(&mut pending, t, ch_replayed, json(&rates(t, s.replayed))?);
         if let Some(ch) = ch_baseline {
-            messages.push((t, ch, json(&rates(t, s.baseline))?));
+            push(&mut pending, t, ch, json(&rates(t, s.baseline))?);
         }
-        messages.push((t, ch_hybrid, json(&rates(t, s.hybrid))?));
+        push(&mut pending, t, ch_hybrid, json(&rates(t, s.hybrid))?);
         let error: [f64; 3] = std::array::from_fn(|i| s.replayed[i] - s.logged[i]);
-        messages.push((t, ch_error, json(&rates(t, error))?));
+        push(&mut pending, t, ch_error, json(&rates(t, error))?);
         let logic = ReplayLogic {
             timestamp: t,
             h: s.hybrid_h,
@@ -182,24 +219,9 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
             eta_e: s.eta_e,
             error_deg: (2.0 * s.eta_e.abs().min(1.0).acos()).to_degrees(),
         };
-        messages.push((t, ch_logic, json(&logic)?));
+        push(&mut pending, t, ch_logic, json(&logic)?);
     }
-    messages.sort_by_key(|m| m.0);
-    let mut sequence: BTreeMap<u16, u32> = BTreeMap::new();
-    for (t, channel_id, data) in &messages {
-        let seq = sequence.entry(*channel_id).or_default();
-        *seq = seq.wrapping_add(1);
-        let ns = t.saturating_mul(1000);
-        w.write_to_known_channel(
-            &MessageHeader {
-                channel_id: *channel_id,
-                sequence: *seq,
-                log_time: ns,
-                publish_time: ns,
-            },
-            data,
-        )?;
-    }
+    flush(&mut w, &mut pending, u64::MAX)?;
     let mut metadata = BTreeMap::new();
     metadata.insert("file".to_string(), replay.file.clone());
     metadata.insert(
@@ -234,7 +256,7 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
     Ok((
         out,
         LogStats {
-            messages: messages.len() as u64,
+            messages,
             channels,
             bytes,
         },

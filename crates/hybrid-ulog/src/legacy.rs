@@ -15,6 +15,9 @@
 //! 4. `omega_sp = att_p (.) e`, `att_p = (MC_ROLL_P 0.2 / MC_ROLL_TC, MC_PITCH_P 0.2 /
 //!    MC_PITCH_TC, MC_YAW_P)`, clamped per axis;
 //! 5. *after* the clamp, `omega_z += yaw_sp_move_rate yaw_w MC_YAW_FF`.
+//!
+//! Unlike PX4, the quaternions are normalized first (logged ones are unit to f32
+//! precision). The VTOL-only weather-vane yaw clamp and tailsitter recovery are left out.
 
 use hybrid_core::Real;
 use hybrid_core::nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};

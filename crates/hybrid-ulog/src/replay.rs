@@ -14,15 +14,18 @@
 //!   woke the loop when it was logged: the logger subsamples, so it can be older; every
 //!   sample carries that age);
 //! - the setpoint is the last `vehicle_attitude_setpoint` at or before `t`, except for
-//!   [`Semantics::QuaternionV1_11`], where it is the last one strictly before the attitude
-//!   (that firmware copies the setpoint before it generates its own in Stabilized, so it
-//!   uses each generated setpoint one tick late);
+//!   [`Semantics::QuaternionV1_11`] in Stabilized (manual attitude control), where it is the
+//!   last one strictly before the attitude (that firmware copies the setpoint before it
+//!   generates its own, so it uses each generated setpoint one tick late);
 //! - with the quaternion law, an estimator reset between the setpoint and the attitude
 //!   (`quat_reset_counter` changed) rotates the setpoint by the attitude's `delta_q_reset`,
 //!   as PX4 does;
-//! - samples where the attitude law did not run are left out: `vehicle_control_mode`'s
-//!   attitude flag off or the yaw-rate override on (quaternion law); `vehicle_status`'s
-//!   `nav_state` ACRO, OFFBOARD or RATTITUDE (legacy law, whose logs lack the flags).
+//! - samples where the attitude law did not run, or not alone, are left out:
+//!   `vehicle_control_mode`'s attitude flag off, rattitude or the yaw-rate override on, or
+//!   `vehicle_status` not a hovering rotary wing (quaternion law); `nav_state` ACRO,
+//!   TERMINATION, OFFBOARD or RATTITUDE (legacy law, whose logs lack the flags);
+//! - samples with an attitude, setpoint or logged rate that is not finite, or a quaternion
+//!   of zero norm, are left out and counted.
 
 use crate::legacy::{LegacyConfig, legacy_rate_setpoint};
 use crate::{Px4Version, Topic, Ulog};
@@ -40,7 +43,6 @@ pub const REPLAY_TOPICS: &[&str] = &[
     "vehicle_rates_setpoint",
     "vehicle_control_mode",
     "vehicle_status",
-    "control_state",
 ];
 
 /// A rate setpoint within this of PX4's counts as agreeing [rad/s].
@@ -49,10 +51,11 @@ pub const AGREEMENT_TOLERANCE_RAD_S: f64 = 1e-3;
 /// Which semantics of `mc_att_control` a log's firmware followed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Semantics {
-    /// PX4 v1.12 on (v1.15 cited): the quaternion law with `MC_YAW_WEIGHT`, hybrid-core's
-    /// baseline; the setpoint used as soon as it is published.
+    /// PX4 v1.13 on (v1.15 cited; the timing of v1.13-v1.14 not checked): the quaternion
+    /// law with `MC_YAW_WEIGHT`, hybrid-core's baseline; the setpoint used as soon as it is
+    /// published.
     Quaternion,
-    /// PX4 v1.8 to v1.11 (v1.11.2 cited): the same law; the setpoint copied at the start
+    /// PX4 v1.11 and v1.12 (v1.11.2 cited): the same law; the setpoint copied at the start
     /// of each tick, one tick late when the controller generates it (Stabilized).
     QuaternionV1_11,
     /// PX4 up to v1.7 (v1.6.2 and late-2016 master cited): the rotation-matrix law
@@ -81,8 +84,10 @@ impl Semantics {
     /// What it means, in a line.
     pub fn describe(self) -> &'static str {
         match self {
-            Self::Quaternion => "quaternion law (PX4 v1.12+), setpoint used when published",
-            Self::QuaternionV1_11 => "quaternion law (PX4 v1.8-v1.11), setpoint used one tick late",
+            Self::Quaternion => "quaternion law (PX4 v1.13+), setpoint used when published",
+            Self::QuaternionV1_11 => {
+                "quaternion law (PX4 v1.11-v1.12), setpoint used one tick late in Stabilized"
+            }
             Self::LegacyDcm => "rotation-matrix law (PX4 <= v1.7), not hybrid-core's baseline",
         }
     }
@@ -102,16 +107,20 @@ impl serde::Serialize for Semantics {
 /// The semantics [`detect`] chose and why.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Detection {
-    /// The semantics.
+    /// The semantics (the nearest one when `unsupported`).
     pub semantics: Semantics,
     /// Why, in a sentence.
     pub reason: String,
+    /// Set when the log's firmware ran a law none of the semantics reproduces: what differs.
+    pub unsupported: Option<String>,
 }
 
-/// The semantics of a log's firmware: from `ver_sw_release` when the log has one (below
-/// v1.8 legacy, v1.8-v1.11 [`Semantics::QuaternionV1_11`], later [`Semantics::Quaternion`]),
-/// otherwise from its parameters (`MC_YAW_WEIGHT` came with the quaternion law's yaw
-/// weighting in 2020, `MC_ROLL_TC` left with the legacy law).
+/// The semantics of a log's firmware: from `ver_sw_release` when the log has one (up to
+/// v1.7 legacy; v1.8-v1.10 unsupported: their quaternion law took its yaw weight from
+/// `MC_YAW_P / mean(MC_ROLL_P, MC_PITCH_P)`, had no `MC_YAW_WEIGHT` and, in v1.8, a gained
+/// feed-forward; v1.11-v1.12 [`Semantics::QuaternionV1_11`]; later
+/// [`Semantics::Quaternion`]), otherwise from its parameters (`MC_YAW_WEIGHT` came with the
+/// v1.11 law).
 pub fn detect(log: &Ulog) -> Detection {
     let has_weight = log.parameters.contains_key("MC_YAW_WEIGHT");
     match log.px4_version() {
@@ -122,12 +131,19 @@ pub fn detect(log: &Ulog) -> Detection {
         ) => {
             let semantics = match minor {
                 0..=7 => Semantics::LegacyDcm,
-                8..=11 => Semantics::QuaternionV1_11,
+                8..=12 => Semantics::QuaternionV1_11,
                 _ => Semantics::Quaternion,
             };
+            let unsupported = (8..=10).contains(&minor).then(|| {
+                format!(
+                    "PX4 {v} ran a quaternion law with the yaw weight MC_YAW_P / mean(MC_ROLL_P, \
+                     MC_PITCH_P) instead of MC_YAW_WEIGHT, which no replay semantics reproduces"
+                )
+            });
             Detection {
                 semantics,
                 reason: format!("ver_sw_release is {v}"),
+                unsupported,
             }
         }
         other => {
@@ -146,6 +162,7 @@ pub fn detect(log: &Ulog) -> Detection {
                     "{what}; {} MC_YAW_WEIGHT",
                     if has_weight { "has" } else { "no" }
                 ),
+                unsupported: None,
             }
         }
     }
@@ -159,8 +176,9 @@ pub struct ReplayOptions {
     /// The semantics to replay with (`None`: [`detect`]ed).
     pub semantics: Option<Semantics>,
     /// A sample's inputs count as *fresh* when both the attitude and the setpoint are at
-    /// most this much older than its rate setpoint \[s\] (default 5 ms, a tick of a 200-250 Hz
-    /// loop): then no unlogged input can have come between, and the replay should match.
+    /// most this much older than its rate setpoint \[s\] (default 5 ms, about a tick of a
+    /// 200-250 Hz loop): then they are most likely the inputs PX4 used, and the replay
+    /// should match (at 250 Hz an unlogged attitude can still come between).
     pub fresh_age_s: f64,
     /// Replay a truncated log (one that ends partway through a record) up to its last
     /// whole record; refused otherwise.
@@ -218,6 +236,14 @@ pub enum ReplayError {
         /// The file.
         file: String,
         /// Why.
+        reason: String,
+    },
+    /// The log's firmware ran a law no semantics reproduces.
+    #[error("replaying {file}: {reason}; pass a semantics to replay it anyway")]
+    Unsupported {
+        /// The file.
+        file: String,
+        /// What differs.
         reason: String,
     },
     /// The log ends partway through a record.
@@ -329,10 +355,14 @@ pub struct Replay {
     pub semantics: Semantics,
     /// Rate setpoint samples in the log.
     pub rates_samples: usize,
-    /// Those left out because the attitude law did not run.
+    /// Those left out because the attitude law did not run, or did not alone (rattitude,
+    /// the yaw-rate override, fixed-wing flight).
     pub skipped_inactive: usize,
     /// Those left out because no attitude or setpoint came before them.
     pub skipped_no_input: usize,
+    /// Those left out because an input or the logged rate was not finite, or a quaternion
+    /// had zero norm.
+    pub skipped_bad_input: usize,
     /// Parameter changes in flight applied.
     pub parameter_changes: usize,
     /// Median and 95th percentile of the attitude's age \[ms\].
@@ -368,36 +398,49 @@ pub fn replay(log: &Ulog, options: &ReplayOptions) -> Result<Replay, ReplayError
         });
     }
     let detected = detect(log);
+    if let (None, Some(reason)) = (options.semantics, &detected.unsupported) {
+        return Err(ReplayError::Unsupported {
+            file: log.file.clone(),
+            reason: reason.clone(),
+        });
+    }
     let semantics = options.semantics.unwrap_or(detected.semantics);
     let inputs = Inputs::from_log(log, semantics)?;
-    let params = ParameterTimeline::new(log, semantics)?;
-    let mut laws = Laws::new(&params.gains_at(0), semantics, options.delta as f32, log)?;
-    let mut change_index = params.changes_before(0);
+    let mut params = ParameterTimeline::new(log, semantics)?;
+    params.advance(0);
+    let mut laws = Laws::new(&params.current, semantics, options.delta as f32, log)?;
 
     let rates = &inputs.rates;
-    let (mut skipped_inactive, mut skipped_no_input) = (0, 0);
+    let (mut skipped_inactive, mut skipped_no_input, mut skipped_bad_input) = (0, 0, 0);
     let mut samples = Vec::with_capacity(rates.timestamp_us.len());
     let mut first = true;
     for (k, &t) in rates.timestamp_us.iter().enumerate() {
-        let Some(pair) = inputs.pair(t, semantics) else {
+        let mode = inputs.mode_at(t, semantics);
+        let Some(pair) = inputs.pair(t, semantics, &mode) else {
             skipped_no_input += 1;
             continue;
         };
-        let mode = inputs.mode_at(t, semantics);
         if !mode.attitude_law_runs {
             skipped_inactive += 1;
             continue;
         }
-        let changes = params.changes_before(t);
-        if changes != change_index {
-            change_index = changes;
-            laws.retune(&params.gains_at(t), log)?;
+        let logged = [rates.roll[k], rates.pitch[k], rates.yaw[k]];
+        // A NaN yaw rate is PX4's "none" (the feed-forward is dropped); anything else that
+        // is not finite is a damaged sample.
+        if !(usable(&pair.q) && usable(&pair.q_d))
+            || pair.yaw_rate.is_infinite()
+            || logged.iter().any(|v| !v.is_finite())
+        {
+            skipped_bad_input += 1;
+            continue;
+        }
+        if params.advance(t) {
+            laws.retune(&params.current, log)?;
         }
         if first {
             laws.start(&pair);
             first = false;
         }
-        let logged = [rates.roll[k], rates.pitch[k], rates.yaw[k]];
         samples.push(laws.step(t, &pair, &mode, logged));
     }
     if samples.is_empty() {
@@ -405,7 +448,8 @@ pub fn replay(log: &Ulog, options: &ReplayOptions) -> Result<Replay, ReplayError
             file: log.file.clone(),
             reason: format!(
                 "{} rate setpoints: {skipped_inactive} while the attitude law was off, \
-                 {skipped_no_input} before the first attitude and setpoint",
+                 {skipped_no_input} before the first attitude and setpoint, \
+                 {skipped_bad_input} with inputs that are not finite",
                 rates.timestamp_us.len()
             ),
         });
@@ -435,7 +479,8 @@ pub fn replay(log: &Ulog, options: &ReplayOptions) -> Result<Replay, ReplayError
         rates_samples: rates.timestamp_us.len(),
         skipped_inactive,
         skipped_no_input,
-        parameter_changes: change_index,
+        skipped_bad_input,
+        parameter_changes: params.applied,
         attitude_age_ms: ms(|s| s.attitude_age_us),
         setpoint_age_ms: ms(|s| s.setpoint_age_us),
         agreement,
@@ -536,6 +581,9 @@ struct Pair {
 /// The mode flags that matter at one tick.
 struct Mode {
     attitude_law_runs: bool,
+    /// Quaternion law: the controller makes its own setpoint (Stabilized: manual attitude
+    /// control without altitude, velocity or position control).
+    generates_setpoint: bool,
     /// Legacy law: the auto limits apply (velocity or auto control without manual).
     auto_limits: bool,
 }
@@ -580,14 +628,31 @@ impl Inputs {
                 Columns::take(
                     t,
                     &["flag_control_attitude_enabled"],
-                    &["flag_control_yawrate_override_enabled"],
+                    &[
+                        "flag_control_yawrate_override_enabled",
+                        "flag_control_rattitude_enabled",
+                        "flag_control_manual_enabled",
+                        "flag_control_altitude_enabled",
+                        "flag_control_velocity_enabled",
+                        "flag_control_position_enabled",
+                    ],
                     &mut missing,
                 )
             }),
         };
-        let status = log
-            .topic("vehicle_status", 0)
-            .and_then(|t| Columns::take(t, &[], &["nav_state"], &mut Vec::new()));
+        let status = log.topic("vehicle_status", 0).and_then(|t| {
+            Columns::take(
+                t,
+                &[],
+                &[
+                    "nav_state",
+                    "vehicle_type",
+                    "is_rotary_wing",
+                    "in_transition_mode",
+                ],
+                &mut Vec::new(),
+            )
+        });
         match (attitude, setpoint, rates) {
             (Some(attitude), Some(setpoint), Some(rates)) if missing.is_empty() => {
                 let col = |f: &str| rates.values.get(f).cloned().unwrap_or_default();
@@ -612,11 +677,13 @@ impl Inputs {
     }
 
     /// The attitude and setpoint the law used for the rate setpoint published at `t`.
-    fn pair(&self, t: u64, semantics: Semantics) -> Option<Pair> {
+    fn pair(&self, t: u64, semantics: Semantics, mode: &Mode) -> Option<Pair> {
         let a = self.attitude.last_before(t, false)?;
         let t_attitude = self.attitude.timestamp_us[a];
         let s = match semantics {
-            Semantics::QuaternionV1_11 => self.setpoint.last_before(t_attitude, true)?,
+            Semantics::QuaternionV1_11 if mode.generates_setpoint => {
+                self.setpoint.last_before(t_attitude, true)?
+            }
             _ => self.setpoint.last_before(t, false)?,
         };
         let t_setpoint = self.setpoint.timestamp_us[s];
@@ -645,32 +712,57 @@ impl Inputs {
     }
 
     fn mode_at(&self, t: u64, semantics: Semantics) -> Mode {
-        if semantics.is_legacy() {
-            let nav = self
-                .status
+        let status = |field: &str| {
+            self.status
                 .as_ref()
-                .and_then(|s| s.last_before(t, false).and_then(|i| s.get("nav_state", i)));
-            // nav_state: 0 MANUAL, 1 ALTCTL, 2 POSCTL, 10 ACRO, 14 OFFBOARD, 15 STAB,
-            // 16 RATTITUDE; the others are auto modes.
-            let runs = !matches!(nav, Some(n) if n == 10.0 || n == 14.0 || n == 16.0);
-            let manual = matches!(nav, None | Some(0.0 | 1.0 | 2.0 | 10.0 | 15.0 | 16.0));
+                .and_then(|s| s.last_before(t, false).and_then(|i| s.get(field, i)))
+        };
+        if semantics.is_legacy() {
+            // PX4 v1.6's commander: the attitude law is off in ACRO (10) and TERMINATION
+            // (13); OFFBOARD (14) may be rates only and RATTITUDE (16) skips it above its
+            // threshold. The auto rate limits apply with auto control and no manual one.
+            let nav = status("nav_state");
+            let runs = !matches!(nav, Some(n) if [10.0, 13.0, 14.0, 16.0].contains(&n));
+            let auto = matches!(nav, Some(n)
+                if [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 12.0, 17.0, 18.0, 19.0, 20.0].contains(&n));
             return Mode {
                 attitude_law_runs: runs,
-                auto_limits: !manual,
+                generates_setpoint: false,
+                auto_limits: auto,
             };
         }
-        let runs = self.control_mode.as_ref().is_none_or(|m| {
-            m.last_before(t, false).is_none_or(|i| {
-                m.get("flag_control_attitude_enabled", i) != Some(0.0)
-                    && m.get("flag_control_yawrate_override_enabled", i)
-                        .is_none_or(|v| v == 0.0)
-            })
-        });
+        let flag = |field: &str| {
+            self.control_mode
+                .as_ref()
+                .and_then(|m| m.last_before(t, false).and_then(|i| m.get(field, i)))
+                .map(|v| v != 0.0)
+        };
+        // Only a hovering rotary wing runs the multicopter law (v1.11.2 `:297-303`).
+        let rotary = match (status("vehicle_type"), status("is_rotary_wing")) {
+            (Some(kind), _) => kind == 1.0,
+            (None, Some(r)) => r != 0.0,
+            (None, None) => true,
+        };
+        let hovering = rotary && status("in_transition_mode").is_none_or(|v| v == 0.0);
+        let runs = flag("flag_control_attitude_enabled") != Some(false)
+            && flag("flag_control_rattitude_enabled") != Some(true)
+            && flag("flag_control_yawrate_override_enabled") != Some(true)
+            && hovering;
+        let generates_setpoint = flag("flag_control_manual_enabled").unwrap_or(true)
+            && !flag("flag_control_altitude_enabled").unwrap_or(false)
+            && !flag("flag_control_velocity_enabled").unwrap_or(false)
+            && !flag("flag_control_position_enabled").unwrap_or(false);
         Mode {
             attitude_law_runs: runs,
+            generates_setpoint,
             auto_limits: false,
         }
     }
+}
+
+/// A quaternion the laws can take: finite, of norm well above zero.
+fn usable(q: &[f64; 4]) -> bool {
+    q.iter().all(|v| v.is_finite()) && q.iter().map(|v| v * v).sum::<f64>() > 1e-12
 }
 
 /// `a (x) b` for `w, x, y, z` arrays.
@@ -693,11 +785,15 @@ struct Gains {
     yaw_ff: f64,
 }
 
+/// The parameters at the current tick: the log's start values with the changes before it
+/// applied, one pass over the changes for the whole replay.
 struct ParameterTimeline<'a> {
-    log: &'a Ulog,
-    semantics: Semantics,
-    /// Changes of the parameters the law reads, in log order.
+    /// The values now.
+    current: BTreeMap<&'a str, f64>,
+    /// Changes of the parameters the law reads, in log order (`after_us` nondecreasing).
     changes: Vec<(u64, &'a str, f64)>,
+    /// Changes applied so far.
+    applied: usize,
 }
 
 const AXES: [&str; 3] = ["ROLL", "PITCH", "YAW"];
@@ -729,7 +825,15 @@ impl<'a> ParameterTimeline<'a> {
                 missing,
             });
         }
-        let read = |n: &str| n == "MC_YAWRAUTO_MAX" || names.iter().any(|m| m == n);
+        let read = |n: &str| {
+            names.iter().any(|m| m == n) || (semantics.is_legacy() && n == "MC_YAWRAUTO_MAX")
+        };
+        let current = log
+            .parameters
+            .iter()
+            .filter(|(k, _)| read(k))
+            .map(|(k, v)| (k.as_str(), *v))
+            .collect();
         let changes = log
             .parameter_changes
             .iter()
@@ -737,30 +841,24 @@ impl<'a> ParameterTimeline<'a> {
             .map(|c| (c.after_us, c.name.as_str(), c.value))
             .collect();
         Ok(Self {
-            log,
-            semantics,
+            current,
             changes,
+            applied: 0,
         })
     }
 
-    /// How many changes precede a tick at `t` (a change logged after the sample at
-    /// `after_us` applies to later ticks).
-    fn changes_before(&self, t: u64) -> usize {
-        self.changes.iter().take_while(|c| c.0 < t).count()
-    }
-
-    fn gains_at(&self, t: u64) -> BTreeMap<&str, f64> {
-        let mut p: BTreeMap<&str, f64> = self
-            .log
-            .parameters
-            .iter()
-            .map(|(k, v)| (k.as_str(), *v))
-            .collect();
-        for &(_, name, value) in self.changes.iter().take(self.changes_before(t)) {
-            p.insert(name, value);
+    /// Apply the changes that precede a tick at `t` (a change logged after the sample at
+    /// `after_us` applies to later ticks); whether any was.
+    fn advance(&mut self, t: u64) -> bool {
+        let before = self.applied;
+        while let Some(&(after, name, value)) = self.changes.get(self.applied) {
+            if after >= t {
+                break;
+            }
+            self.current.insert(name, value);
+            self.applied += 1;
         }
-        let _ = self.semantics;
-        p
+        self.applied != before
     }
 }
 
@@ -1114,13 +1212,14 @@ pub fn table(r: &Replay) -> String {
     );
     let _ = writeln!(
         out,
-        "{} rate setpoints, {} replayed ({} with the attitude law off, {} before the first inputs; \
-         {} parameter changes applied); input age median / p95: attitude {:.2} / {:.2} ms, \
-         setpoint {:.2} / {:.2} ms",
+        "{} rate setpoints, {} replayed ({} with the attitude law off or overridden, {} before \
+         the first inputs, {} with inputs not finite; {} parameter changes applied); input age \
+         median / p95: attitude {:.2} / {:.2} ms, setpoint {:.2} / {:.2} ms",
         r.rates_samples,
         r.samples.len(),
         r.skipped_inactive,
         r.skipped_no_input,
+        r.skipped_bad_input,
         r.parameter_changes,
         r.attitude_age_ms.0,
         r.attitude_age_ms.1,
@@ -1258,19 +1357,19 @@ mod tests {
                 "ver_sw_release is v1.7.4",
             ),
             (
-                Some(0x0108_00FF),
-                Semantics::QuaternionV1_11,
-                "ver_sw_release is v1.8.0",
-            ),
-            (
                 Some(0x010B_0200),
                 Semantics::QuaternionV1_11,
                 "ver_sw_release is v1.11.2",
             ),
             (
-                Some(0x010C_00FF),
+                Some(0x010C_03FF),
+                Semantics::QuaternionV1_11,
+                "ver_sw_release is v1.12.3",
+            ),
+            (
+                Some(0x010D_00FF),
                 Semantics::Quaternion,
-                "ver_sw_release is v1.12.0",
+                "ver_sw_release is v1.13.0",
             ),
             (
                 Some(0x010F_0000),
@@ -1282,6 +1381,23 @@ mod tests {
             // The version wins over the parameters.
             let d = detect(&log(release, &["MC_YAW_WEIGHT"]));
             assert_eq!((d.semantics, d.reason.as_str()), (semantics, reason));
+            assert!(d.unsupported.is_none());
+        }
+        // v1.8-v1.10: a law none of the semantics reproduces; refused unless one is asked for.
+        for release in [0x0108_00FF, 0x0109_0200, 0x010A_01FF] {
+            let d = detect(&log(Some(release), &[]));
+            let why = d.unsupported.expect("unsupported");
+            assert!(
+                why.contains("MC_YAW_P / mean(MC_ROLL_P, MC_PITCH_P)"),
+                "{why}"
+            );
+            let e = replay(&log(Some(release), &[]), &ReplayOptions::default()).unwrap_err();
+            assert!(matches!(e, ReplayError::Unsupported { .. }), "{e}");
+            assert!(
+                e.to_string()
+                    .ends_with("pass a semantics to replay it anyway"),
+                "{e}"
+            );
         }
         let d = detect(&log(None, &["MC_ROLL_TC"]));
         assert_eq!(d.semantics, Semantics::LegacyDcm);

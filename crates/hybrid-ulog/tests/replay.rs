@@ -422,3 +422,95 @@ fn bad_options_and_truncated_logs_are_refused() {
     assert!(!r.complete);
     assert_eq!(r.rates_samples, 39);
 }
+
+/// Samples with a NaN or zero attitude, or a NaN logged rate, are left out and counted;
+/// samples in fixed-wing flight (a VTOL's `vehicle_type` 2) or with rattitude on are left
+/// out as the attitude law's not running alone.
+#[test]
+fn damaged_samples_and_other_modes_are_left_out_and_counted() {
+    let path = std::env::temp_dir().join(format!(
+        "hybrid-ulog-replay-damaged-{}.ulg",
+        std::process::id()
+    ));
+    let built = Built { path };
+    let mut w = UlogWriter::new(0);
+    w.info_u32("ver_sw_release", 0x010F_00FF);
+    for (name, value) in GAINS {
+        w.parameter_f32(name, value);
+    }
+    use FieldType::{Bool, F32, U8};
+    w.format("vehicle_attitude", &[(F32, "q", 4)]).unwrap();
+    w.format("vehicle_attitude_setpoint", &[(F32, "q_d", 4)])
+        .unwrap();
+    w.format(
+        "vehicle_rates_setpoint",
+        &[(F32, "roll", 1), (F32, "pitch", 1), (F32, "yaw", 1)],
+    )
+    .unwrap();
+    w.format(
+        "vehicle_control_mode",
+        &[
+            (Bool, "flag_control_attitude_enabled", 1),
+            (Bool, "flag_control_rattitude_enabled", 1),
+        ],
+    )
+    .unwrap();
+    w.format("vehicle_status", &[(U8, "vehicle_type", 1)])
+        .unwrap();
+    let mode = w.subscribe("vehicle_control_mode", 0).unwrap();
+    let status = w.subscribe("vehicle_status", 0).unwrap();
+    let att = w.subscribe("vehicle_attitude", 0).unwrap();
+    let sp = w.subscribe("vehicle_attitude_setpoint", 0).unwrap();
+    let rates = w.subscribe("vehicle_rates_setpoint", 0).unwrap();
+    w.data(mode, 0, &[1.0, 0.0]).unwrap();
+    w.data(status, 0, &[1.0]).unwrap();
+    w.data(sp, 0, &yaw(20.0)).unwrap();
+    let mut px4 = law(2.8);
+    for k in 0..30u64 {
+        let t = 1000 + 4000 * k;
+        match k {
+            10 => w.data(mode, t - 10, &[1.0, 1.0]).unwrap(), // rattitude on
+            15 => w.data(mode, t - 10, &[1.0, 0.0]).unwrap(),
+            20 => w.data(status, t - 10, &[2.0]).unwrap(), // fixed wing
+            25 => w.data(status, t - 10, &[1.0]).unwrap(),
+            _ => {}
+        }
+        let q = match k {
+            3 => [f64::NAN, 0.0, 0.0, 1.0],
+            4 => [0.0; 4],
+            _ => yaw(k as f64),
+        };
+        w.data(att, t, &q).unwrap();
+        let mut v = if k == 3 || k == 4 {
+            [0.0; 3]
+        } else {
+            let out = px4.step(&unit(q), &AttitudeSetpoint::hold(unit(yaw(20.0))));
+            [out.rate_sp_b.x, out.rate_sp_b.y, out.rate_sp_b.z].map(f64::from)
+        };
+        if k == 7 {
+            v[1] = f64::NAN;
+        }
+        w.data(rates, t + 300, &v).unwrap();
+    }
+    w.write_file(&built.path).unwrap();
+    let log = hybrid_ulog::read(&built.path, REPLAY_TOPICS).unwrap();
+    let r = replay(&log, &ReplayOptions::default()).unwrap();
+    assert_eq!(r.rates_samples, 30);
+    assert_eq!(
+        r.skipped_bad_input, 3,
+        "NaN and zero attitude, NaN logged rate"
+    );
+    assert_eq!(r.skipped_inactive, 10, "5 rattitude + 5 fixed wing");
+    assert_eq!(r.samples.len(), 17);
+    assert!(
+        r.agreement.iter().all(|a| a.max < 1e-6),
+        "{:?}",
+        r.agreement
+    );
+    for a in r.agreement.iter().chain(&r.hybrid.rate_difference) {
+        assert!(
+            a.median.is_finite() && a.p95.is_finite() && a.max.is_finite(),
+            "{a:?}"
+        );
+    }
+}
