@@ -208,9 +208,9 @@ fn run_all(campaign: &Campaign, threads: usize, quiet: bool) -> Result<Vec<RunRo
 pub fn failure(campaign: &Campaign, e: CampaignError) -> Failure {
     match e {
         CampaignError::Cancelled => Failure::Interrupted,
-        e @ (CampaignError::Scenario { .. } | CampaignError::Sim { .. }) => {
-            Failure::Input(format!("{}: {e}", campaign.name()))
-        }
+        e @ (CampaignError::Scenario { .. }
+        | CampaignError::Sim { .. }
+        | CampaignError::TooLarge(_)) => Failure::Input(format!("{}: {e}", campaign.name())),
         e => Failure::Run(format!("{}: {e}", campaign.name())),
     }
 }
@@ -432,21 +432,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     };
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create the directory {}", dir.display()))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    #[cfg(unix)]
-    {
-        // an ordinary file (0666 less the umask), not tempfile's private 0600
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let mut temp = builder
-        .tempfile_in(&dir)
+    let mut temp = hybrid_mcap::part_file_beside(path)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     temp.write_all(bytes)
         .and_then(|()| temp.as_file().sync_all())

@@ -274,6 +274,16 @@ pub(crate) fn load(arg: &str) -> Result<Loaded, Failure> {
     let path = Path::new(arg);
     let input = |e: &dyn std::fmt::Display| Failure::Input(e.to_string());
     if path.is_file() && path.extension().is_some_and(|e| e == "mcap") {
+        let budget = quad_sim::sim::budget::budget_bytes().map_err(|e| input(&e))?;
+        let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        if size > budget {
+            return Err(Failure::Input(format!(
+                "{arg}: reading a {} log would exceed the memory budget of {} (set {} to raise it)",
+                quad_sim::sim::budget::human(size),
+                quad_sim::sim::budget::human(budget),
+                quad_sim::sim::budget::BUDGET_ENV
+            )));
+        }
         let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{arg}: {e}")))?;
         let stored = hybrid_mcap::read_stored_run(&bytes)
             .map_err(|e| Failure::Input(format!("{arg}: not a hybrid log: {e}")))?;
@@ -366,6 +376,10 @@ pub(crate) fn run_parallel(
     quiet: bool,
     options: RunOptions,
 ) -> Result<Vec<RunResult>, Failure> {
+    if options.record {
+        quad_sim::sim::budget::check_records(scenario, indices.len())
+            .map_err(|e| Failure::Input(format!("{}: {e}", scenario.file.name)))?;
+    }
     let total = scenario.timing.steps * indices.len() as u64;
     let bar = progress_bar(total, quiet);
     bar.set_message(format!("simulating {}", scenario.file.name));

@@ -135,7 +135,7 @@ mod tests {
         // no temporary file left behind
         for entry in std::fs::read_dir(dir).unwrap() {
             let name = entry.unwrap().file_name();
-            assert!(!name.to_string_lossy().starts_with(".hybrid-"), "{name:?}");
+            assert!(!name.to_string_lossy().ends_with(".part"), "{name:?}");
         }
     }
 

@@ -277,6 +277,9 @@ pub enum LogError {
     /// The MCAP writer failed.
     #[error("writing MCAP: {0}")]
     Mcap(#[from] McapError),
+    /// An MCAP file could not be read (damaged, cut short, not MCAP).
+    #[error("reading MCAP: {0}")]
+    Read(McapError),
     /// A message could not be encoded.
     #[error("encoding a message: {0}")]
     Json(#[from] serde_json::Error),
@@ -353,7 +356,7 @@ fn with_temp_file<R>(
         path: path.to_path_buf(),
         source,
     };
-    let temp = temp_file_beside(path).map_err(io)?;
+    let temp = part_file_beside(path).map_err(io)?;
     let file = temp.as_file().try_clone().map_err(io)?;
     let (file, stats, r) = write(BufWriter::with_capacity(1 << 20, file))?;
     let file = file.into_inner().map_err(|e| io(e.into_error()))?;
@@ -363,9 +366,16 @@ fn with_temp_file<R>(
     Ok((LogStats { bytes, ..stats }, r))
 }
 
+/// How old a leftover temporary file must be before a new write beside it removes it: a
+/// live write's file is younger (it is renamed or removed as soon as the write ends).
+pub const STALE_PART_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
+
 /// An empty temporary file `.NAME.XXXXXX.part` in the directory of `path` (created if
-/// missing), for [`write_file`] to rename over `path`; mode 0666 less the umask on Unix.
-fn temp_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+/// missing), for a writer to rename over `path` once complete; mode 0666 less the umask on
+/// Unix. Every temporary file of the project is such a hidden `.part` file, so none can be
+/// taken for an output (no `*.mcap`, `*.png` or `*.csv` matches it); leftovers of a killed
+/// write to the same `path` (`.NAME.*.part`) older than [`STALE_PART_AGE`] are removed first.
+pub fn part_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -374,17 +384,42 @@ fn temp_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "log".into());
+        .unwrap_or_else(|| "output".into());
     let prefix = format!(".{name}.");
+    remove_stale_parts(&dir, &prefix);
     let mut builder = tempfile::Builder::new();
     builder.prefix(&prefix).suffix(".part");
     #[cfg(unix)]
     {
-        // A log is an ordinary file (0666 less the umask), not tempfile's private 0600.
+        // An output is an ordinary file (0666 less the umask), not tempfile's private 0600.
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     builder.tempfile_in(&dir)
+}
+
+/// Remove `dir/{prefix}*.part` files older than [`STALE_PART_AGE`] (best effort).
+fn remove_stale_parts(dir: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if !(name.starts_with(prefix) && name.ends_with(".part")) {
+            continue;
+        }
+        let old = entry
+            .metadata()
+            .ok()
+            .filter(std::fs::Metadata::is_file)
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age > STALE_PART_AGE);
+        if old {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Write the log of the recorded `runs` to any seekable writer and hand it back (`bytes` in
@@ -507,12 +542,13 @@ pub struct StoredRun {
 
 /// Read the stored scenario and run description of a log written by [`write()`].
 pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
-    let summary = mcap::Summary::read(mcap_bytes)?
+    let summary = mcap::Summary::read(mcap_bytes)
+        .map_err(LogError::Read)?
         .ok_or_else(|| LogError::NotALog("no summary section: not a complete log".into()))?;
     let mut scenario_toml = None;
     for index in &summary.attachment_indexes {
         if index.name == "scenario.toml" {
-            let a = mcap::read::attachment(mcap_bytes, index)?;
+            let a = mcap::read::attachment(mcap_bytes, index).map_err(LogError::Read)?;
             scenario_toml = Some(String::from_utf8_lossy(&a.data).into_owned());
         }
     }
@@ -521,7 +557,9 @@ pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
     let mut run = BTreeMap::new();
     for index in &summary.metadata_indexes {
         if index.name == "run" {
-            run = mcap::read::metadata(mcap_bytes, index)?.metadata;
+            run = mcap::read::metadata(mcap_bytes, index)
+                .map_err(LogError::Read)?
+                .metadata;
         }
     }
     Ok(StoredRun {

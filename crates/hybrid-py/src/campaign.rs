@@ -42,7 +42,7 @@ fn thread_count(threads: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
 
 fn campaign_error(e: CampaignError) -> PyErr {
     match e {
-        CampaignError::Scenario { .. } | CampaignError::Sim { .. } => {
+        CampaignError::Scenario { .. } | CampaignError::Sim { .. } | CampaignError::TooLarge(_) => {
             ScenarioError::new_err(e.to_string())
         }
         CampaignError::Range { .. } | CampaignError::Merge(_) => {

@@ -595,6 +595,8 @@ pub fn run(
     }
     let indices = select(&scenario.inner, controllers)?;
     let inner = &scenario.inner;
+    quad_sim::sim::budget::check_records(inner, indices.len())
+        .map_err(|e| ScenarioError::new_err(format!("{}: {e}", inner.file.name)))?;
     let runs = py.detach(|| {
         indices
             .iter()

@@ -32,6 +32,10 @@ use std::path::Path;
 /// columns.
 pub const MAX_VALUES: usize = 50_000_000;
 
+/// At most this many parameters, parameter changes and info messages together (a real log
+/// has a few thousand): a log with more is refused as too large.
+pub const MAX_ENTRIES: usize = 1_000_000;
+
 /// Why a log cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum UlogError {
@@ -65,8 +69,12 @@ pub enum UlogError {
         /// The file.
         file: String,
     },
-    /// The topics asked for would need more than [`MAX_VALUES`] values.
-    #[error("reading {file}: more than {MAX_VALUES} values in the topics asked for")]
+    /// The topics asked for would need more than [`MAX_VALUES`] values, or the log holds
+    /// more than [`MAX_ENTRIES`] parameters, changes and info messages.
+    #[error(
+        "reading {file}: too large (more than {MAX_VALUES} values in the topics asked for, or \
+         more than {MAX_ENTRIES} parameters, parameter changes and info messages)"
+    )]
     TooLarge {
         /// The file.
         file: String,
@@ -318,6 +326,8 @@ struct ReadState<'a> {
     last_us: u64,
     samples: u64,
     values: usize,
+    /// Parameters, changes and info messages seen.
+    entries: usize,
     too_large: bool,
 }
 
@@ -334,6 +344,7 @@ impl<'a> ReadState<'a> {
             last_us: 0,
             samples: 0,
             values: 0,
+            entries: 0,
             too_large: false,
         }
     }
@@ -383,7 +394,16 @@ impl<'a> ReadState<'a> {
                     column.push(value(d.data, field));
                 }
             }
+            Message::ParameterMessage(_)
+            | Message::InfoMessage(_)
+            | Message::MultiInfoMessage(_)
+                if self.entries >= MAX_ENTRIES =>
+            {
+                self.too_large = true;
+                return SimpleCallbackResult::Stop;
+            }
             Message::ParameterMessage(p) => {
+                self.entries += 1;
                 let (name, value, stage) = match p {
                     // a float parameter as the decimal it prints as (0.15, not the f32's
                     // 0.15000000596): what was set
@@ -404,10 +424,12 @@ impl<'a> ReadState<'a> {
                 }
             }
             Message::InfoMessage(i) => {
+                self.entries += 1;
                 self.info
                     .insert(i.key.to_string(), info_text(i.type_str, i.value));
             }
             Message::MultiInfoMessage(i) => {
+                self.entries += 1;
                 *self.multi_info.entry(i.key.to_string()).or_default() += i.value.len();
             }
             _ => {}

@@ -85,6 +85,36 @@ pub(crate) fn from_config(prefix: &str, e: ConfigError) -> Problem {
     problem(format!("{prefix}{axis}"), p.reason)
 }
 
+/// Longest name that names a file or directory (`NAME.mcap` stays within the 255 bytes
+/// file systems allow).
+pub const MAX_NAME_LEN: usize = 200;
+
+/// A name that becomes a path component (a scenario's default log `runs/NAME.mcap`, a
+/// campaign's results directory): 1 to [`MAX_NAME_LEN`] letters, digits, `_`, `-` or `.`,
+/// not starting with `.`. So no name from a file can climb out of its output directory
+/// (`../`), be absolute, hide, or hold a NUL. `what` says what it names.
+pub(crate) fn path_name(field: &str, name: &str, what: &str) -> Result<(), Problem> {
+    let ok = !name.is_empty()
+        && name.len() <= MAX_NAME_LEN
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if ok {
+        return Ok(());
+    }
+    let shown: String = name.chars().take(60).collect();
+    let more = if name.chars().count() > 60 { "..." } else { "" };
+    Err(problem(
+        field,
+        format!(
+            "must be 1 to {MAX_NAME_LEN} letters, digits, `_`, `-` or `.`, not starting with `.` \
+             (it names {what}; got {shown:?}{more}, {} characters)",
+            name.chars().count()
+        ),
+    ))
+}
+
 pub(crate) fn finite(field: &str, x: f64) -> Result<f64, Problem> {
     if x.is_finite() {
         Ok(x)

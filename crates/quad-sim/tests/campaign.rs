@@ -345,11 +345,11 @@ fn bad_campaigns_name_the_field() {
         ),
         (
             base.replace("\"c\"", "\"../up\""),
-            "name: must be letters, digits",
+            "name: must be 1 to 200 letters, digits",
         ),
         (
             base.replace("\"c\"", "\"\""),
-            "name: must be letters, digits",
+            "name: must be 1 to 200 letters, digits",
         ),
         (
             with(

@@ -9,6 +9,7 @@
 //! stroke reaches past its panel by more than its width.
 
 use anyhow::{Context, Result, anyhow, bail};
+use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
@@ -65,8 +66,9 @@ pub(crate) trait Render {
     fn render<DB: Canvas>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>;
 }
 
-/// Draw `image` (`size` in pixels) into `path`, atomically: a temporary file in `dir`
-/// renamed into place once complete.
+/// Draw `image` (`size` in pixels) into `path`, atomically: drawn in memory, written to a
+/// hidden `.NAME.XXXXXX.part` file in `dir` ([`hybrid_mcap::part_file_beside`]) and renamed
+/// into place once complete.
 pub(crate) fn write_image(
     image: &impl Render,
     size: (u32, u32),
@@ -74,24 +76,20 @@ pub(crate) fn write_image(
     dir: &Path,
     path: &Path,
 ) -> Result<()> {
-    let suffix = format!(".{}", format.extension());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".hybrid-").suffix(&suffix);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // like a file created by `File::create` (the umask applies), not 0600
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let temp = builder
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?
-        .into_temp_path();
-    match format {
+    let bytes = match format {
         PlotFormat::Png => {
-            let root = BitMapBackend::new(&temp, size).into_drawing_area();
-            image.render(&root)?;
-            root.present().drawn()?;
+            let (w, h) = size;
+            let mut rgb = vec![0u8; w as usize * h as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                image.render(&root)?;
+                root.present().drawn()?;
+            }
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image(&rgb, w, h, image::ColorType::Rgb8)
+                .with_context(|| format!("cannot encode {}", path.display()))?;
+            png
         }
         PlotFormat::Svg => {
             let mut svg = String::new();
@@ -100,11 +98,15 @@ pub(crate) fn write_image(
                 image.render(&root)?;
                 root.present().drawn()?;
             }
-            std::fs::write(&temp, svg)
-                .with_context(|| format!("cannot write {}", temp.display()))?;
+            svg.into_bytes()
         }
-    }
+    };
+    let mut temp = hybrid_mcap::part_file_beside(path)
+        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
+    std::io::Write::write_all(&mut temp, &bytes)
+        .with_context(|| format!("cannot write {}", temp.path().display()))?;
     temp.persist(path)
+        .map_err(|e| e.error)
         .with_context(|| format!("cannot rename the temporary file to {}", path.display()))?;
     Ok(())
 }

@@ -191,6 +191,7 @@ impl Scenario {
     }
 
     fn from_file(file: ScenarioFile) -> Result<Self, Problem> {
+        crate::fields::path_name("name", &file.name, "the default log, runs/NAME.mcap")?;
         let timing = timing(&file)?;
         let plant = file.plant.plant()?;
         let mut initial = PlantState::new(

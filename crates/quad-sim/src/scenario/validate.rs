@@ -263,7 +263,17 @@ pub(super) fn sensors(spec: &NoiseSpec, timing: &Timing) -> Result<SensorConfig,
         cfg.attitude = a.noise()?;
         let delay = non_negative("noise.attitude.delay_s", a.delay_s().unwrap_or(0.0))?;
         let steps = delay * f64::from(timing.plant_hz);
-        if (steps - steps.round()).abs() > 1e-6 || steps > 1e6 {
+        if steps > 1e6 {
+            return Err(problem(
+                "noise.attitude.delay_s",
+                format!(
+                    "must be at most 1000000 plant steps ({} s at {} Hz; got {delay})",
+                    1e6 * timing.dt(),
+                    timing.plant_hz
+                ),
+            ));
+        }
+        if (steps - steps.round()).abs() > 1e-6 {
             return Err(problem(
                 "noise.attitude.delay_s",
                 format!(

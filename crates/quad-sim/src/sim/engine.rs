@@ -104,6 +104,9 @@ pub enum SimError {
     /// A batch was stopped before this run started (or its worker thread failed).
     #[error("not run: the batch was stopped")]
     Cancelled,
+    /// The records asked for would not fit in the memory budget ([`crate::sim::budget`]).
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 /// One controller's run.
@@ -247,6 +250,9 @@ pub fn run_with(
         .controllers
         .get(index)
         .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
+    if options.record {
+        crate::sim::budget::check_records(scenario, 1).map_err(SimError::TooLarge)?;
+    }
     let mut run = Loop::new(scenario, setup, options).map_err(|source| SimError::Controller {
         label: setup.label.clone(),
         source,
@@ -282,6 +288,9 @@ pub fn run_lockstep(
     options: RunOptions,
     on_row: &mut dyn FnMut(StepRow<'_>) -> ControlFlow<()>,
 ) -> Result<Vec<RunResult>, SimError> {
+    if options.record {
+        crate::sim::budget::check_records(scenario, indices.len()).map_err(SimError::TooLarge)?;
+    }
     let mut loops = indices
         .iter()
         .map(|&index| {

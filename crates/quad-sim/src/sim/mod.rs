@@ -2,6 +2,7 @@
 //! controller), parallel batches, the recorder, the on-line metrics and the report.
 
 pub mod batch;
+pub mod budget;
 pub mod engine;
 pub mod metrics;
 pub mod record;

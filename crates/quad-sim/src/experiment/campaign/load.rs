@@ -172,24 +172,10 @@ fn apply_overrides(
         })
 }
 
-/// The name names the results directory: letters, digits, `_`, `-`, `.`, not starting
-/// with `.`.
+/// The name names the results directory.
 fn check_name(name: &str) -> Result<(), Problem> {
-    let name_ok = !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
-    if !name_ok {
-        return Err(problem(
-            "name",
-            format!(
-                "must be letters, digits, `_`, `-` or `.`, not starting with `.` (it names \
-                 the results directory; got {name:?})"
-            ),
-        ));
-    }
-    Ok(())
+    crate::fields::path_name("name", name, "the results directory")
+        .map_err(|p| problem(p.field, p.reason))
 }
 
 /// 1 to 10 000 000 seeds, the last one within 64 bits.

@@ -46,6 +46,9 @@ pub enum CampaignError {
     /// The thread pool could not start.
     #[error("cannot start the thread pool: {0}")]
     Threads(String),
+    /// The rows asked for would not fit in the memory budget ([`crate::sim::budget`]).
+    #[error("{0}")]
+    TooLarge(String),
     /// Shards that do not make up the campaign.
     #[error("{0}")]
     Merge(String),
@@ -120,6 +123,19 @@ impl Campaign {
                 ids,
                 len: self.len(),
             });
+        }
+        let budget = crate::sim::budget::budget_bytes().map_err(CampaignError::TooLarge)?;
+        let need = (ids.end - ids.start).saturating_mul(crate::sim::budget::CAMPAIGN_ROW_BYTES);
+        if need > budget {
+            return Err(CampaignError::TooLarge(format!(
+                "seeds: {} runs would keep {} of rows, over the memory budget of {} (set {} to \
+                 raise it); run fewer seeds, or split it into shards (Python `Campaign.shards`) \
+                 run one after another",
+                ids.end - ids.start,
+                crate::sim::budget::human(need),
+                crate::sim::budget::human(budget),
+                crate::sim::budget::BUDGET_ENV
+            )));
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
