@@ -17,7 +17,7 @@ if [ "${#targets[@]}" -eq 0 ]; then
 fi
 jobs=${JOBS:-1}
 root=$(pwd)
-(cd fuzz && cargo +nightly fuzz build -O "${targets[@]/#/}" >/dev/null 2>&1 || cargo +nightly fuzz build -O)
+(cd fuzz && cargo +nightly fuzz build -O)
 
 run_one() {
   local t=$1

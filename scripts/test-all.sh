@@ -3,7 +3,8 @@
 #   bash scripts/test-all.sh
 # Needs: Rust (rustup) with rustfmt, clippy and the thumbv7em-none-eabihf target, and
 # python3 with venv (the Python checks make their own environment in target/py-venv).
-# The firmware test also needs qemu-system-arm, binutils-arm-none-eabi and gcc.
+# The firmware test also needs qemu-system-arm, binutils-arm-none-eabi and gcc; the fuzz
+# step the nightly toolchain and cargo-fuzz.
 # .ci/run installs those on a fresh machine, then calls this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -59,5 +60,9 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
 step "benchmarks compile (cargo bench --no-run)"
 cargo bench -p hybrid-benches --locked --no-run
+
+step "fuzz targets (fuzz/, cargo-fuzz on nightly): format, then every target briefly on its seed corpus"
+(cd fuzz && cargo fmt --check)
+bash scripts/fuzz.sh 4
 
 printf '\nall checks passed\n' >&2
