@@ -508,7 +508,10 @@ pub(crate) fn run_and_report(
                 Err(hybrid_mcap::LogError::Sim(e)) => {
                     return Err(Failure::Input(format!("{}: {e}", scenario.file.name)));
                 }
-                Err(e) => return Err(Failure::Run(format!("log {}: {e}", path.display()))),
+                Err(e @ hybrid_mcap::LogError::Io { .. }) => {
+                    return Err(Failure::Run(e.to_string()));
+                }
+                Err(e) => return Err(Failure::Run(format!("writing {}: {e}", path.display()))),
             };
             let line = format!(
                 "log: {} ({} messages on {} topics, {:.1} MiB); open it in Foxglove",

@@ -266,8 +266,8 @@ pub struct LogStats {
 /// Why a log was not written (the output path is then untouched).
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
-    /// File system trouble.
-    #[error("{path}: {source}")]
+    /// File system trouble while writing a log.
+    #[error("writing {}: {source}", path.display())]
     Io {
         /// The output path.
         path: PathBuf,

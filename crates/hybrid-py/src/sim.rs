@@ -542,9 +542,10 @@ impl Runs {
         });
         match stats {
             Ok(s) => Ok(s.messages),
-            Err(hybrid_mcap::LogError::Io { path, source }) => {
-                Err(PyOSError::new_err(format!("{}: {source}", path.display())))
-            }
+            Err(hybrid_mcap::LogError::Io { path, source }) => Err(PyOSError::new_err(format!(
+                "writing {}: {source}",
+                path.display()
+            ))),
             Err(e) => Err(PyRuntimeError::new_err(e.to_string())),
         }
     }
