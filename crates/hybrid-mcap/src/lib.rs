@@ -545,8 +545,20 @@ pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
     let summary = mcap::Summary::read(mcap_bytes)
         .map_err(LogError::Read)?
         .ok_or_else(|| LogError::NotALog("no summary section: not a complete log".into()))?;
+    // The mcap crate slices `offset..offset + length` without checking that the sum does
+    // not wrap (a crafted index panics it): every index is checked here first.
+    let fits = |offset: u64, length: u64| {
+        offset
+            .checked_add(length)
+            .is_some_and(|end| end <= mcap_bytes.len() as u64)
+    };
+    let bad_index =
+        |what: &str| LogError::NotALog(format!("a {what} index points outside the file"));
     let mut scenario_toml = None;
     for index in &summary.attachment_indexes {
+        if !fits(index.offset, index.length) {
+            return Err(bad_index("attachment"));
+        }
         if index.name == "scenario.toml" {
             let a = mcap::read::attachment(mcap_bytes, index).map_err(LogError::Read)?;
             scenario_toml = Some(String::from_utf8_lossy(&a.data).into_owned());
@@ -556,6 +568,9 @@ pub fn read_stored_run(mcap_bytes: &[u8]) -> Result<StoredRun, LogError> {
         scenario_toml.ok_or_else(|| LogError::NotALog("no `scenario.toml` attachment".into()))?;
     let mut run = BTreeMap::new();
     for index in &summary.metadata_indexes {
+        if !fits(index.offset, index.length) {
+            return Err(bad_index("metadata"));
+        }
         if index.name == "run" {
             run = mcap::read::metadata(mcap_bytes, index)
                 .map_err(LogError::Read)?

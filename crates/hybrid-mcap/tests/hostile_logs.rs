@@ -1,0 +1,24 @@
+//! The stored-run reader on inputs the fuzzer found (`fuzz/fuzz_targets/stored_run.rs`):
+//! each gives an error naming the problem, never a panic.
+
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+
+fn data(name: &str) -> Vec<u8> {
+    std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// Found 2026-12-17 after 240,000 runs: a metadata index whose length wraps `offset +
+/// length` past `u64::MAX` made the mcap crate slice backwards and panic.
+#[test]
+fn a_metadata_index_that_wraps_is_an_error_not_a_panic() {
+    let bytes = data("fuzz-stored-run-metadata-index-wraps.mcap");
+    let e = hybrid_mcap::read_stored_run(&bytes).unwrap_err();
+    assert_eq!(e.to_string(), "a metadata index points outside the file");
+}
