@@ -197,7 +197,7 @@ fn a_campaign_past_the_budget_is_refused_with_its_size() {
         .arg(dir.path().join("out")));
     refused(
         &o,
-        &["seeds: 2000 runs would keep 2.0 MiB of rows", "100.0 KiB"],
+        &["seeds: 2000 runs would keep 5.9 MiB of rows", "100.0 KiB"],
     );
 }
 

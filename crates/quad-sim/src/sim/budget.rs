@@ -28,9 +28,10 @@ pub const ATTITUDE_ROW_BYTES: u64 = 8 + 5 * 32 + 5 * 24 + 1 + 8;
 /// four motor thrusts.
 pub const QUADROTOR_ROW_BYTES: u64 = 3 * 24 + 8 + 32;
 
-/// Bytes one campaign row keeps, an upper estimate (the row, its metrics and strings, the
-/// summary's share); measured about 0.7 KiB per run in a 10^6-run campaign.
-pub const CAMPAIGN_ROW_BYTES: u64 = 1024;
+/// Bytes one campaign run keeps, an upper estimate (its row, metrics and strings, and its
+/// share of the tables written from them): `scripts/soak.sh` measured 2.7 KiB per run (a
+/// 10^6-run campaign peaked at 2.66 GiB resident, 2026-12-17).
+pub const CAMPAIGN_ROW_BYTES: u64 = 3 * 1024;
 
 /// `text` as a number of bytes (`"1234"`, `"500MB"`, `"16GiB"`, `"1.5G"`).
 pub fn parse_bytes(text: &str) -> Option<u64> {
