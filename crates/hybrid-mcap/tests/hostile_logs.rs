@@ -15,7 +15,11 @@ fn data(name: &str) -> Vec<u8> {
 }
 
 /// Found 2026-12-17 after 240,000 runs: a metadata index whose length wraps `offset +
-/// length` past `u64::MAX` made the mcap crate slice backwards and panic.
+/// length` past `u64::MAX` made the mcap crate (0.26) slice backwards and panic. The
+/// fuzzer's own input was lost uncommitted (`*.mcap` was ignored by git); this file is the
+/// same defect rebuilt: `mayhew_stabilization` flown 0.05 s, its `run` metadata index's
+/// length set to 2^64 - 16 and the summary CRC recomputed (without the check it panics
+/// at mcap's `read.rs:954`).
 #[test]
 fn a_metadata_index_that_wraps_is_an_error_not_a_panic() {
     let bytes = data("fuzz-stored-run-metadata-index-wraps.mcap");
