@@ -40,9 +40,9 @@ struct Cli {
 enum Command {
     /// Run a scenario's controllers, write one MCAP log, print their metrics side by side.
     Run(RunArgs),
-    /// Validate scenario files without running them.
+    /// Validate scenario and campaign files (or stored logs) without running them.
     Check {
-        /// Scenario files or bundled scenario names.
+        /// Scenario or campaign files, bundled names, or MCAP logs written by `hybrid run`.
         #[arg(required = true, value_name = "SCENARIO")]
         scenarios: Vec<String>,
     },
@@ -580,33 +580,76 @@ fn failed_runs(runs: &[RunResult]) -> Result<(), Failure> {
     }
 }
 
-fn check(scenarios: &[String]) -> Result<(), Failure> {
-    let mut errors = Vec::new();
-    for arg in scenarios {
-        match load(arg) {
-            Ok(l) => {
-                let s = &l.scenario;
-                println!(
-                    "{arg}: ok: `{}`, {} s at {} Hz, controllers: {}",
-                    s.file.name,
-                    s.file.duration_s,
-                    s.timing.plant_hz,
-                    quad_sim::sim::engine::labels(s).join(", ")
-                );
-            }
+/// Whether `arg` names a campaign rather than a scenario: a bundled campaign's name (and no
+/// bundled scenario's), or a TOML file with a top-level `scenario` key (a campaign's
+/// scenario reference; no scenario file has one).
+fn names_a_campaign(arg: &str) -> bool {
+    let path = Path::new(arg);
+    if !path.is_file() {
+        return bundled::scenario(arg).is_none() && bundled::campaign(arg).is_some();
+    }
+    // A file too large to be either is left to the scenario loader's error.
+    if std::fs::metadata(path).map_or(true, |m| m.len() > 64 << 20) {
+        return false;
+    }
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| text.parse::<toml::Table>().ok())
+        .is_some_and(|table| table.contains_key("scenario"))
+}
+
+/// One `hybrid check` argument: its `ok` line, or the error.
+fn check_one(arg: &str) -> Result<String, Failure> {
+    if names_a_campaign(arg) {
+        let (c, _) = campaign::load(arg, None)?;
+        let margins = match c.margins.len() {
+            0 => String::new(),
+            n => format!(", {n} margin famil{}", if n == 1 { "y" } else { "ies" }),
+        };
+        return Ok(format!(
+            "{arg}: ok: campaign `{}` (scenario {}): {} runs = {} groups x {} seeds{margins}",
+            c.name(),
+            c.scenario_source,
+            c.len(),
+            c.groups.len(),
+            c.seeds(),
+        ));
+    }
+    let l = load(arg)?;
+    let s = &l.scenario;
+    Ok(format!(
+        "{arg}: ok: `{}`, {} s at {} Hz, controllers: {}",
+        s.file.name,
+        s.file.duration_s,
+        s.timing.plant_hz,
+        quad_sim::sim::engine::labels(s).join(", ")
+    ))
+}
+
+/// `hybrid check`: every argument validated (scenarios, campaigns, stored logs), an `ok`
+/// line each on stdout; an invalid one's error on stderr, exit 2. One argument: its error
+/// is the one line; several: each error, then how many were not valid.
+fn check(args: &[String]) -> Result<(), Failure> {
+    if let [only] = args {
+        println!("{}", check_one(only)?);
+        return Ok(());
+    }
+    let mut invalid = 0;
+    for arg in args {
+        match check_one(arg) {
+            Ok(line) => println!("{line}"),
             Err(Failure::Input(m)) => {
                 eprintln!("error: {m}");
-                errors.push(arg.clone());
+                invalid += 1;
             }
             Err(other) => return Err(other),
         }
     }
-    match errors.len() {
+    match invalid {
         0 => Ok(()),
-        1 => Err(Failure::Input(format!("{} is not valid", errors[0]))),
         n => Err(Failure::Input(format!(
-            "{n} of {} scenarios are not valid",
-            scenarios.len()
+            "{n} of {} files are not valid",
+            args.len()
         ))),
     }
 }

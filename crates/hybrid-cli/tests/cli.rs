@@ -258,8 +258,6 @@ fn bad_inputs_name_file_place_and_reason_exit_2_and_write_nothing() {
     );
 }
 
-/// Start a run that takes a while to write its log, wait until its temporary file exists,
-/// send `signal`, and return the exit status and the directory's contents.
 /// A campaign file given by a bare name names the current directory when its scenario is
 /// neither there nor bundled (it printed "no such file in  and ...").
 #[test]
@@ -281,6 +279,62 @@ fn a_campaign_in_the_current_directory_says_where_its_scenario_was_looked_for() 
     assert_eq!(entries(dir.path()), ["c.toml"], "nothing written");
 }
 
+/// `hybrid check` tells a campaign file (a top-level `scenario`) from a scenario file and
+/// validates either; one bad argument is one line on stderr, several end with a count.
+#[test]
+fn check_validates_campaigns_too_and_says_one_line_per_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(hybrid().args(["check", "delta_sweep"]));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert_eq!(
+        o.stdout.trim(),
+        "delta_sweep: ok: campaign `delta_sweep` (scenario bundled:yaw180_noise): 2800 runs = 14 groups x 200 seeds"
+    );
+    let campaign = dir.path().join("c.toml");
+    std::fs::write(
+        &campaign,
+        "name = \"c\"\nscenario = \"yaw180_noise\"\nseeds = 3\ncontrollers = [\"hybrid\"]\n",
+    )
+    .unwrap();
+    let c = campaign.to_str().unwrap();
+    let o = run(hybrid().args(["check", c]));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        o.stdout.contains(
+            ": ok: campaign `c` (scenario bundled:yaw180_noise): 3 runs = 1 groups x 3 seeds"
+        ),
+        "{}",
+        o.stdout
+    );
+    // A campaign's own error, not a scenario parser's complaint about `controllers`.
+    std::fs::write(
+        &campaign,
+        "name = \"c\"\nscenario = \"yaw180_noise\"\nseeds = 0\n",
+    )
+    .unwrap();
+    let o = run(hybrid().args(["check", c]));
+    assert_eq!(o.code, 2);
+    assert_eq!(o.stderr.lines().count(), 1, "{}", o.stderr);
+    assert!(
+        o.stderr.starts_with(&format!("error: {c}: seeds")),
+        "{}",
+        o.stderr
+    );
+    // Several: each error, then the count.
+    let o = run(hybrid().args(["check", c, "yaw180_noise", "absent.toml"]));
+    assert_eq!(o.code, 2);
+    let lines: Vec<&str> = o.stderr.lines().collect();
+    assert_eq!(lines.len(), 3, "{}", o.stderr);
+    assert_eq!(lines[2], "error: 2 of 3 files are not valid");
+    assert!(
+        o.stdout.contains("yaw180_noise: ok: `yaw180_noise`"),
+        "{}",
+        o.stdout
+    );
+}
+
+/// Start a run that takes a while to write its log, wait until its temporary file exists,
+/// send `signal`, and return the exit status and the directory's contents.
 fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(repo().join("scenarios/antx_circle.toml")).unwrap();
