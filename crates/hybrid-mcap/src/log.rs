@@ -269,14 +269,21 @@ fn own_schema<T: JsonSchema, W: Write + Seek>(
 ) -> Result<u16, LogError> {
     match format {
         LogFormat::Protobuf => protobuf_schema(w, name),
-        LogFormat::Json => {
-            let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
-            if let Some(obj) = schema.as_object_mut() {
-                obj.insert("title".into(), name.into());
-            }
-            Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
-        }
+        LogFormat::Json => json_schema::<T, W>(w, name),
     }
+}
+
+/// Add the JSON Schema of `T` (derived with schemars) under `name`, with `name` as its
+/// `title`.
+pub(crate) fn json_schema<T: JsonSchema, W: Write + Seek>(
+    w: &mut Writer<W>,
+    name: &str,
+) -> Result<u16, LogError> {
+    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
+    if let Some(obj) = schema.as_object_mut() {
+        obj.insert("title".into(), name.into());
+    }
+    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
 }
 
 /// Add Foxglove's well-known schema `name`: its descriptor set, or the vendored JSON Schema.

@@ -19,10 +19,11 @@
 //! semantics, delta); attachment `replay.json` (the summary `hybrid replay --json` prints).
 //! Written atomically like every log of this crate.
 
-use crate::{LogError, LogStats};
+use crate::log::{Setup, json_schema};
+use crate::{LogError, LogFormat, LogOptions, LogStats};
 use hybrid_ulog::replay::{Replay, ReplaySample};
+use mcap::Writer;
 use mcap::records::MessageHeader;
-use mcap::{WriteOptions, Writer};
 use schemars::JsonSchema;
 use serde::Serialize;
 use std::cmp::Reverse;
@@ -77,14 +78,6 @@ struct ReplayLogic {
     error_deg: f64,
 }
 
-fn schema<T: JsonSchema, W: Write + Seek>(w: &mut Writer<W>, name: &str) -> Result<u16, LogError> {
-    let mut schema = serde_json::to_value(schemars::schema_for!(T))?;
-    if let Some(obj) = schema.as_object_mut() {
-        obj.insert("title".into(), name.into());
-    }
-    Ok(w.add_schema(name, "jsonschema", &serde_json::to_vec(&schema)?)?)
-}
-
 /// Messages waiting to be written: `(log time [us], arrival, channel, data)`, oldest first.
 type Pending = BinaryHeap<Reverse<(u64, u64, u16, Vec<u8>)>>;
 
@@ -114,36 +107,35 @@ pub fn write_replay_file(path: &Path, replay: &Replay) -> Result<LogStats, LogEr
 
 /// Write the replay's log to any seekable writer and hand it back.
 pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogStats), LogError> {
-    let mut w = WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .library(format!("hybrid-attitude {}", env!("CARGO_PKG_VERSION")))
-        .create(out)?;
+    // The run logs' writer setup (zstd level 1 on the writer thread, the default chunk
+    // size), in JSON.
+    let options = LogOptions {
+        format: LogFormat::Json,
+        ..LogOptions::default()
+    };
+    let mut setup = Setup::create(out, &options)?;
     let legacy = replay.semantics == hybrid_ulog::replay::Semantics::LegacyDcm;
-    let attitude_schema = schema::<VehicleAttitude, _>(&mut w, "px4.vehicle_attitude")?;
+    let attitude_schema =
+        json_schema::<VehicleAttitude, _>(setup.writer(), "px4.vehicle_attitude")?;
     let setpoint_schema =
-        schema::<VehicleAttitudeSetpoint, _>(&mut w, "px4.vehicle_attitude_setpoint")?;
-    let rates_schema = schema::<VehicleRatesSetpoint, _>(&mut w, "px4.vehicle_rates_setpoint")?;
-    let logic_schema = schema::<ReplayLogic, _>(&mut w, "hybrid_attitude.ReplayLogic")?;
-    let none = BTreeMap::new();
-    let channel =
-        |w: &mut Writer<W>, schema: u16, topic: &str| w.add_channel(schema, topic, "json", &none);
-    let ch_attitude = channel(&mut w, attitude_schema, "vehicle_attitude")?;
-    let ch_setpoint = channel(&mut w, setpoint_schema, "vehicle_attitude_setpoint")?;
-    let ch_logged = channel(&mut w, rates_schema, "vehicle_rates_setpoint")?;
-    let ch_replayed = channel(&mut w, rates_schema, "replay/vehicle_rates_setpoint")?;
+        json_schema::<VehicleAttitudeSetpoint, _>(setup.writer(), "px4.vehicle_attitude_setpoint")?;
+    let rates_schema =
+        json_schema::<VehicleRatesSetpoint, _>(setup.writer(), "px4.vehicle_rates_setpoint")?;
+    let logic_schema =
+        json_schema::<ReplayLogic, _>(setup.writer(), "hybrid_attitude.ReplayLogic")?;
+    let ch_attitude = setup.channel(attitude_schema, "vehicle_attitude")?;
+    let ch_setpoint = setup.channel(setpoint_schema, "vehicle_attitude_setpoint")?;
+    let ch_logged = setup.channel(rates_schema, "vehicle_rates_setpoint")?;
+    let ch_replayed = setup.channel(rates_schema, "replay/vehicle_rates_setpoint")?;
     let ch_baseline = if legacy {
-        Some(channel(
-            &mut w,
-            rates_schema,
-            "replay/baseline/vehicle_rates_setpoint",
-        )?)
+        Some(setup.channel(rates_schema, "replay/baseline/vehicle_rates_setpoint")?)
     } else {
         None
     };
-    let ch_hybrid = channel(&mut w, rates_schema, "replay/hybrid/vehicle_rates_setpoint")?;
-    let ch_error = channel(&mut w, rates_schema, "replay/error")?;
-    let ch_logic = channel(&mut w, logic_schema, "replay/hybrid/logic")?;
+    let ch_hybrid = setup.channel(rates_schema, "replay/hybrid/vehicle_rates_setpoint")?;
+    let ch_error = setup.channel(rates_schema, "replay/error")?;
+    let ch_logic = setup.channel(logic_schema, "replay/hybrid/logic")?;
+    let w = setup.writer();
 
     // Streamed in time order through a small reorder buffer: the attitudes and setpoints
     // used come in time order, each at or before its sample, but a setpoint can be older
@@ -185,7 +177,7 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
         let ReplaySample { t_us: t, .. } = *s;
         let t_att = t.saturating_sub(s.attitude_age_us);
         let t_sp = t.saturating_sub(s.setpoint_age_us);
-        flush(&mut w, &mut pending, t_att.min(t_sp).saturating_sub(1))?;
+        flush(w, &mut pending, t_att.min(t_sp).saturating_sub(1))?;
         if last_attitude != Some(t_att) {
             last_attitude = Some(t_att);
             let m = VehicleAttitude {
@@ -221,7 +213,7 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
         };
         push(&mut pending, t, ch_logic, json(&logic)?);
     }
-    flush(&mut w, &mut pending, u64::MAX)?;
+    flush(w, &mut pending, u64::MAX)?;
     let mut metadata = BTreeMap::new();
     metadata.insert("file".to_string(), replay.file.clone());
     metadata.insert(
@@ -246,19 +238,5 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
         media_type: "application/json".into(),
         data: std::borrow::Cow::Owned(summary),
     })?;
-    w.finish()?;
-    let channels = 7 + usize::from(legacy);
-    let mut out = w.into_inner();
-    let bytes = out.stream_position().map_err(|source| LogError::Io {
-        path: "<stream>".into(),
-        source,
-    })?;
-    Ok((
-        out,
-        LogStats {
-            messages,
-            channels,
-            bytes,
-        },
-    ))
+    setup.finish(messages)
 }
