@@ -1,5 +1,6 @@
 //! The controllers of hybrid-core behind one interface the engine steps.
 
+use crate::control::external::{ExternalInner, Override};
 use crate::control::registry::{ControllerConfig, ControllerSetup};
 use crate::control::timing::Timing;
 use crate::model::plant::{Command, CommandKind, Plant};
@@ -66,6 +67,9 @@ pub enum SimController {
     HybridPidLike(Box<HybridPidLikeLaw<f64>>),
     /// The ANT-X hybrid PID.
     AntxHybridPid(Box<AntxHybridPid<f64>>),
+    /// An external controller's inner loop, stepped with its command by
+    /// [`SimController::step_external`] ([`SimController::step`] holds).
+    External(Box<ExternalInner>),
 }
 
 impl SimController {
@@ -108,14 +112,46 @@ impl SimController {
                 law.reset(s);
                 Self::AntxHybridPid(Box::new(law))
             }
+            ControllerConfig::External(c) => Self::External(Box::new(ExternalInner::build(
+                &c,
+                setup.h0,
+                plant,
+                timing.rate_dt(),
+                attitude_period.dt(),
+            )?)),
         })
+    }
+
+    /// The inner loop if this is an external controller.
+    pub fn external(&self) -> Option<&ExternalInner> {
+        match self {
+            Self::External(e) => Some(e),
+            _ => None,
+        }
+    }
+
+    /// One rate-loop tick of an external controller with its (checked) `command`; `None`
+    /// for a built-in law or a hold (see [`ExternalInner::step`]).
+    pub fn step_external(
+        &mut self,
+        meas: &Measurement<f64>,
+        reference: &ReferenceSample<f64>,
+        attitude_tick: bool,
+        command: &[f64],
+    ) -> Option<(Tick, Override)> {
+        match self {
+            Self::External(e) => e.step(meas, &reference.q_d, attitude_tick, command),
+            _ => None,
+        }
     }
 
     /// Report a mixer's saturation after a tick (the cascades feed it to their rate PID's
     /// anti-windup, as PX4 does with the allocator's status; the other laws ignore it).
     pub fn report_mixer_saturation(&mut self, saturation: Saturation) {
-        if let Self::Cascade(c) = self {
-            c.set_mixer_saturation(saturation);
+        match self {
+            Self::Cascade(c) => c.set_mixer_saturation(saturation),
+            Self::External(e) => e.report_mixer_saturation(saturation),
+            _ => {}
         }
     }
 
@@ -190,6 +226,7 @@ impl SimController {
                     o.fault,
                 ))
             }
+            Self::External(_) => None,
         }
     }
 }

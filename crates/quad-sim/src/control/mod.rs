@@ -2,5 +2,6 @@
 //! validated configurations, and the adapter that steps any of them and reports one `Tick`.
 
 pub mod controllers;
+pub mod external;
 pub mod registry;
 pub mod timing;

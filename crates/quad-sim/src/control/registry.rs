@@ -40,10 +40,14 @@ pub enum ControllerKind {
     HybridPidLike,
     /// The ANT-X hybrid PID (2.34).
     AntxHybridPid,
+    /// A controller outside the engine (a Rust trait object or a Python object bound when
+    /// the scenario is run), commanding at its `level` ([`ExternalLevel`]).
+    External,
 }
 
 impl ControllerKind {
-    /// Every law, in the order of the docs.
+    /// Every built-in law, in the order of the docs (not [`Self::External`], which has no
+    /// law of its own to step).
     pub const ALL: [Self; 6] = [
         Self::Baseline,
         Self::Hybrid,
@@ -51,6 +55,17 @@ impl ControllerKind {
         Self::Mayhew,
         Self::HybridPidLike,
         Self::AntxHybridPid,
+    ];
+
+    /// Every kind a file may name: the built-in laws and `external`.
+    pub const FILE_KINDS: [Self; 7] = [
+        Self::Baseline,
+        Self::Hybrid,
+        Self::Continuous,
+        Self::Mayhew,
+        Self::HybridPidLike,
+        Self::AntxHybridPid,
+        Self::External,
     ];
 
     /// The snake_case name used in files.
@@ -62,13 +77,15 @@ impl ControllerKind {
             Self::Mayhew => "mayhew",
             Self::HybridPidLike => "hybrid_pid_like",
             Self::AntxHybridPid => "antx_hybrid_pid",
+            Self::External => "external",
         }
     }
 
     /// Whether the law has a hysteresis half-width `delta` (every hybrid law; not the
-    /// baseline, not the continuous cascade).
+    /// baseline, not the continuous cascade, not an external controller, whose `delta` is
+    /// only its inner cascade's at level `attitude`).
     pub fn has_delta(&self) -> bool {
-        !matches!(self, Self::Baseline | Self::Continuous)
+        !matches!(self, Self::Baseline | Self::Continuous | Self::External)
     }
 
     /// The file keys of this law's entry, `kind` first.
@@ -78,6 +95,7 @@ impl ControllerKind {
             Self::Mayhew => MayhewKeys::KEYS,
             Self::HybridPidLike => PidLikeKeys::KEYS,
             Self::AntxHybridPid => AntxPidKeys::KEYS,
+            Self::External => ExternalKeys::KEYS,
         }
     }
 }
@@ -182,6 +200,136 @@ pub struct AntxPidKeys {
     pub anti_windup: Option<bool>,
 }
 
+/// Where an external controller plugs in: what it commands each rate-loop tick, and what
+/// of ours runs inside. Widths and units in [`ExternalLevel::width`] and the module docs of
+/// [`crate::sim::external`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExternalLevel {
+    /// Normalized moments `[u_L, u_M, u_N]` in `[-1, 1]`: replaces the attitude law and the
+    /// rate loop (on the quadrotor, mixed with the position loop's collective thrust).
+    Moments,
+    /// Body-rate setpoint `[p, q, r]` \[rad/s\] (FRD) and collective thrust (normalized,
+    /// `[0, 1]` of `4 T_max`, PX4's convention): our PX4
+    /// rate PID inside; the thrust replaces the position loop's on the quadrotor and is
+    /// ignored by the attitude plants; a kinematic plant takes the rates directly.
+    Rates,
+    /// Attitude setpoint `[w, x, y, z]` (body -> NED) and normalized collective thrust: our
+    /// cascade inside (PX4's baseline, or the hybrid with `delta`); on the quadrotor it
+    /// replaces the position loop.
+    Attitude,
+    /// Motor thrusts `[T1, T2, T3, T4]` \[N\] (PX4 numbering) in `[0, T_max]`: the full
+    /// quadrotor only, replacing everything of ours.
+    Motors,
+}
+
+impl ExternalLevel {
+    /// Every level.
+    pub const ALL: [Self; 4] = [Self::Moments, Self::Rates, Self::Attitude, Self::Motors];
+
+    /// The snake_case name used in files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Moments => "moments",
+            Self::Rates => "rates",
+            Self::Attitude => "attitude",
+            Self::Motors => "motors",
+        }
+    }
+
+    /// Values per vehicle of a command at this level.
+    pub fn width(&self) -> usize {
+        match self {
+            Self::Moments => 3,
+            Self::Rates | Self::Motors => 4,
+            Self::Attitude => 5,
+        }
+    }
+
+    /// The name of each command value, in order (for errors and Python's docs).
+    pub fn fields(&self) -> &'static [&'static str] {
+        match self {
+            Self::Moments => &["u_roll", "u_pitch", "u_yaw"],
+            Self::Rates => &["p_rad_s", "q_rad_s", "r_rad_s", "thrust"],
+            Self::Attitude => &["q_w", "q_x", "q_y", "q_z", "thrust"],
+            Self::Motors => &["t1_n", "t2_n", "t3_n", "t4_n"],
+        }
+    }
+}
+
+impl fmt::Display for ExternalLevel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The keys of an external controller (`external`): `level` (required), and for the inner
+/// loops of levels `rates` and `attitude` the cascades' keys with their defaults (a `delta`
+/// makes the inner cascade of level `attitude` the hybrid one; without, PX4's baseline).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalKeys {
+    /// Name in tables and logs; the name a binding is found by.
+    pub label: Option<String>,
+    /// Initial logic variable of the inner cascade, +1 or -1.
+    pub h0: Option<i8>,
+    /// Hysteresis half-width of the inner cascade (level `attitude` only).
+    pub delta: Option<f64>,
+    /// What the controller commands.
+    pub level: Option<ExternalLevel>,
+    /// Inner cascade: attitude gains [1/s].
+    pub kp: Option<[f64; 3]>,
+    /// Inner cascade: yaw weight in [0, 1].
+    pub yaw_weight: Option<f64>,
+    /// Inner cascade: rate setpoint limits [rad/s].
+    pub rate_limit_rad_s: Option<[f64; 3]>,
+    /// Inner rate PID P [1/(rad/s)].
+    pub rate_p: Option<[f64; 3]>,
+    /// Inner rate PID I [1/rad].
+    pub rate_i: Option<[f64; 3]>,
+    /// Inner rate PID D [1/(rad/s^2)].
+    pub rate_d: Option<[f64; 3]>,
+    /// Inner rate PID feed-forward [1/(rad/s)].
+    pub rate_ff: Option<[f64; 3]>,
+    /// Inner rate PID integrator limit.
+    pub rate_integrator_limit: Option<[f64; 3]>,
+}
+
+impl ExternalKeys {
+    const KEYS: &'static [&'static str] = &[
+        "kind",
+        "label",
+        "h0",
+        "delta",
+        "level",
+        "kp",
+        "yaw_weight",
+        "rate_limit_rad_s",
+        "rate_p",
+        "rate_i",
+        "rate_d",
+        "rate_ff",
+        "rate_integrator_limit",
+    ];
+
+    /// The inner loops' keys as the cascades'.
+    fn cascade_keys(&self) -> CascadeKeys {
+        CascadeKeys {
+            label: None,
+            h0: self.h0,
+            delta: self.delta,
+            kp: self.kp,
+            yaw_weight: self.yaw_weight,
+            rate_limit_rad_s: self.rate_limit_rad_s,
+            rate_p: self.rate_p,
+            rate_i: self.rate_i,
+            rate_d: self.rate_d,
+            rate_ff: self.rate_ff,
+            rate_integrator_limit: self.rate_integrator_limit,
+        }
+    }
+}
+
 impl CascadeKeys {
     const KEYS: &'static [&'static str] = &[
         "kind",
@@ -252,6 +400,8 @@ pub enum ControllerSpec {
     HybridPidLike(PidLikeKeys),
     /// The ANT-X hybrid PID.
     AntxHybridPid(AntxPidKeys),
+    /// A controller outside the engine.
+    External(ExternalKeys),
 }
 
 /// The common keys of an entry, whatever its law.
@@ -264,6 +414,7 @@ macro_rules! common {
             ControllerSpec::Mayhew($k) => $e,
             ControllerSpec::HybridPidLike($k) => $e,
             ControllerSpec::AntxHybridPid($k) => $e,
+            ControllerSpec::External($k) => $e,
         }
     };
 }
@@ -278,6 +429,7 @@ impl ControllerSpec {
             ControllerKind::Mayhew => Self::Mayhew(MayhewKeys::default()),
             ControllerKind::HybridPidLike => Self::HybridPidLike(PidLikeKeys::default()),
             ControllerKind::AntxHybridPid => Self::AntxHybridPid(AntxPidKeys::default()),
+            ControllerKind::External => Self::External(ExternalKeys::default()),
         }
     }
 
@@ -290,6 +442,7 @@ impl ControllerSpec {
             Self::Mayhew(_) => ControllerKind::Mayhew,
             Self::HybridPidLike(_) => ControllerKind::HybridPidLike,
             Self::AntxHybridPid(_) => ControllerKind::AntxHybridPid,
+            Self::External(_) => ControllerKind::External,
         }
     }
 
@@ -338,6 +491,7 @@ impl ControllerSpec {
             Self::Mayhew(k) => mayhew(k),
             Self::HybridPidLike(k) => hybrid_pid_like(k, context),
             Self::AntxHybridPid(k) => antx_hybrid_pid(k),
+            Self::External(k) => external(k, context),
         }
     }
 }
@@ -436,6 +590,31 @@ fn cascade(
         .validate()
         .map_err(|e| core_error(e, CASCADE_FIELDS))?;
     Ok(ControllerConfig::Cascade(config))
+}
+
+fn external(k: &ExternalKeys, context: &LawContext) -> Result<ControllerConfig, Problem> {
+    let level = k.level.ok_or_else(|| {
+        problem(
+            "level",
+            "missing: say what the controller commands (moments, rates, attitude or motors)",
+        )
+    })?;
+    if k.delta.is_some() && level != ExternalLevel::Attitude {
+        return Err(problem(
+            "delta",
+            format!(
+                "only level `attitude` has an inner cascade with a sign rule (this is `{level}`)"
+            ),
+        ));
+    }
+    let inner_kind = match k.delta {
+        Some(_) => ControllerKind::Hybrid,
+        None => ControllerKind::Baseline,
+    };
+    let ControllerConfig::Cascade(inner) = cascade(inner_kind, &k.cascade_keys(), context)? else {
+        unreachable!("cascade() gives a cascade")
+    };
+    Ok(ControllerConfig::External(ExternalConfig { level, inner }))
 }
 
 const MAYHEW_FIELDS: &CoreFields = &[
@@ -540,6 +719,17 @@ pub enum ControllerConfig {
     HybridPidLike(HybridPidLikeConfig<f64>),
     /// The ANT-X hybrid PID.
     AntxHybridPid(AntxHybridPidConfig<f64>),
+    /// A controller outside the engine.
+    External(ExternalConfig),
+}
+
+/// A validated external controller entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExternalConfig {
+    /// What it commands.
+    pub level: ExternalLevel,
+    /// The inner loops of levels `rates` (its rate PID) and `attitude` (the whole cascade).
+    pub inner: CascadeConfig<f64>,
 }
 
 impl ControllerConfig {
@@ -551,6 +741,13 @@ impl ControllerConfig {
             Self::Cascade(_) if matches!(plant, Plant::Kinematic) => CommandKind::Rate,
             Self::Cascade(_) | Self::AntxHybridPid(_) => CommandKind::Moments,
             Self::Mayhew(_) | Self::HybridPidLike(_) => CommandKind::Torque,
+            Self::External(e) => match (e.level, plant) {
+                (ExternalLevel::Motors, _) => CommandKind::MotorThrusts,
+                (ExternalLevel::Rates | ExternalLevel::Attitude, Plant::Kinematic) => {
+                    CommandKind::Rate
+                }
+                _ => CommandKind::Moments,
+            },
         }
     }
 
@@ -561,6 +758,7 @@ impl ControllerConfig {
             Self::Mayhew(c) => c.sign_rule,
             Self::HybridPidLike(c) => c.sign_rule,
             Self::AntxHybridPid(c) => c.sign_rule,
+            Self::External(e) => e.inner.attitude.sign_rule,
         }
     }
 }
@@ -568,6 +766,15 @@ impl ControllerConfig {
 /// Whether `plant` takes what a law commands: the same kind, or torques on a moment plant
 /// with a torque scale (the engine divides by it). The error says why not.
 pub fn check_command(kind: ControllerKind, out: CommandKind, plant: &Plant) -> Result<(), String> {
+    if out == CommandKind::MotorThrusts {
+        return match plant {
+            Plant::Quadrotor(_) => Ok(()),
+            _ => Err(format!(
+                "`{kind}` at level `motors` needs the full quadrotor, but the plant takes {}",
+                plant.input()
+            )),
+        };
+    }
     let identified = matches!(plant, Plant::AntxIdentified(_));
     let torque_on_moments =
         out == CommandKind::Torque && plant.input() == CommandKind::Moments && !identified;
@@ -604,7 +811,11 @@ impl ControllerSetup {
     /// The hysteresis half-width in force, for the laws that have one.
     pub fn delta(&self) -> Option<f64> {
         match self.config.sign_rule() {
-            SignRule::Hysteresis { delta } if self.kind.has_delta() => Some(delta),
+            SignRule::Hysteresis { delta }
+                if self.kind.has_delta() || self.kind == ControllerKind::External =>
+            {
+                Some(delta)
+            }
             _ => None,
         }
     }
@@ -659,7 +870,7 @@ pub(crate) fn unique_labels(controllers: &mut [ControllerSetup]) {
 
 impl EntryVariant for ControllerKind {
     fn all() -> &'static [Self] {
-        &Self::ALL
+        &Self::FILE_KINDS
     }
 
     fn keys(&self) -> &'static [&'static str] {
@@ -684,6 +895,7 @@ impl<'de> Deserialize<'de> for ControllerSpec {
             ControllerKind::Mayhew => Self::Mayhew(read_keys(entry)?),
             ControllerKind::HybridPidLike => Self::HybridPidLike(read_keys(entry)?),
             ControllerKind::AntxHybridPid => Self::AntxHybridPid(read_keys(entry)?),
+            ControllerKind::External => Self::External(read_keys(entry)?),
         })
     }
 }
@@ -695,7 +907,7 @@ mod tests {
     /// The key lists the parser uses are the keys serde reads, law by law.
     #[test]
     fn every_law_lists_exactly_its_serde_keys() {
-        for kind in ControllerKind::ALL {
+        for kind in ControllerKind::FILE_KINDS {
             let toml::Value::Table(all) =
                 toml::Value::try_from(ControllerSpec::of_kind(kind)).expect("a spec serializes")
             else {
@@ -711,6 +923,7 @@ mod tests {
                 entry.insert("kind".into(), kind.name().into());
                 let value: toml::Value = match *key {
                     "label" => "x".into(),
+                    "level" => "moments".into(),
                     "h0" => 1.into(),
                     "anti_windup" => true.into(),
                     "delta" | "yaw_weight" | "c" | "c_p" | "c_i" | "c_d" | "k_omega"

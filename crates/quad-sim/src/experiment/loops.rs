@@ -149,6 +149,17 @@ pub enum LoopError {
         /// Its law.
         kind: &'static str,
     },
+    /// An external controller: its law is outside the engine, so there is no linear model
+    /// of it to analyze.
+    #[error(
+        "controller `{label}` is external: the loop analysis needs a linear model of the law, \
+         and an external controller's law is outside the engine (use margins by search: \
+         `hybrid margins`, Python `margins`)"
+    )]
+    External {
+        /// The controller's label.
+        label: String,
+    },
 }
 
 /// The largest linear model [`analyze`] builds (its matrices are dense: memory grows with the
@@ -370,6 +381,11 @@ impl Law {
     fn of(setup: &ControllerSetup, plant: &Plant) -> Result<Self, LoopError> {
         let kinematic = matches!(plant, Plant::Kinematic);
         Ok(match &setup.config {
+            ControllerConfig::External(_) => {
+                return Err(LoopError::External {
+                    label: setup.label.clone(),
+                });
+            }
             ControllerConfig::Cascade(c) if kinematic => Law::AttitudeOnly {
                 kp: linear_attitude_gain(&c.attitude),
             },

@@ -30,7 +30,8 @@
 //! same records, bit for bit.
 
 use crate::control::controllers::{SimController, Tick};
-use crate::control::registry::{ControllerKind, ControllerSetup};
+use crate::control::external::{BadCommand, ExternalInner, Override};
+use crate::control::registry::{ControllerKind, ControllerSetup, ExternalLevel};
 use crate::model::disturbance::DisturbanceRun;
 use crate::model::plant::{Command, CommandKind, Plant, PlantState};
 use crate::model::sensors::{Sensors, SimRng, Truth, seeded_rng};
@@ -39,12 +40,13 @@ use crate::setpoint::trajectory::{Trajectory, TrajectorySample};
 use crate::sim::metrics::{Metrics, MetricsBuilder, Sample};
 use crate::sim::record::{Record, Row, VehicleRow};
 use hybrid_core::mixer::QuadXMixer;
-use hybrid_core::nalgebra::{UnitQuaternion, Vector3};
+use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::position::{
     PositionController, PositionMeasurement, PositionOutput, PositionSetpoint,
 };
 use hybrid_core::reference::{ReferenceFilter, ReferenceSample};
 use hybrid_core::{ConfigError, Controller, Measurement, SamplePeriod};
+use std::borrow::Borrow;
 use std::ops::ControlFlow;
 
 /// How a run ended.
@@ -107,6 +109,16 @@ pub enum SimError {
     /// The records asked for would not fit in the memory budget ([`crate::sim::budget`]).
     #[error("{0}")]
     TooLarge(String),
+    /// An external controller was run without a controller bound to it.
+    #[error(
+        "controller `{0}` is external: it runs only with a controller bound to it (Python: \
+         pass it to run, run_batch, run_campaign or margins, e.g. `external={{\"{0}\": obj}}`; \
+         Rust: quad_sim::sim::lanes::run_external)"
+    )]
+    Unbound(String),
+    /// An external controller failed or gave a bad command.
+    #[error("{0}")]
+    External(#[from] crate::sim::external::ExternalError),
 }
 
 /// One controller's run.
@@ -250,13 +262,13 @@ pub fn run_with(
         .controllers
         .get(index)
         .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
+    if setup.kind == ControllerKind::External {
+        return Err(SimError::Unbound(setup.label.clone()));
+    }
     if options.record {
         crate::sim::budget::check_records(scenario, 1).map_err(SimError::TooLarge)?;
     }
-    let mut run = Loop::new(scenario, setup, options).map_err(|source| SimError::Controller {
-        label: setup.label.clone(),
-        source,
-    })?;
+    let mut run = Engine::new(scenario, index, options)?;
     let status = run.steps(observer);
     Ok(run.finish(status))
 }
@@ -298,10 +310,10 @@ pub fn run_lockstep(
                 .controllers
                 .get(index)
                 .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
-            Loop::new(scenario, setup, options).map_err(|source| SimError::Controller {
-                label: setup.label.clone(),
-                source,
-            })
+            if setup.kind == ControllerKind::External {
+                return Err(SimError::Unbound(setup.label.clone()));
+            }
+            Engine::new(scenario, index, options)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut status: Vec<Option<ExitStatus>> = vec![None; loops.len()];
@@ -343,10 +355,18 @@ pub fn run_lockstep(
 }
 
 /// Everything one run holds between plant steps; its methods are the steps of the module
-/// docs, in order.
-struct Loop<'a> {
-    scenario: &'a Scenario,
-    setup: &'a ControllerSetup,
+/// docs, in order. Built-in runs ([`run_with`], [`run_lockstep`]) step it plant step by
+/// plant step; the step API ([`Engine::advance_to_control`], [`Engine::observation`],
+/// [`Engine::apply`]) stops it at each rate-loop tick for a command from outside. Both go
+/// through the same stages ([`Engine::sense`], the gyro, the command, [`Engine::observe`],
+/// [`Engine::advance`]): one loop.
+///
+/// `S` is how the scenario is held: `&Scenario` for runs, `Arc<Scenario>` or `Scenario`
+/// for an engine that lives on its own (Python's environments).
+pub struct Engine<S: Borrow<Scenario>> {
+    scenario: S,
+    index: usize,
+    seed: u64,
     options: RunOptions,
     controller: SimController,
     filter: Option<ReferenceFilter<f64>>,
@@ -358,10 +378,14 @@ struct Loop<'a> {
     metrics: MetricsBuilder,
     /// The attitude setpoint in force (held between rate ticks).
     setpoint: ReferenceSample<f64>,
+    /// The attitude setpoint before the S^3 filter.
+    raw_setpoint: UnitQuaternion<f64>,
     /// The attitude sample in force (held between attitude ticks).
     q_meas: UnitQuaternion<f64>,
     /// The gyro sample in force.
     gyro: Vector3<f64>,
+    /// The position and velocity samples in force (quadrotor; zero otherwise).
+    position_meas: (Vector3<f64>, Vector3<f64>),
     /// The controller's last tick, its command adapted to the plant.
     last: Tick,
     input_delay: CommandDelay,
@@ -373,100 +397,232 @@ struct Loop<'a> {
     actuator_delay: Option<CommandDelay>,
     /// The quadrotor's motor thrusts from the mixer [N].
     motor_cmd: [f64; 4],
+    /// An external controller's normalized collective thrust in force (replaces the
+    /// position loop's).
+    collective: Option<f64>,
     /// The row of the last step.
     row: Row,
     /// The jump of the last step, `(t, j)`.
     jump_now: Option<(f64, u32)>,
+    /// The next plant step.
+    k: u64,
+    /// At a rate-loop tick, waiting for its command (step API).
+    due: Option<Due>,
+    /// How the run ended, once it has.
+    end: Option<ExitStatus>,
 }
 
-impl<'a> Loop<'a> {
-    /// Build the controller, the filter, the position loop and the sensors; the state at
-    /// t = 0.
-    fn new(
-        scenario: &'a Scenario,
-        setup: &'a ControllerSetup,
+/// A rate-loop tick the step API stopped at: the sensors have sampled.
+#[derive(Debug, Clone, Copy)]
+struct Due {
+    t: f64,
+    attitude_tick: bool,
+    meas: Measurement<f64>,
+}
+
+/// What a stage of a plant step found: the step's time and which loops tick.
+#[derive(Debug, Clone, Copy)]
+struct Ticks {
+    t: f64,
+    rate: bool,
+    attitude: bool,
+}
+
+impl<S: Borrow<Scenario>> Engine<S> {
+    /// The engine of controller `index` of `scenario`, with the scenario's seed, at t = 0.
+    pub fn new(scenario: S, index: usize, options: RunOptions) -> Result<Self, SimError> {
+        let seed = scenario.borrow().seed();
+        Self::with_seed(scenario, index, seed, options)
+    }
+
+    /// The engine of controller `index` of `scenario` with `seed` (the noise, the
+    /// disturbances' streams), at t = 0.
+    pub fn with_seed(
+        scenario: S,
+        index: usize,
+        seed: u64,
         options: RunOptions,
-    ) -> Result<Self, ConfigError> {
-        let timing = scenario.timing;
-        let controller = SimController::build(setup, &scenario.plant, &timing)?;
-        let filter = match scenario.filter {
-            Some(cfg) => {
-                let mut f = ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt())?)?;
-                f.reset_to(initial_attitude_setpoint(scenario));
-                Some(f)
+    ) -> Result<Self, SimError> {
+        let s = scenario.borrow();
+        let setup = s
+            .controllers
+            .get(index)
+            .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
+        let parts =
+            Self::build(s, setup, seed, options).map_err(|source| SimError::Controller {
+                label: setup.label.clone(),
+                source,
+            })?;
+        Ok(parts.into_engine(scenario, index, seed, options))
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        self.scenario.borrow()
+    }
+
+    /// The controller's entry.
+    pub fn setup(&self) -> &ControllerSetup {
+        &self.scenario().controllers[self.index]
+    }
+
+    /// The seed of this run.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Start again at t = 0 with `seed`: everything rebuilt as [`Engine::with_seed`] builds
+    /// it (the record's and the delay lines' memory is allocated anew, the old freed).
+    pub fn reset(&mut self, seed: u64) -> Result<(), SimError>
+    where
+        S: Clone,
+    {
+        *self = Self::with_seed(self.scenario.clone(), self.index, seed, self.options)?;
+        Ok(())
+    }
+
+    /// The inner loop of the external controller this engine runs, if it runs one.
+    pub fn external(&self) -> Option<&ExternalInner> {
+        self.controller.external()
+    }
+
+    /// How the run ended, once it has (the whole duration simulated, or the state became
+    /// non-finite).
+    pub fn status(&self) -> Option<ExitStatus> {
+        self.end
+    }
+
+    /// Plant steps simulated so far.
+    pub fn steps_done(&self) -> u64 {
+        self.k
+    }
+
+    /// Simulate plant steps with the held command until the next rate-loop tick, and stop
+    /// there with the sensors sampled: [`Engine::observation`] is what the controller sees,
+    /// [`Engine::apply`] (external) or [`Engine::apply_own`] (built-in) hands in the
+    /// command. Returns `false`, stepping nothing, once the run has ended
+    /// ([`Engine::status`]); at a tick already due, returns `true` and stays.
+    pub fn advance_to_control(&mut self) -> bool {
+        if self.due.is_some() {
+            return true;
+        }
+        let timing = self.scenario().timing;
+        while self.end.is_none() {
+            if self.k >= timing.steps {
+                self.end = Some(ExitStatus::Completed);
+                break;
             }
-            None => None,
-        };
-        let mut position_loop = PositionLoop::of(scenario)?;
-        let state: PlantState = scenario.initial;
-        let mut record = if options.record {
-            Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
-        } else {
-            Record::default()
-        };
-        let plant_input = scenario.plant.input();
-        record.command_kind = Some(plant_input);
-        // The quadrotor starts with its rotors at the hover speed: command hover thrust.
-        let motor_cmd = position_loop
-            .as_mut()
-            .map(|p| {
-                p.mixer
-                    .mix(scenario_hover(scenario), &Vector3::zeros())
-                    .motor_thrust_n
-            })
-            .unwrap_or([0.0; 4]);
-        let disturbance = DisturbanceRun::new(&scenario.disturbances, timing.dt(), scenario.seed());
-        let actuator_delay = match disturbance.actuator_delay_steps() {
-            0 => None,
-            n => Some(CommandDelay::new(
-                u32::try_from(n).unwrap_or(u32::MAX),
-                if position_loop.is_some() {
-                    Command::MotorThrusts(motor_cmd)
-                } else {
-                    zero_command(plant_input)
-                },
-            )),
-        };
-        Ok(Self {
-            scenario,
-            setup,
-            options,
-            controller,
-            filter,
-            position_loop,
-            rng: seeded_rng(scenario.seed()),
-            sensors: Sensors::new(scenario.sensors),
-            state,
-            record,
-            metrics: MetricsBuilder::new(timing.dt(), scenario.transient_s),
-            setpoint: ReferenceSample::hold(initial_attitude_setpoint(scenario)),
-            q_meas: state.q,
-            gyro: state.omega,
-            last: Tick {
-                command: zero_command(plant_input),
-                rate_sp: Vector3::zeros(),
-                q_e: UnitQuaternion::identity(),
-                h: setup.h0,
-                jumped: false,
-                jumps: 0,
-                fault: false,
-            },
-            input_delay: CommandDelay::new(
-                scenario.plant.input_delay_samples(),
-                zero_command(plant_input),
+            let ticks = self.sense(self.k);
+            if ticks.rate {
+                let meas = self.gyro_tick(ticks.t);
+                self.due = Some(Due {
+                    t: ticks.t,
+                    attitude_tick: ticks.attitude,
+                    meas,
+                });
+                return true;
+            }
+            self.finish_step(ticks.t);
+        }
+        false
+    }
+
+    /// What the controller sees at the tick [`Engine::advance_to_control`] stopped at (at
+    /// any other time: the samples in force).
+    pub fn observation(&self) -> Observation {
+        let (position, velocity) = self.position_meas;
+        let (position_sp, velocity_sp, yaw_sp, thrust_sp) = match &self.position_loop {
+            Some(pl) => (
+                pl.setpoint.position,
+                pl.setpoint.velocity,
+                pl.setpoint.yaw,
+                pl.collective(),
             ),
-            applied: zero_command(plant_input),
-            disturbance,
-            actuator_delay,
-            motor_cmd,
-            row: Row::at_rest(state.q, state.omega),
-            jump_now: None,
-        })
+            None => (Vector3::zeros(), Vector3::zeros(), 0.0, 0.0),
+        };
+        Observation {
+            t: self.due.map_or(self.row.t, |d| d.t),
+            q: self.q_meas,
+            gyro: self.gyro,
+            alpha: self
+                .due
+                .map_or_else(|| self.sensors.angular_acceleration(), |d| d.meas.alpha_b),
+            q_d: self.setpoint.q_d,
+            omega_d: self.setpoint.omega_d,
+            q_d_raw: self.raw_setpoint,
+            position,
+            velocity,
+            position_sp,
+            velocity_sp,
+            yaw_sp,
+            thrust_sp,
+            attitude_sample: self.due.is_some_and(|d| d.attitude_tick),
+        }
+    }
+
+    /// The plant's true state now (at the tick the engine stopped at: before its step).
+    pub fn truth(&self) -> TruthState {
+        TruthState {
+            t: self
+                .due
+                .map_or_else(|| self.scenario().timing.time(self.k), |d| d.t),
+            state: self.state,
+        }
+    }
+
+    /// Hand in the external controller's command for the tick due (`level.width()`
+    /// values, [`crate::control::external`]), then finish the plant step. A command out of
+    /// range is refused and nothing is stepped. Without a tick due, or on an engine of a
+    /// built-in law, refused too.
+    pub fn apply(&mut self, command: &[f64]) -> Result<(), BadCommand> {
+        let Some(inner) = self.controller.external() else {
+            return Err(BadCommand {
+                field: "command",
+                reason: format!(
+                    "`{}` is a built-in law ({}): it takes no command",
+                    self.setup().label,
+                    self.setup().kind
+                ),
+            });
+        };
+        inner.check(command)?;
+        let Some(due) = self.due.take() else {
+            return Err(BadCommand {
+                field: "command",
+                reason: "no rate-loop tick is due (call advance_to_control first)".into(),
+            });
+        };
+        let out =
+            self.controller
+                .step_external(&due.meas, &self.setpoint, due.attitude_tick, command);
+        let tick = out.map(|(tick, o)| {
+            match o {
+                Override::None => {}
+                Override::Collective(c) => self.collective = Some(c),
+                Override::Motors(m) => self.motor_cmd = m,
+            }
+            tick
+        });
+        self.command_tick(due.t, tick);
+        self.finish_step(due.t);
+        Ok(())
+    }
+
+    /// Let the scenario's own (built-in) controller take the tick due, then finish the plant
+    /// step: what [`run_with`] does at every rate-loop tick. Nothing without a tick due.
+    pub fn apply_own(&mut self) {
+        if let Some(due) = self.due.take() {
+            let tick = self
+                .controller
+                .step(&due.meas, &self.setpoint, due.attitude_tick);
+            self.command_tick(due.t, tick);
+            self.finish_step(due.t);
+        }
     }
 
     /// Every plant step, the observer asked every [`PROGRESS_EVERY_STEPS`].
     fn steps(&mut self, observer: &mut dyn FnMut(Progress) -> ControlFlow<()>) -> ExitStatus {
-        let timing = self.scenario.timing;
+        let timing = self.scenario().timing;
         for k in 0..timing.steps {
             if k % PROGRESS_EVERY_STEPS == 0
                 && k > 0
@@ -492,9 +648,32 @@ impl<'a> Loop<'a> {
         ExitStatus::Completed
     }
 
-    /// Plant step `k`: steps 1 to 6 of the module docs.
+    /// Plant step `k` with the built-in controller: steps 1 to 6 of the module docs.
     fn step(&mut self, k: u64) -> Result<(), ExitStatus> {
-        let timing = self.scenario.timing;
+        let ticks = self.sense(k);
+        if ticks.rate {
+            let meas = self.gyro_tick(ticks.t);
+            let tick = self.controller.step(&meas, &self.setpoint, ticks.attitude);
+            self.command_tick(ticks.t, tick);
+        }
+        self.observe(ticks.t);
+        self.advance(ticks.t, self.scenario().timing.time(k + 1))
+    }
+
+    /// The end of a plant step the step API runs: observe, advance, count.
+    fn finish_step(&mut self, t: f64) {
+        self.observe(t);
+        let t_next = self.scenario().timing.time(self.k + 1);
+        if let Err(status) = self.advance(t, t_next) {
+            self.end = Some(status);
+        }
+        self.k += 1;
+    }
+
+    /// Steps 1 to 3 of plant step `k`: the truth into the sensors' delay line, the position
+    /// loop, the setpoint, the attitude sample.
+    fn sense(&mut self, k: u64) -> Ticks {
+        let timing = self.scenario().timing;
         let t = timing.time(k);
         self.jump_now = None;
         self.sensors.push_truth(Truth {
@@ -503,66 +682,71 @@ impl<'a> Loop<'a> {
             position: self.state.position,
             velocity: self.state.velocity,
         });
-        let rate_tick = k.is_multiple_of(u64::from(timing.rate_divider));
-        let attitude_tick = k.is_multiple_of(u64::from(timing.attitude_divider));
+        let rate = k.is_multiple_of(u64::from(timing.rate_divider));
+        let attitude = k.is_multiple_of(u64::from(timing.attitude_divider));
         if k.is_multiple_of(u64::from(timing.position_divider)) {
             self.position_tick(t);
         }
-        if rate_tick {
+        if rate {
             self.setpoint_tick(t);
         }
-        if attitude_tick {
+        if attitude {
             let sample = self.sensors.attitude(&self.setpoint.q_d, &mut self.rng).q;
             if !self.disturbance.dropout(t) {
                 self.q_meas = self.disturbance.outlier(sample);
             }
         }
-        if rate_tick {
-            self.control_tick(t, attitude_tick);
-        }
-        self.observe(t);
-        self.advance(t, timing.time(k + 1))
+        Ticks { t, rate, attitude }
     }
 
     /// The position sensor and PX4's position loop (quadrotor).
     fn position_tick(&mut self, t: f64) {
+        let dt = self.scenario().timing.position_dt();
         if let Some(pl) = self.position_loop.as_mut() {
             let (p, v) = self.sensors.position(&mut self.rng);
-            pl.step(p, v, t, self.scenario.timing.position_dt());
+            self.position_meas = (p, v);
+            pl.step(p, v, t, dt);
         }
     }
 
     /// The attitude setpoint of this rate tick, through the S^3 filter if on.
     fn setpoint_tick(&mut self, t: f64) {
-        let raw = match (&self.scenario.source, &self.position_loop) {
+        let scenario: &Scenario = self.scenario.borrow();
+        let raw = match (&scenario.source, &self.position_loop) {
             (SetpointSource::Attitude(reference), _) => reference.sample(t),
             (SetpointSource::Position { .. }, Some(pl)) => {
                 ReferenceSample::hold(pl.attitude_setpoint(&self.state.q))
             }
             (SetpointSource::Position { .. }, None) => self.setpoint,
         };
+        self.raw_setpoint = raw.q_d;
         self.setpoint = match self.filter.as_mut() {
             Some(f) => f.step(&raw.q_d),
             None => raw,
         };
     }
 
-    /// The gyro, the controller, the input delay and (quadrotor) the mixer.
-    fn control_tick(&mut self, t: f64, attitude_tick: bool) {
-        let rate_dt = self.scenario.timing.rate_dt();
+    /// The gyro sample of a rate tick (after a bias step due), and what the controller
+    /// measures.
+    fn gyro_tick(&mut self, t: f64) -> Measurement<f64> {
+        let rate_dt = self.scenario().timing.rate_dt();
         if let Some(bias) = self.disturbance.bias_step(t) {
             self.sensors.shift_bias(bias);
         }
         self.gyro = self.sensors.gyro(rate_dt, &mut self.rng);
-        let meas = Measurement {
+        Measurement {
             q_wb: self.q_meas,
             omega_b: self.gyro,
             alpha_b: self.sensors.angular_acceleration(),
-        };
+        }
+    }
+
+    /// The controller's tick (`None`: it holds), the input delay and (quadrotor) the mixer.
+    fn command_tick(&mut self, t: f64, tick: Option<Tick>) {
         self.last.jumped = false;
-        if let Some(tick) = self.controller.step(&meas, &self.setpoint, attitude_tick) {
+        if let Some(tick) = tick {
             self.last = tick;
-            self.last.command = adapt(&tick.command, &self.scenario.plant);
+            self.last.command = adapt(&tick.command, &self.scenario.borrow().plant);
             if tick.jumped {
                 self.jump_now = Some((t, tick.jumps));
                 if self.options.record {
@@ -576,8 +760,12 @@ impl<'a> Loop<'a> {
             }
         }
         self.applied = self.input_delay.push(self.last.command);
-        if let Some(pl) = self.position_loop.as_mut() {
-            let collective = pl.collective();
+        let motors_direct = self
+            .controller
+            .external()
+            .is_some_and(|e| e.level() == ExternalLevel::Motors);
+        if let (Some(pl), false) = (self.position_loop.as_mut(), motors_direct) {
+            let collective = self.collective.unwrap_or_else(|| pl.collective());
             let mixed = pl.mixer.mix(collective, &self.last.command.vector());
             self.motor_cmd = mixed.motor_thrust_n;
             self.controller.report_mixer_saturation(mixed.saturation);
@@ -589,11 +777,12 @@ impl<'a> Loop<'a> {
         let state = &self.state;
         let q_e = hybrid_core::quat::error_quaternion(&self.setpoint.q_d, &state.q);
         let att_err = hybrid_core::quat::rotation_angle(&q_e);
+        let collective = self.collective;
         let vehicle = self.position_loop.as_ref().map(|pl| VehicleRow {
             position: state.position,
             position_sp: pl.setpoint.position,
             velocity: state.velocity,
-            thrust_sp: pl.collective(),
+            thrust_sp: collective.unwrap_or_else(|| pl.collective()),
             motor_thrust: self.motor_cmd,
         });
         let command_vector = self.last.command.vector();
@@ -639,8 +828,9 @@ impl<'a> Loop<'a> {
         if let Some(line) = self.actuator_delay.as_mut() {
             command = line.push(command);
         }
-        let dt = self.scenario.timing.dt();
-        let plant = &self.scenario.actual_plant;
+        let scenario: &Scenario = self.scenario.borrow();
+        let dt = scenario.timing.dt();
+        let plant = &scenario.actual_plant;
         let next = if self.disturbance.is_quiet() {
             plant.step(&self.state, &command, dt)
         } else {
@@ -654,16 +844,310 @@ impl<'a> Loop<'a> {
         Ok(())
     }
 
-    fn finish(self, status: ExitStatus) -> RunResult {
+    /// The run's result with `status`.
+    pub fn finish(self, status: ExitStatus) -> RunResult {
+        let setup = self.setup();
         RunResult {
-            label: self.setup.label.clone(),
-            kind: self.setup.kind,
-            seed: self.scenario.seed(),
+            label: setup.label.clone(),
+            kind: setup.kind,
+            seed: self.seed,
             status,
             record: self.record,
             metrics: self.metrics.finish(),
             last_t: self.row.t,
         }
+    }
+}
+
+/// What [`Engine::build`] makes before the scenario is moved in.
+struct Parts {
+    controller: SimController,
+    filter: Option<ReferenceFilter<f64>>,
+    position_loop: Option<PositionLoop>,
+    rng: SimRng,
+    sensors: Sensors,
+    state: PlantState,
+    record: Record,
+    metrics: MetricsBuilder,
+    setpoint: ReferenceSample<f64>,
+    last: Tick,
+    input_delay: CommandDelay,
+    applied: Command,
+    disturbance: DisturbanceRun,
+    actuator_delay: Option<CommandDelay>,
+    motor_cmd: [f64; 4],
+}
+
+impl Parts {
+    fn into_engine<S: Borrow<Scenario>>(
+        self,
+        scenario: S,
+        index: usize,
+        seed: u64,
+        options: RunOptions,
+    ) -> Engine<S> {
+        let state = self.state;
+        Engine {
+            scenario,
+            index,
+            seed,
+            options,
+            controller: self.controller,
+            filter: self.filter,
+            position_loop: self.position_loop,
+            rng: self.rng,
+            sensors: self.sensors,
+            state,
+            record: self.record,
+            metrics: self.metrics,
+            raw_setpoint: self.setpoint.q_d,
+            setpoint: self.setpoint,
+            q_meas: state.q,
+            gyro: state.omega,
+            position_meas: (Vector3::zeros(), Vector3::zeros()),
+            last: self.last,
+            input_delay: self.input_delay,
+            applied: self.applied,
+            disturbance: self.disturbance,
+            actuator_delay: self.actuator_delay,
+            motor_cmd: self.motor_cmd,
+            collective: None,
+            row: Row::at_rest(state.q, state.omega),
+            jump_now: None,
+            k: 0,
+            due: None,
+            end: None,
+        }
+    }
+}
+
+impl<S: Borrow<Scenario>> Engine<S> {
+    /// Build the controller, the filter, the position loop and the sensors; the state at
+    /// t = 0.
+    fn build(
+        scenario: &Scenario,
+        setup: &ControllerSetup,
+        seed: u64,
+        options: RunOptions,
+    ) -> Result<Parts, ConfigError> {
+        let timing = scenario.timing;
+        let controller = SimController::build(setup, &scenario.plant, &timing)?;
+        let filter = match scenario.filter {
+            Some(cfg) => {
+                let mut f = ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt())?)?;
+                f.reset_to(initial_attitude_setpoint(scenario));
+                Some(f)
+            }
+            None => None,
+        };
+        let mut position_loop = PositionLoop::of(scenario)?;
+        let state: PlantState = scenario.initial;
+        let mut record = if options.record {
+            Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
+        } else {
+            Record::default()
+        };
+        let plant_input = scenario.plant.input();
+        record.command_kind = Some(plant_input);
+        // The quadrotor starts with its rotors at the hover speed: command hover thrust.
+        let motor_cmd = position_loop
+            .as_mut()
+            .map(|p| {
+                p.mixer
+                    .mix(scenario_hover(scenario), &Vector3::zeros())
+                    .motor_thrust_n
+            })
+            .unwrap_or([0.0; 4]);
+        let disturbance = DisturbanceRun::new(&scenario.disturbances, timing.dt(), seed);
+        let actuator_delay = match disturbance.actuator_delay_steps() {
+            0 => None,
+            n => Some(CommandDelay::new(
+                u32::try_from(n).unwrap_or(u32::MAX),
+                if position_loop.is_some() {
+                    Command::MotorThrusts(motor_cmd)
+                } else {
+                    zero_command(plant_input)
+                },
+            )),
+        };
+        Ok(Parts {
+            controller,
+            filter,
+            position_loop,
+            rng: seeded_rng(seed),
+            sensors: Sensors::new(scenario.sensors),
+            state,
+            record,
+            metrics: MetricsBuilder::new(timing.dt(), scenario.transient_s),
+            setpoint: ReferenceSample::hold(initial_attitude_setpoint(scenario)),
+            last: Tick {
+                command: zero_command(plant_input),
+                rate_sp: Vector3::zeros(),
+                q_e: UnitQuaternion::identity(),
+                h: setup.h0,
+                jumped: false,
+                jumps: 0,
+                fault: false,
+            },
+            input_delay: CommandDelay::new(
+                scenario.plant.input_delay_samples(),
+                zero_command(plant_input),
+            ),
+            applied: zero_command(plant_input),
+            disturbance,
+            actuator_delay,
+            motor_cmd,
+        })
+    }
+}
+
+/// What a controller sees at a rate-loop tick: the samples in force (noisy, delayed,
+/// faulted as the scenario says), the setpoint, and on the quadrotor the position loop's
+/// inputs and outputs. NED / FRD, `[w, x, y, z]` body -> NED, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Time of the tick \[s\].
+    pub t: f64,
+    /// The attitude sample in force (body -> NED).
+    pub q: UnitQuaternion<f64>,
+    /// The gyro sample \[rad/s\], FRD.
+    pub gyro: Vector3<f64>,
+    /// The angular acceleration the rate loop's D term uses \[rad/s^2\] (from the gyro).
+    pub alpha: Vector3<f64>,
+    /// The attitude setpoint (after the S^3 filter when it is on).
+    pub q_d: UnitQuaternion<f64>,
+    /// The setpoint's body-rate feed-forward \[rad/s\] (the filter's or the reference's).
+    pub omega_d: Vector3<f64>,
+    /// The attitude setpoint before the filter (the reference's, or the position loop's).
+    pub q_d_raw: UnitQuaternion<f64>,
+    /// Quadrotor: the position sample in force, NED \[m\] (zero elsewhere).
+    pub position: Vector3<f64>,
+    /// Quadrotor: the velocity sample in force, NED \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Quadrotor: the trajectory's position setpoint, NED \[m\].
+    pub position_sp: Vector3<f64>,
+    /// Quadrotor: the trajectory's velocity setpoint, NED \[m/s\].
+    pub velocity_sp: Vector3<f64>,
+    /// Quadrotor: the trajectory's yaw setpoint \[rad\].
+    pub yaw_sp: f64,
+    /// Quadrotor: the position loop's collective thrust, normalized (`[0, 1]` of `4 T_max`).
+    pub thrust_sp: f64,
+    /// Whether the attitude sensor took a new sample at this tick.
+    pub attitude_sample: bool,
+}
+
+impl Observation {
+    /// The flat layout: `(name, width)` of each field, in order (Python's arrays and the
+    /// lanes' buffers).
+    pub const FIELDS: [(&'static str, usize); 14] = [
+        ("t", 1),
+        ("q", 4),
+        ("gyro", 3),
+        ("alpha", 3),
+        ("q_d", 4),
+        ("omega_d", 3),
+        ("q_d_raw", 4),
+        ("position", 3),
+        ("velocity", 3),
+        ("position_sp", 3),
+        ("velocity_sp", 3),
+        ("yaw_sp", 1),
+        ("thrust_sp", 1),
+        ("attitude_sample", 1),
+    ];
+
+    /// Values per vehicle in the flat layout.
+    pub const WIDTH: usize = 37;
+
+    /// Write the flat layout into `out` (`WIDTH` values; `attitude_sample` as 0 or 1).
+    pub fn write(&self, out: &mut [f64]) {
+        let q = |q: &UnitQuaternion<f64>| [q.w, q.i, q.j, q.k];
+        let v = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        let mut at = 0;
+        let mut put = |xs: &[f64]| {
+            out[at..at + xs.len()].copy_from_slice(xs);
+            at += xs.len();
+        };
+        put(&[self.t]);
+        put(&q(&self.q));
+        put(&v(&self.gyro));
+        put(&v(&self.alpha));
+        put(&q(&self.q_d));
+        put(&v(&self.omega_d));
+        put(&q(&self.q_d_raw));
+        put(&v(&self.position));
+        put(&v(&self.velocity));
+        put(&v(&self.position_sp));
+        put(&v(&self.velocity_sp));
+        put(&[
+            self.yaw_sp,
+            self.thrust_sp,
+            f64::from(u8::from(self.attitude_sample)),
+        ]);
+    }
+
+    /// Read the flat layout (`WIDTH` values) back.
+    pub fn read(row: &[f64]) -> Self {
+        let q = |i: usize| {
+            UnitQuaternion::new_unchecked(Quaternion::new(
+                row[i],
+                row[i + 1],
+                row[i + 2],
+                row[i + 3],
+            ))
+        };
+        let v = |i: usize| Vector3::new(row[i], row[i + 1], row[i + 2]);
+        Self {
+            t: row[0],
+            q: q(1),
+            gyro: v(5),
+            alpha: v(8),
+            q_d: q(11),
+            omega_d: v(15),
+            q_d_raw: q(18),
+            position: v(22),
+            velocity: v(25),
+            position_sp: v(28),
+            velocity_sp: v(31),
+            yaw_sp: row[34],
+            thrust_sp: row[35],
+            attitude_sample: row[36] != 0.0,
+        }
+    }
+}
+
+/// The plant's true state at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthState {
+    /// Time \[s\].
+    pub t: f64,
+    /// The state.
+    pub state: PlantState,
+}
+
+impl TruthState {
+    /// The flat layout: `(name, width)` of each field, in order.
+    pub const FIELDS: [(&'static str, usize); 6] = [
+        ("t", 1),
+        ("q", 4),
+        ("omega", 3),
+        ("position", 3),
+        ("velocity", 3),
+        ("rotor_speed", 4),
+    ];
+
+    /// Values per vehicle in the flat layout.
+    pub const WIDTH: usize = 18;
+
+    /// Write the flat layout into `out` (`WIDTH` values).
+    pub fn write(&self, out: &mut [f64]) {
+        let s = &self.state;
+        out[0] = self.t;
+        out[1..5].copy_from_slice(&[s.q.w, s.q.i, s.q.j, s.q.k]);
+        out[5..8].copy_from_slice(&[s.omega.x, s.omega.y, s.omega.z]);
+        out[8..11].copy_from_slice(&[s.position.x, s.position.y, s.position.z]);
+        out[11..14].copy_from_slice(&[s.velocity.x, s.velocity.y, s.velocity.z]);
+        out[14..18].copy_from_slice(&s.rotor_speed);
     }
 }
 
@@ -824,6 +1308,27 @@ pub fn labels(scenario: &Scenario) -> Vec<&str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_flat_layouts_add_up_and_read_back() {
+        assert_eq!(
+            Observation::FIELDS.iter().map(|f| f.1).sum::<usize>(),
+            Observation::WIDTH
+        );
+        assert_eq!(
+            TruthState::FIELDS.iter().map(|f| f.1).sum::<usize>(),
+            TruthState::WIDTH
+        );
+        let mut row = [0.0; Observation::WIDTH];
+        for (i, x) in row.iter_mut().enumerate() {
+            *x = i as f64;
+        }
+        row[36] = 1.0;
+        let obs = Observation::read(&row);
+        let mut back = [f64::NAN; Observation::WIDTH];
+        obs.write(&mut back);
+        assert_eq!(row, back);
+    }
 
     const TWO_LAWS: &str = r#"
         name = "two"

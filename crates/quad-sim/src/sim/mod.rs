@@ -4,6 +4,8 @@
 pub mod batch;
 pub mod budget;
 pub mod engine;
+pub mod external;
+pub mod lanes;
 pub mod metrics;
 pub mod record;
 pub mod report;
