@@ -274,3 +274,85 @@ fn the_step_api_stops_at_every_rate_tick_and_the_built_in_law_can_take_it() {
     assert!(e.reason.contains("built-in"), "{}", e.reason);
     let _ = Vector3::<f64>::zeros();
 }
+
+/// Level `attitude` echoing the setpoint the built-in cascade would track (the position
+/// loop's on the quadrotor): the inner cascade is then the baseline, run for run.
+fn echo() -> PerVehicle<impl FnMut(usize, &Observation, &mut [f64]) + Send> {
+    PerVehicle::new(|_, o: &Observation, cmd: &mut [f64]| {
+        let q = o.q_d;
+        cmd.copy_from_slice(&[q.w, q.i, q.j, q.k, o.thrust_sp]);
+    })
+}
+
+struct Echo;
+
+impl quad_sim::sim::external::Binder for Echo {
+    fn bind(
+        &self,
+        label: &str,
+    ) -> Option<Box<dyn quad_sim::sim::external::ExternalController + '_>> {
+        (label == "echo").then(|| Box::new(echo()) as _)
+    }
+}
+
+#[test]
+fn a_campaign_runs_an_external_group_as_lanes_paired_with_the_built_in_groups() {
+    use quad_sim::control::registry::ExternalLevel;
+    use quad_sim::experiment::campaign::Campaign;
+    let (c, _) = Campaign::resolve("yaw180_seeds").unwrap();
+    let c = c
+        .with_seeds(6)
+        .unwrap()
+        .with_external("echo", ExternalLevel::Attitude)
+        .unwrap();
+    let labels: Vec<&str> = c.groups.iter().map(|g| g.controller.as_str()).collect();
+    assert_eq!(labels, ["baseline", "hybrid", "echo"]);
+    let go = |_: &quad_sim::experiment::campaign::RunRow| std::ops::ControlFlow::Continue(());
+    let rows = c.run_bound(0..c.len(), 2, &go, &Echo).unwrap();
+    assert_eq!(rows.len(), 18);
+    assert!(rows.windows(2).all(|w| w[0].run < w[1].run));
+    for k in 0..6 {
+        let (baseline, ext) = (&rows[k], &rows[12 + k]);
+        assert_eq!(ext.controller, "echo");
+        assert_eq!(ext.seed, baseline.seed);
+        assert_eq!(ext.metrics, baseline.metrics, "seed {}", ext.seed);
+        assert_eq!(ext.success, baseline.success);
+    }
+    // Without a binding the campaign says which controller is unbound.
+    let e = c.run(0..c.len(), 1, &go).unwrap_err().to_string();
+    assert!(e.contains("`echo` is external"), "{e}");
+}
+
+#[test]
+fn margins_of_an_external_group_are_searched_in_lanes_and_equal_the_same_law_built_in() {
+    use quad_sim::control::registry::ExternalLevel;
+    use quad_sim::experiment::campaign::Campaign;
+    let (c, _) = Campaign::resolve("robustness_margins").unwrap();
+    let mut model = c.file.clone();
+    model.seeds = 2;
+    model.margins.truncate(2); // noise and adversarial noise
+    model.controllers = Some(vec!["baseline".into()]);
+    let c = Campaign::from_model(model, "small", None)
+        .unwrap()
+        .with_external("echo", ExternalLevel::Attitude)
+        .unwrap();
+    let m = c
+        .run_margins_bound(2, &|_| std::ops::ControlFlow::Continue(()), &Echo)
+        .unwrap();
+    assert_eq!(m.seeds.len(), 2 * 2 * 2);
+    for f in 0..2 {
+        let own = m.margins_of(f, 0);
+        let ext = m.margins_of(f, 1);
+        assert_eq!(own, ext, "family {f}");
+    }
+    // The searches did search: the baseline survives some measurement noise.
+    assert!(m.margins_of(0, 0).iter().all(|x| *x > 0.0));
+    let runs = |g: usize| {
+        m.seeds
+            .iter()
+            .filter(|s| s.group == g)
+            .map(|s| s.runs)
+            .sum::<u32>()
+    };
+    assert_eq!(runs(0), runs(1), "the same searches, level for level");
+}

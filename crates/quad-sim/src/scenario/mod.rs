@@ -30,7 +30,9 @@
 //! Defaults are the ANT-X values (parameters, rates) and, for controller
 //! gains, the thesis' (see [`ControllerSpec`](crate::control::registry::ControllerSpec)).
 
-use crate::control::registry::{ControllerSetup, controller, unique_labels};
+use crate::control::registry::{
+    ControllerSetup, ControllerSpec, ExternalKeys, ExternalLevel, controller, unique_labels,
+};
 use crate::control::timing::Timing;
 use crate::fields::{Problem, non_negative, problem, vector3};
 use crate::model::disturbance::Disturbances;
@@ -178,6 +180,47 @@ impl Scenario {
             },
             other => other,
         })
+    }
+
+    /// The scenario with an external controller labelled `label` at `level` (a new
+    /// `[[controllers]]` entry at the end, its inner loops at their defaults), or the
+    /// scenario as it is when it already has an external entry of that label and level. A
+    /// built-in controller of that label, or an external one at another level, is refused
+    /// naming the entry.
+    pub fn with_external(&self, label: &str, level: ExternalLevel) -> Result<Self, ScenarioError> {
+        let invalid = |field: String, reason: String| ScenarioError::Invalid {
+            file: self.file.name.clone(),
+            field,
+            reason,
+        };
+        if let Some(i) = self.controllers.iter().position(|c| c.label == label) {
+            let c = &self.controllers[i];
+            return match crate::sim::lanes::level_of(c.kind, &c.config) {
+                Some(l) if l == level => Ok(self.clone()),
+                Some(l) => Err(invalid(
+                    format!("controllers[{i}].level"),
+                    format!("is `{l}`, but the controller bound to `{label}` commands `{level}`"),
+                )),
+                None => Err(invalid(
+                    format!("controllers[{i}].label"),
+                    format!(
+                        "`{label}` is a built-in controller ({}): give the external one another label",
+                        c.kind
+                    ),
+                )),
+            };
+        }
+        if label.trim().is_empty() {
+            return Err(invalid("label".into(), "must not be empty".into()));
+        }
+        let mut file = self.file.clone();
+        file.controllers
+            .push(ControllerSpec::External(ExternalKeys {
+                label: Some(label.to_string()),
+                level: Some(level),
+                ..ExternalKeys::default()
+            }));
+        Self::from_file(file).map_err(|p| invalid(p.field, p.reason))
     }
 
     /// The seed.

@@ -90,7 +90,7 @@ pub struct Progress {
 pub const PROGRESS_EVERY_STEPS: u64 = 1024;
 
 /// Why a run could not start.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum SimError {
     /// A controller rejected its config (validation should have caught it).
     #[error("controller `{label}`: {source}")]

@@ -173,3 +173,35 @@ where
         Ok(&self.commands)
     }
 }
+
+/// The controllers bound to a scenario's or a campaign's external entries, found by label.
+pub trait Binder: Sync {
+    /// A controller for a batch of lanes of the entry labelled `label` (`None`: nothing is
+    /// bound to it). Called once per batch; the controller is reset for each.
+    fn bind(&self, label: &str) -> Option<Box<dyn ExternalController + '_>>;
+}
+
+/// No controller bound to anything: external entries are refused ([`SimError::Unbound`]).
+///
+/// [`SimError::Unbound`]: crate::sim::engine::SimError::Unbound
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Unbound;
+
+impl Binder for Unbound {
+    fn bind(&self, _label: &str) -> Option<Box<dyn ExternalController + '_>> {
+        None
+    }
+}
+
+/// A binder from a function of the label, for Rust callers:
+/// `FnBinder(|label| (label == "mine").then(|| Box::new(MyLaw::new()) as _))`.
+pub struct FnBinder<F>(pub F);
+
+impl<F> Binder for FnBinder<F>
+where
+    F: Fn(&str) -> Option<Box<dyn ExternalController>> + Sync,
+{
+    fn bind(&self, label: &str) -> Option<Box<dyn ExternalController + '_>> {
+        (self.0)(label)
+    }
+}

@@ -14,7 +14,7 @@ use crate::control::registry::{ControllerKind, ExternalLevel};
 use crate::scenario::Scenario;
 use crate::sim::batch::BatchJob;
 use crate::sim::engine::{Engine, ExitStatus, Observation, RunOptions, RunResult, SimError};
-use crate::sim::external::{ExternalController, ExternalError, LaneInfo, Observations};
+use crate::sim::external::{Binder, ExternalController, ExternalError, LaneInfo, Observations};
 use rayon::prelude::*;
 use std::borrow::Borrow;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -263,4 +263,71 @@ pub fn level_of(
         }
         _ => None,
     }
+}
+
+/// Run `jobs` (built-in laws and external entries mixed), each external entry's jobs as
+/// one batch of lanes driven by the controller `binder` binds to its label, the built-in
+/// ones as [`crate::sim::batch::run_batch`] runs them; results in job order. A job of an
+/// external entry nothing is bound to gives [`SimError::Unbound`]; a failure of an
+/// external controller ends its batch (its jobs all give that error) and the other jobs
+/// still run.
+pub fn run_jobs(
+    jobs: &[BatchJob<'_>],
+    binder: &dyn Binder,
+    options: RunOptions,
+    threads: usize,
+    stop: &AtomicBool,
+) -> Vec<Result<RunResult, SimError>> {
+    let label_of = |j: &BatchJob<'_>| {
+        j.scenario
+            .controllers
+            .get(j.controller)
+            .filter(|c| c.kind == ControllerKind::External)
+            .map(|c| c.label.clone())
+    };
+    let mut out: Vec<Option<Result<RunResult, SimError>>> = (0..jobs.len()).map(|_| None).collect();
+    let own: Vec<usize> = (0..jobs.len())
+        .filter(|&i| label_of(&jobs[i]).is_none())
+        .collect();
+    let own_jobs: Vec<BatchJob<'_>> = own.iter().map(|&i| jobs[i]).collect();
+    let results = crate::sim::batch::run_batch(&own_jobs, options, threads, &|_| {
+        if stop.load(Ordering::Relaxed) {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    });
+    for (i, r) in own.into_iter().zip(results) {
+        out[i] = Some(r);
+    }
+    let mut labels: Vec<String> = jobs.iter().filter_map(label_of).collect();
+    labels.sort();
+    labels.dedup();
+    for label in labels {
+        let mine: Vec<usize> = (0..jobs.len())
+            .filter(|&i| label_of(&jobs[i]).as_deref() == Some(label.as_str()))
+            .collect();
+        let Some(mut controller) = binder.bind(&label) else {
+            for i in mine {
+                out[i] = Some(Err(SimError::Unbound(label.clone())));
+            }
+            continue;
+        };
+        let batch: Vec<BatchJob<'_>> = mine.iter().map(|&i| jobs[i]).collect();
+        match run_external(&batch, controller.as_mut(), options, threads, stop) {
+            Ok(runs) => {
+                for (i, r) in mine.into_iter().zip(runs) {
+                    out[i] = Some(Ok(r));
+                }
+            }
+            Err(e) => {
+                for i in mine {
+                    out[i] = Some(Err(e.clone()));
+                }
+            }
+        }
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or(Err(SimError::Cancelled)))
+        .collect()
 }

@@ -26,12 +26,98 @@ use super::run::CampaignError;
 use super::stats::quantile;
 use super::{Campaign, Column, ColumnValues, Problem, problem};
 use crate::ExitStatus;
+use crate::control::registry::ControllerKind;
 use crate::scenario::{Scenario, ScenarioError};
-use crate::sim::engine::{RunOptions, run_with};
+use crate::sim::batch::BatchJob;
+use crate::sim::engine::{RunOptions, SimError, run_with};
+use crate::sim::external::{Binder, Unbound};
+use crate::sim::lanes::run_external;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// One seed's search on a family's grid `0..=points` (the module docs' steps), as a state
+/// machine: [`Search::next`] is the grid index to run next, [`Search::record`] its
+/// outcome. One definition for the searches made one by one and those made in lanes.
+#[derive(Debug, Clone, Copy)]
+struct Search {
+    points: u64,
+    step: SearchStep,
+    runs: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum SearchStep {
+    From,
+    To,
+    Bisect { good: u64, bad: u64 },
+    Done { index: u64, bracket: Bracket },
+}
+
+impl Search {
+    fn new(points: u64) -> Self {
+        Self {
+            points,
+            step: SearchStep::From,
+            runs: 0,
+        }
+    }
+
+    /// The grid index to run next, `None` once found.
+    fn next(&self) -> Option<u64> {
+        match self.step {
+            SearchStep::From => Some(0),
+            SearchStep::To => Some(self.points),
+            SearchStep::Bisect { good, bad } => Some(good + (bad - good) / 2),
+            SearchStep::Done { .. } => None,
+        }
+    }
+
+    /// The outcome of the run at [`Search::next`].
+    fn record(&mut self, ok: bool) {
+        self.runs += 1;
+        let bisect = |good: u64, bad: u64| {
+            if bad - good > 1 {
+                SearchStep::Bisect { good, bad }
+            } else {
+                SearchStep::Done {
+                    index: good,
+                    bracket: Bracket::Within,
+                }
+            }
+        };
+        self.step = match self.step {
+            SearchStep::From if !ok => SearchStep::Done {
+                index: 0,
+                bracket: Bracket::Below,
+            },
+            SearchStep::From => SearchStep::To,
+            SearchStep::To if ok => SearchStep::Done {
+                index: self.points,
+                bracket: Bracket::Above,
+            },
+            SearchStep::To => bisect(0, self.points),
+            SearchStep::Bisect { good, bad } => {
+                let mid = good + (bad - good) / 2;
+                if ok {
+                    bisect(mid, bad)
+                } else {
+                    bisect(good, mid)
+                }
+            }
+            done @ SearchStep::Done { .. } => done,
+        };
+    }
+
+    /// The margin's grid index and bracket (once found).
+    fn result(&self) -> (u64, Bracket) {
+        match self.step {
+            SearchStep::Done { index, bracket } => (index, bracket),
+            _ => (0, Bracket::Below),
+        }
+    }
+}
 
 /// At most this many `[[margins]]` families per campaign.
 pub const MAX_FAMILIES: usize = 32;
@@ -364,36 +450,101 @@ impl Campaign {
         stop: &AtomicBool,
     ) -> Result<SeedMargin, CampaignError> {
         let fam = &self.margins[family];
-        let mut runs = 0u32;
-        let mut ok = |i: u64| {
-            runs += 1;
-            self.survives(family, group, k, fam.level(i), stop)
-        };
-        let (index, bracket) = if !ok(0)? {
-            (0, Bracket::Below)
-        } else if ok(fam.points)? {
-            (fam.points, Bracket::Above)
-        } else {
-            let (mut good, mut bad) = (0, fam.points);
-            while bad - good > 1 {
-                let mid = good + (bad - good) / 2;
-                if ok(mid)? {
-                    good = mid;
-                } else {
-                    bad = mid;
-                }
-            }
-            (good, Bracket::Within)
-        };
-        Ok(SeedMargin {
+        let mut search = Search::new(fam.points);
+        while let Some(i) = search.next() {
+            let ok = self.survives(family, group, k, fam.level(i), stop)?;
+            search.record(ok);
+        }
+        Ok(self.seed_margin(family, group, k, &search))
+    }
+
+    fn seed_margin(&self, family: usize, group: usize, k: u64, search: &Search) -> SeedMargin {
+        let (index, bracket) = search.result();
+        SeedMargin {
             family,
             group,
             controller: self.groups[group].controller.clone(),
             seed: self.file.first_seed + k,
-            margin: fam.level(index),
+            margin: self.margins[family].level(index),
             bracket,
-            runs,
-        })
+            runs: search.runs,
+        }
+    }
+
+    /// The margins of family `family` for an external controller's group, every seed's
+    /// search advanced together: each round runs one level per seed still searching, all
+    /// of them as one batch of lanes of the controller `binder` binds (the same searches,
+    /// level for level, as [`Campaign::search_margin`] makes one by one).
+    fn search_margins_bound(
+        &self,
+        family: usize,
+        group: usize,
+        binder: &dyn Binder,
+        threads: usize,
+        stop: &AtomicBool,
+    ) -> Result<Vec<SeedMargin>, CampaignError> {
+        let fam = &self.margins[family];
+        let label = &self.groups[group].controller;
+        let first_id = group as u64 * self.seeds();
+        let mut searches: Vec<Search> =
+            (0..self.seeds()).map(|_| Search::new(fam.points)).collect();
+        loop {
+            let due: Vec<(u64, u64)> = searches
+                .iter()
+                .enumerate()
+                .filter_map(|(k, s)| s.next().map(|i| (k as u64, i)))
+                .collect();
+            if due.is_empty() {
+                break;
+            }
+            let scenarios = due
+                .iter()
+                .map(|&(k, i)| {
+                    self.margin_scenario(family, group, k, fam.level(i))
+                        .map_err(|e| CampaignError::Scenario {
+                            run: first_id + k,
+                            source: e,
+                        })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let jobs: Vec<BatchJob<'_>> = scenarios
+                .iter()
+                .map(|s| BatchJob {
+                    scenario: s,
+                    seed: s.seed(),
+                    controller: 0,
+                })
+                .collect();
+            let mut controller = binder.bind(label).ok_or_else(|| CampaignError::Sim {
+                run: first_id,
+                source: SimError::Unbound(label.clone()),
+            })?;
+            let runs = run_external(
+                &jobs,
+                controller.as_mut(),
+                RunOptions { record: false },
+                threads,
+                stop,
+            )
+            .map_err(|e| CampaignError::Sim {
+                run: first_id + due[0].0,
+                source: e,
+            })?;
+            for (&(k, _), r) in due.iter().zip(runs) {
+                if matches!(r.status, ExitStatus::Cancelled { .. }) {
+                    return Err(CampaignError::Cancelled);
+                }
+                let ok = self
+                    .success
+                    .holds(r.status == ExitStatus::Completed, &r.metrics);
+                searches[k as usize].record(ok);
+            }
+        }
+        Ok(searches
+            .iter()
+            .enumerate()
+            .map(|(k, s)| self.seed_margin(family, group, k as u64, s))
+            .collect())
     }
 
     /// Every family's margins for every group and seed, on `threads` threads (results in
@@ -404,14 +555,31 @@ impl Campaign {
         threads: usize,
         on_done: &(dyn Fn(&SeedMargin) -> ControlFlow<()> + Sync),
     ) -> Result<MarginResult, CampaignError> {
+        self.run_margins_bound(threads, on_done, &Unbound)
+    }
+
+    /// [`Campaign::run_margins`] with the controllers `binder` binds to the campaign's
+    /// external entries: their groups' searches run as lanes ([`crate::sim::lanes`]), all
+    /// seeds of a family and group per batch, after the built-in groups'.
+    pub fn run_margins_bound(
+        &self,
+        threads: usize,
+        on_done: &(dyn Fn(&SeedMargin) -> ControlFlow<()> + Sync),
+        binder: &dyn Binder,
+    ) -> Result<MarginResult, CampaignError> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
             .build()
             .map_err(|e| CampaignError::Threads(e.to_string()))?;
         let stop = AtomicBool::new(false);
         let n = self.seeds();
+        let external = |g: usize| self.groups[g].kind == ControllerKind::External;
         let tasks: Vec<(usize, usize, u64)> = (0..self.margins.len())
-            .flat_map(|f| (0..self.groups.len()).flat_map(move |g| (0..n).map(move |k| (f, g, k))))
+            .flat_map(|f| {
+                (0..self.groups.len())
+                    .filter(move |&g| !external(g))
+                    .flat_map(move |g| (0..n).map(move |k| (f, g, k)))
+            })
             .collect();
         let seeds: Vec<Result<SeedMargin, CampaignError>> = pool.install(|| {
             tasks
@@ -431,7 +599,22 @@ impl Campaign {
         if stop.load(Ordering::Relaxed) {
             return Err(CampaignError::Cancelled);
         }
-        let seeds: Vec<SeedMargin> = seeds.into_iter().collect::<Result<_, _>>()?;
+        let mut seeds: Vec<SeedMargin> = seeds.into_iter().collect::<Result<_, _>>()?;
+        for f in 0..self.margins.len() {
+            for g in (0..self.groups.len()).filter(|&g| external(g)) {
+                let found = self.search_margins_bound(f, g, binder, threads, &stop)?;
+                for m in found {
+                    if on_done(&m).is_break() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                    seeds.push(m);
+                }
+                if stop.load(Ordering::Relaxed) {
+                    return Err(CampaignError::Cancelled);
+                }
+            }
+        }
+        seeds.sort_by_key(|m| (m.family, m.group, m.seed));
         let summaries = self.summarize_margins(&seeds);
         Ok(MarginResult { seeds, summaries })
     }

@@ -220,6 +220,26 @@ impl Campaign {
         .map_err(invalid(&self.origin))
     }
 
+    /// The campaign with an external controller labelled `label` at `level` in its
+    /// scenario ([`Scenario::with_external`]) and among its controllers, validated again
+    /// (its groups follow the scenario's controllers; run ids change when it is new).
+    pub fn with_external(
+        &self,
+        label: &str,
+        level: crate::control::registry::ExternalLevel,
+    ) -> Result<Self, ScenarioError> {
+        let base = self.base.with_external(label, level)?;
+        let mut model = self.file.clone();
+        if let Some(list) = model.controllers.as_mut()
+            && !list.iter().any(|l| l == label)
+        {
+            list.push(label.to_string());
+        }
+        model.scenario = ScenarioRef::Inline(Box::new(base.file.clone()));
+        Self::build(model, base, self.scenario_source.clone(), &self.origin)
+            .map_err(invalid(&self.origin))
+    }
+
     /// The campaign's name.
     pub fn name(&self) -> &str {
         &self.file.name

@@ -5,13 +5,20 @@ use super::draws::representative_angle;
 use super::groups::Setting;
 use crate::ExitStatus;
 use crate::control::registry::ControllerKind;
-use crate::scenario::ScenarioError;
-use crate::sim::engine::{RunOptions, SimError, initial_attitude_setpoint, run_with};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sim::batch::BatchJob;
+use crate::sim::engine::{RunOptions, RunResult, SimError, initial_attitude_setpoint, run_with};
+use crate::sim::external::Binder;
+use crate::sim::lanes::run_external;
 use crate::sim::metrics::Metrics;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::{ControlFlow, Range};
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// At most this many runs of an external controller's group go in one batch of lanes (the
+/// batch's scenarios and engines are held at once: about 5 MB per 1,000 lanes).
+pub const LANE_BATCH: usize = 8192;
 
 /// Why a campaign run stopped.
 #[derive(Debug, thiserror::Error)]
@@ -176,10 +183,6 @@ impl Campaign {
         let scenario = self
             .scenario(id)
             .map_err(|e| CampaignError::Scenario { run: id, source: e })?;
-        let (group, seed) = self.run_key(id).ok_or(CampaignError::Range {
-            ids: id..id + 1,
-            len: self.len(),
-        })?;
         let r = run_with(&scenario, 0, RunOptions { record: false }, &mut |_| {
             if stop.load(Ordering::Relaxed) {
                 ControlFlow::Break(())
@@ -188,11 +191,20 @@ impl Campaign {
             }
         })
         .map_err(|e| CampaignError::Sim { run: id, source: e })?;
+        self.row_of(id, &scenario, r)
+    }
+
+    /// The row of run `id` (scenario `scenario`) from its result.
+    fn row_of(&self, id: u64, scenario: &Scenario, r: RunResult) -> Result<RunRow, CampaignError> {
         if matches!(r.status, ExitStatus::Cancelled { .. }) {
             return Err(CampaignError::Cancelled);
         }
+        let (group, seed) = self.run_key(id).ok_or(CampaignError::Range {
+            ids: id..id + 1,
+            len: self.len(),
+        })?;
         let g = &self.groups[group];
-        let q_e0 = initial_attitude_setpoint(&scenario).inverse() * scenario.initial.q;
+        let q_e0 = initial_attitude_setpoint(scenario).inverse() * scenario.initial.q;
         let completed = r.status == ExitStatus::Completed;
         let mut metrics = r.metrics;
         metrics.jump_times_s = Vec::new(); // a campaign keeps counts, not times
@@ -210,5 +222,111 @@ impl Campaign {
             success: self.success.holds(completed, &metrics),
             metrics,
         })
+    }
+
+    /// [`Campaign::run`] with the controllers `binder` binds to the campaign's external
+    /// entries: the runs of their groups go as lanes ([`crate::sim::lanes`]), at most
+    /// [`LANE_BATCH`] runs per batch, after the built-in groups' runs. The rows are the
+    /// same whatever the thread count.
+    pub fn run_bound(
+        &self,
+        ids: Range<u64>,
+        threads: usize,
+        on_done: &(dyn Fn(&RunRow) -> ControlFlow<()> + Sync),
+        binder: &dyn Binder,
+    ) -> Result<Vec<RunRow>, CampaignError> {
+        let external = |id: u64| {
+            self.run_key(id)
+                .is_some_and(|(g, _)| self.groups[g].kind == ControllerKind::External)
+        };
+        if !ids.clone().any(external) {
+            return self.run(ids, threads, on_done);
+        }
+        if ids.end > self.len() || ids.start > ids.end {
+            return Err(CampaignError::Range {
+                ids,
+                len: self.len(),
+            });
+        }
+        // The built-in groups' runs, each range of them as run() runs it.
+        let mut rows = Vec::new();
+        let mut start = ids.start;
+        while start < ids.end {
+            let mut end = start;
+            while end < ids.end && !external(end) {
+                end += 1;
+            }
+            if end > start {
+                rows.extend(self.run(start..end, threads, on_done)?);
+            }
+            start = end;
+            while start < ids.end && external(start) {
+                start += 1;
+            }
+        }
+        let stop = AtomicBool::new(false);
+        let ext: Vec<u64> = ids.clone().filter(|&id| external(id)).collect();
+        let mut labels: Vec<&str> = self
+            .groups
+            .iter()
+            .filter(|g| g.kind == ControllerKind::External)
+            .map(|g| g.controller.as_str())
+            .collect();
+        labels.sort_unstable();
+        labels.dedup();
+        for label in labels {
+            let mine: Vec<u64> = ext
+                .iter()
+                .copied()
+                .filter(|&id| {
+                    self.run_key(id)
+                        .is_some_and(|(g, _)| self.groups[g].controller == label)
+                })
+                .collect();
+            for chunk in mine.chunks(LANE_BATCH) {
+                let scenarios = chunk
+                    .iter()
+                    .map(|&id| {
+                        self.scenario(id)
+                            .map_err(|e| CampaignError::Scenario { run: id, source: e })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                let jobs: Vec<BatchJob<'_>> = scenarios
+                    .iter()
+                    .map(|s| BatchJob {
+                        scenario: s,
+                        seed: s.seed(),
+                        controller: 0,
+                    })
+                    .collect();
+                let mut controller = binder.bind(label).ok_or_else(|| CampaignError::Sim {
+                    run: chunk[0],
+                    source: SimError::Unbound(label.to_string()),
+                })?;
+                let results = run_external(
+                    &jobs,
+                    controller.as_mut(),
+                    RunOptions { record: false },
+                    threads,
+                    &stop,
+                )
+                .map_err(|e| CampaignError::Sim {
+                    run: chunk[0],
+                    source: e,
+                })?;
+                for ((&id, scenario), r) in chunk.iter().zip(&scenarios).zip(results) {
+                    let row = self.row_of(id, scenario, r)?;
+                    if on_done(&row).is_break() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                    rows.push(row);
+                }
+                if stop.load(Ordering::Relaxed) {
+                    return Err(CampaignError::Cancelled);
+                }
+            }
+        }
+        rows.sort_by_key(|r| r.run);
+        Ok(rows)
     }
 }
