@@ -257,7 +257,7 @@ fn the_step_api_stops_at_every_rate_tick_and_the_built_in_law_can_take_it() {
         assert!((o.t - n as f64 * s.timing.rate_dt()).abs() < 1e-12);
         assert_eq!(
             o.attitude_sample,
-            n % 4 == 0,
+            n.is_multiple_of(4),
             "attitude at 250 Hz, rate loop 1 kHz"
         );
         let truth = engine.truth();

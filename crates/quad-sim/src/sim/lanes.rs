@@ -108,7 +108,8 @@ impl<S: Borrow<Scenario> + Send> Lanes<S> {
         width: usize,
         pool: Option<&rayon::ThreadPool>,
     ) -> Result<(), (usize, f64, BadCommand)> {
-        let work = |(i, (engine, (cmd, active))): (usize, (&mut Engine<S>, (&[f64], &bool)))| {
+        type Lane<'l, S> = (usize, (&'l mut Engine<S>, (&'l [f64], &'l bool)));
+        let work = |(i, (engine, (cmd, active))): Lane<'_, S>| {
             if !*active {
                 return Ok(());
             }

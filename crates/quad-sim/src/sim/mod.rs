@@ -4,6 +4,7 @@
 pub mod batch;
 pub mod budget;
 pub mod engine;
+pub mod env;
 pub mod external;
 pub mod lanes;
 pub mod metrics;
