@@ -201,7 +201,7 @@ impl VecEnv {
             ("max_rate_rad_s", config.max_rate_rad_s),
             ("max_position_error_m", config.max_position_error_m),
         ] {
-            if !(x > 0.0) {
+            if x.is_nan() || x <= 0.0 {
                 return Err(bad(field, format!("must be positive (got {x})")));
             }
         }
@@ -322,6 +322,27 @@ impl VecEnv {
             _ if self.quadrotor => 17,
             _ => 10,
         }
+    }
+
+    /// The observation space's bounds, per value: the quaternion's components in
+    /// `[-1, 1]`, rates within `max(2 max_rate_rad_s, 100)` rad/s, position errors within
+    /// `2 max_position_error_m`, velocity errors within 100 m/s, the collective in `[0, 1]`
+    /// (an episode ends before a finite observation leaves them); the full row unbounded.
+    pub fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let width = self.observation_width();
+        if self.config.observation == ObservationMode::Full {
+            return (vec![f64::NEG_INFINITY; width], vec![f64::INFINITY; width]);
+        }
+        let rate = (2.0 * self.config.max_rate_rad_s).max(100.0);
+        let position = 2.0 * self.config.max_position_error_m;
+        let mut hi = vec![1.0; 4];
+        hi.extend([rate; 6]);
+        let mut lo: Vec<f64> = hi.iter().map(|x| -x).collect();
+        if self.quadrotor {
+            hi.extend([position, position, position, 100.0, 100.0, 100.0, 1.0]);
+            lo.extend([-position, -position, -position, -100.0, -100.0, -100.0, 0.0]);
+        }
+        (lo, hi)
     }
 
     /// The names of the observation's values, in order.
@@ -528,7 +549,7 @@ impl Context<'_> {
             };
             let angle = rng.random_range(0.0..=self.config.initial_attitude_deg.to_radians());
             let turn = UnitQuaternion::from_scaled_axis(axis * angle);
-            s.initial.q = s.initial.q * turn;
+            s.initial.q *= turn;
             Arc::new(s)
         } else {
             Arc::clone(self.base)
@@ -590,8 +611,10 @@ impl Context<'_> {
                 + w.position * position_error)
                 * dt;
             *reward += if r.is_finite() { r } else { 0.0 };
-            let tumble = !(rate <= self.config.max_rate_rad_s)
-                || !(position_error <= self.config.max_position_error_m);
+            // NaN counts as a tumble
+            let within = |x: f64, limit: f64| x.is_finite() && x <= limit;
+            let tumble = !within(rate, self.config.max_rate_rad_s)
+                || !within(position_error, self.config.max_position_error_m);
             match lane.engine.status() {
                 Some(ExitStatus::NonFinite { .. }) => *terminated = true,
                 Some(_) => *truncated = true,
