@@ -8,6 +8,8 @@ use pyo3::prelude::*;
 mod campaign;
 mod controllers;
 mod convert;
+mod env;
+mod external;
 mod loops;
 mod sim;
 mod ulog;
@@ -39,5 +41,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ulog::ReplayResult>()?;
     campaign::register(m)?;
     controllers::register(m)?;
+    env::register(m)?;
     Ok(())
 }

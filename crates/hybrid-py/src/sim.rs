@@ -581,30 +581,66 @@ fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {
 /// Run every controller of a scenario (or the named ones) on the same conditions and noise.
 ///
 /// `scenario`: a path, a bundled name, a TOML string, a dict or a `Scenario`. `seed`
-/// replaces the scenario's seed. The simulation runs with the GIL released.
+/// replaces the scenario's seed. `external`: Python controllers (a dict `{label: obj}`, a
+/// list or one object; see `hybrid_attitude.external`) run beside the scenario's own, each
+/// bound to the scenario's `kind = "external"` entry of its label or added as one. The
+/// simulation runs with the GIL released (a Python controller takes it at its ticks); an
+/// exception raised in a controller is re-raised here, and nothing is returned.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, seed = None, controllers = None))]
+#[pyo3(signature = (scenario, *, seed = None, controllers = None, external = None))]
 pub fn run(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     seed: Option<u64>,
     controllers: Option<Vec<String>>,
+    external: Option<Bound<'_, PyAny>>,
 ) -> PyResult<Runs> {
     let mut scenario = scenario_from(scenario)?;
     if let Some(seed) = seed {
         scenario = scenario.with_seed(seed);
     }
+    let binder = crate::external::binder(external.as_ref())?;
+    if !binder.is_empty() {
+        scenario = Scenario {
+            inner: crate::external::scenario_with(&scenario.inner, &binder)?,
+            ..scenario
+        };
+    }
     let indices = select(&scenario.inner, controllers)?;
     let inner = &scenario.inner;
     quad_sim::sim::budget::check_records(inner, indices.len())
         .map_err(|e| ScenarioError::new_err(format!("{}: {e}", inner.file.name)))?;
-    let runs = py.detach(|| {
-        indices
+    let runs = if binder.is_empty() {
+        py.detach(|| {
+            indices
+                .iter()
+                .map(|&i| quad_sim::run(inner, i))
+                .collect::<Result<Vec<_>, _>>()
+        })
+    } else {
+        let jobs: Vec<quad_sim::sim::batch::BatchJob<'_>> = indices
             .iter()
-            .map(|&i| quad_sim::run(inner, i))
+            .map(|&controller| quad_sim::sim::batch::BatchJob {
+                scenario: inner,
+                seed: inner.seed(),
+                controller,
+            })
+            .collect();
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let threads = quad_sim::sim::batch::default_threads();
+        py.detach(|| {
+            quad_sim::sim::lanes::run_jobs(
+                &jobs,
+                &binder,
+                quad_sim::RunOptions::default(),
+                threads,
+                &stop,
+            )
+            .into_iter()
             .collect::<Result<Vec<_>, _>>()
-    });
-    let runs = runs.map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        })
+    };
+    let runs = runs.map_err(|e| binder.error(e, |e| ScenarioError::new_err(e.to_string())))?;
     let results = runs
         .iter()
         .map(|r| Py::new(py, RunResult::new(py, r)?))
@@ -646,7 +682,7 @@ struct Job {
 /// `{"controllers[1].delta": 0.3, "noise.attitude.sigma": 0.05, ...}`, each applied to the
 /// scenario (dotted paths into its TOML structure) and validated.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, seeds = None, overrides = None, controllers = None, threads = None))]
+#[pyo3(signature = (scenario, *, seeds = None, overrides = None, controllers = None, threads = None, external = None))]
 pub fn run_batch<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
@@ -654,8 +690,16 @@ pub fn run_batch<'py>(
     overrides: Option<Vec<Bound<'py, PyDict>>>,
     controllers: Option<Vec<String>>,
     threads: Option<usize>,
+    external: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let base = scenario_from(scenario)?;
+    let mut base = scenario_from(scenario)?;
+    let binder = crate::external::binder(external.as_ref())?;
+    if !binder.is_empty() {
+        base = Scenario {
+            inner: crate::external::scenario_with(&base.inner, &binder)?,
+            ..base
+        };
+    }
     let seeds = seeds.unwrap_or_else(|| vec![base.inner.seed()]);
     let mut sets = Vec::new();
     match overrides {
@@ -709,12 +753,21 @@ pub fn run_batch<'py>(
         })
         .collect();
     let options = quad_sim::RunOptions { record: false };
-    let outcomes = py.detach(|| {
-        quad_sim::sim::batch::run_batch(&batch, options, threads, &|_| ControlFlow::Continue(()))
-    });
+    let outcomes =
+        if binder.is_empty() {
+            py.detach(|| {
+                quad_sim::sim::batch::run_batch(&batch, options, threads, &|_| {
+                    ControlFlow::Continue(())
+                })
+            })
+        } else {
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            py.detach(|| quad_sim::sim::lanes::run_jobs(&batch, &binder, options, threads, &stop))
+        };
     let mut results = Vec::with_capacity(jobs.len());
     for outcome in outcomes {
-        results.push(outcome.map_err(|e| ScenarioError::new_err(e.to_string()))?);
+        results
+            .push(outcome.map_err(|e| binder.error(e, |e| ScenarioError::new_err(e.to_string())))?);
     }
     batch_dict(py, &jobs, &results)
 }

@@ -26,6 +26,18 @@ disturbance or fault it survives, seed by seed)::
     m.seeds                                          # one row per family, group and seed
     ha.plot_margins(m).savefig("margins.png")        # matplotlib: a box per controller
 
+Your own controller in our loop: any object with a ``level`` (``"moments"``, ``"rates"``,
+``"attitude"``, ``"motors"``) and ``step(obs) -> commands``, called once per rate-loop tick
+with arrays for every vehicle of the batch (``obs["q"]`` is ``(N, 4)``), runs wherever a
+built-in law does, mixed with them::
+
+    runs = ha.run("yaw180_noise", external={"mine": MyLaw()})      # beside baseline, hybrid
+    ha.run_campaign("yaw180_seeds", seeds=100, external=MyLaw())    # the same tables
+    ha.margins("robustness_margins", external=MyLaw())               # the same margin table
+
+Gymnasium environments (``import hybrid_attitude.gym``; ``gymnasium.make_vec`` gives one
+Rust engine for all vehicles): see ``hybrid_attitude.gym``.
+
 Conventions: NED inertial frame, FRD body frame, quaternions ``[w, x, y, z]`` (Hamilton)
 rotating body vectors into NED, attitude error ``q_e = q_d^-1 q``; SI units (rad, rad/s,
 m, s); arrays are float64.
@@ -50,6 +62,7 @@ from ._core import (
     Scenario,
     ScenarioError,
     Shard,
+    VecEnv,
     __version__,
     bundled_campaigns,
     bundled_scenarios,
@@ -79,6 +92,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "Shard",
+    "VecEnv",
     "__version__",
     "bundled_campaigns",
     "bundled_scenarios",
@@ -101,6 +115,7 @@ def run_campaign(
     seeds: _t.Optional[int] = None,
     threads: _t.Optional[int] = None,
     progress: bool = False,
+    external: _t.Any = None,
 ) -> CampaignResult:
     """Run a whole campaign on this machine: ``Campaign(campaign, seeds=seeds).run(...)``.
 
@@ -108,9 +123,10 @@ def run_campaign(
     TOML text or a dict of the TOML structure. ``seeds`` replaces the seed count per group;
     ``threads`` defaults to one per core (the rows do not depend on it); ``progress`` shows
     a progress bar (tqdm if installed). The GIL is released while the runs go; Ctrl-C stops
-    them and raises ``KeyboardInterrupt``.
+    them and raises ``KeyboardInterrupt``. ``external``: Python controllers (as ``run``'s),
+    each a group of the campaign beside its own controllers.
     """
-    return Campaign(campaign, seeds=seeds).run(threads=threads, progress=progress)
+    return Campaign(campaign, seeds=seeds).run(threads=threads, progress=progress, external=external)
 
 
 
@@ -120,6 +136,7 @@ def margins(
     seeds: _t.Optional[int] = None,
     threads: _t.Optional[int] = None,
     progress: bool = False,
+    external: _t.Any = None,
 ) -> MarginResult:
     """Search a campaign's ``[[margins]]`` on this machine (what ``hybrid margins`` does):
     ``Campaign(campaign, seeds=seeds).margins(...)``. For every family (a scenario value
@@ -127,5 +144,6 @@ def margins(
     harshest level that still meets the campaign's success criterion, by bisection.
     ``threads`` defaults to one per core (the results do not depend on it); ``progress``
     shows a progress bar over the searches; Ctrl-C raises ``KeyboardInterrupt``.
+    ``external``: Python controllers (as ``run``'s), searched beside the campaign's own.
     """
-    return Campaign(campaign, seeds=seeds).margins(threads=threads, progress=progress)
+    return Campaign(campaign, seeds=seeds).margins(threads=threads, progress=progress, external=external)

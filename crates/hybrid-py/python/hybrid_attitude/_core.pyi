@@ -5,7 +5,18 @@ units, float64 arrays.
 """
 
 import os
-from typing import Any, Iterable, Iterator, Literal, Mapping, Optional, Sequence, Union, final
+from typing import (
+    Any,
+    Iterable,
+    Iterator,
+    Literal,
+    Mapping,
+    Optional,
+    Protocol,
+    Sequence,
+    Union,
+    final,
+)
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +38,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "Shard",
+    "VecEnv",
     "__version__",
     "_restore_campaign",
     "_restore_result",
@@ -191,13 +203,30 @@ class Runs:
         """Write the MCAP log `hybrid run` writes (same options, same bytes), atomically;
         returns the message count."""
 
+class _ExternalController(Protocol):
+    """A Python controller: ``level`` (``"moments"``, ``"rates"``, ``"attitude"`` or
+    ``"motors"``), optionally ``label``, ``reset(info)`` once per batch (``info``: ``n``,
+    ``seeds``, ``rate_dt``, ``level``, ``label``, ``fields``) and ``step(obs)`` once per
+    rate-loop tick for every vehicle at once: ``obs`` maps ``t``, ``q``, ``gyro``,
+    ``alpha``, ``q_d``, ``omega_d``, ``q_d_raw``, ``position``, ``velocity``,
+    ``position_sp``, ``velocity_sp``, ``yaw_sp``, ``thrust_sp``, ``attitude_sample``,
+    ``active`` and ``raw`` to ``(N, ...)`` arrays; it returns a float64 ``(N, width)``
+    array of commands."""
+
+    level: str
+    def step(self, obs: Mapping[str, npt.NDArray[Any]]) -> npt.NDArray[np.float64]: ...
+
+_External = Union[_ExternalController, Sequence[_ExternalController], Mapping[str, _ExternalController]]
+
 def run(
     scenario: _ScenarioLike,
     *,
     seed: Optional[int] = None,
     controllers: Optional[Sequence[str]] = None,
+    external: Optional[_External] = None,
 ) -> Runs:
-    """Run every controller of a scenario (or the named ones); GIL released."""
+    """Run every controller of a scenario (or the named ones) and any Python controllers
+    (``external``); GIL released between their ticks."""
 
 def run_batch(
     scenario: _ScenarioLike,
@@ -206,6 +235,7 @@ def run_batch(
     overrides: Optional[Sequence[Mapping[str, Any]]] = None,
     controllers: Optional[Sequence[str]] = None,
     threads: Optional[int] = None,
+    external: Optional[_External] = None,
 ) -> dict[str, npt.NDArray[Any]]:
     """Many seeds and/or parameter sets in parallel in Rust (GIL released); one row per
     run: param_set, seed, controller, kind, status and every scalar metric."""
@@ -301,11 +331,23 @@ class Campaign:
         same metrics and all the signals."""
     def shards(self, n: int) -> list["Shard"]:
         """`n` contiguous shards of nearly equal size (fewer if there are fewer runs)."""
-    def run(self, *, threads: Optional[int] = None, progress: bool = False) -> "CampaignResult":
+    def run(
+        self,
+        *,
+        threads: Optional[int] = None,
+        progress: bool = False,
+        external: Optional[_External] = None,
+    ) -> "CampaignResult":
         """Every run, on `threads` threads (default one per core; the rows do not depend on
         it), GIL released; `progress`: tqdm if installed, else a line on stderr. Ctrl-C
         raises KeyboardInterrupt."""
-    def margins(self, *, threads: Optional[int] = None, progress: bool = False) -> "MarginResult":
+    def margins(
+        self,
+        *,
+        threads: Optional[int] = None,
+        progress: bool = False,
+        external: Optional[_External] = None,
+    ) -> "MarginResult":
         """The `[[margins]]` searches (`hybrid margins`): per family, group and seed the
         harshest level that meets the success criterion, by bisection; the results do not
         depend on `threads`. ValueError without `[[margins]]`."""
@@ -778,3 +820,48 @@ class ReferenceFilter:
     @property
     def config(self) -> dict[str, Any]: ...
     def __repr__(self) -> str: ...
+
+class VecEnv:
+    """N vehicles of one scenario driven by an agent at a level (the engine of
+    ``hybrid_attitude.gym``)."""
+
+    def __init__(
+        self,
+        scenario: _ScenarioLike,
+        num_envs: int,
+        *,
+        level: str = "moments",
+        controller: str = "agent",
+        overrides: Optional[Mapping[str, Any]] = None,
+        action_repeat: int = 1,
+        observation: str = "controller",
+        reward: Optional[Mapping[str, float]] = None,
+        max_rate_rad_s: float = 50.0,
+        max_position_error_m: float = 10.0,
+        initial_attitude_deg: float = 0.0,
+        threads: Optional[int] = None,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def level(self) -> str: ...
+    @property
+    def action_names(self) -> list[str]: ...
+    @property
+    def observation_names(self) -> list[str]: ...
+    @property
+    def action_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    @property
+    def observation_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def duration_s(self) -> float: ...
+    def reset(self, seed: int = 0, *, copy: bool = True) -> npt.NDArray[np.float64]: ...
+    def step(
+        self, actions: npt.NDArray[np.float64], *, copy: bool = True
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]
+    ]: ...
+    def truth(self) -> npt.NDArray[np.float64]: ...
+    def episode_returns(self) -> npt.NDArray[np.float64]: ...

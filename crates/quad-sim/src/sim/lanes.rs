@@ -98,6 +98,27 @@ impl<S: Borrow<Scenario> + Send> Lanes<S> {
         self.active.iter().filter(|a| **a).count()
     }
 
+    /// Every lane runs its own (built-in) controller to its next rate-loop tick: one tick
+    /// of every lane, in parallel; returns how many lanes are still running. What the
+    /// benchmarks step to compare the lanes with single runs.
+    pub fn step_own(&mut self, pool: Option<&rayon::ThreadPool>) -> usize {
+        let work = |engine: &mut Engine<S>| {
+            if engine.advance_to_control() {
+                engine.apply_own();
+            }
+        };
+        match pool {
+            Some(pool) if self.engines.len() >= 2 * MIN_LANES_PER_THREAD => pool.install(|| {
+                self.engines
+                    .par_iter_mut()
+                    .with_min_len(MIN_LANES_PER_THREAD)
+                    .for_each(work)
+            }),
+            _ => self.engines.iter_mut().for_each(work),
+        }
+        self.engines.iter().filter(|e| e.status().is_none()).count()
+    }
+
     /// Every active lane applies its command (`width` values per lane, row-major) and
     /// finishes that plant step. A bad command stops nothing else this round but is
     /// returned: the first by lane index, with the lane and the tick's time; the lanes
