@@ -51,8 +51,8 @@ static ALLOC: Counting = Counting;
 
 const SIZES: [usize; 4] = [1, 64, 1024, 8192];
 
-/// The bundled scenario with an external entry `agent` at level moments, long enough not
-/// to end within a measurement.
+/// The bundled scenario with an external entry `agent` at level moments, an hour long (an
+/// engine that ends within a measurement is reset there).
 fn scenario(name: &str) -> Scenario {
     bundled(name)
         .expect("a bundled scenario")
@@ -126,7 +126,10 @@ fn bench(c: &mut Criterion) {
             g.throughput(Throughput::Elements(per_tick));
             g.bench_function(BenchmarkId::new(format!("{name}/run"), 1), |b| {
                 b.iter(|| {
-                    engine.advance_to_control();
+                    if !engine.advance_to_control() {
+                        engine.reset(0).expect("reset");
+                        engine.advance_to_control();
+                    }
                     engine.apply_own();
                 })
             });
@@ -141,7 +144,17 @@ fn bench(c: &mut Criterion) {
             let mut lanes = Lanes::new(engines);
             g.throughput(Throughput::Elements(per_tick * n as u64));
             g.bench_function(BenchmarkId::new(format!("{name}/own"), n), |b| {
-                b.iter(|| lanes.step_own(Some(&pool)))
+                b.iter(|| {
+                    if lanes.step_own(Some(&pool)) < n {
+                        for e in lanes
+                            .engines_mut()
+                            .iter_mut()
+                            .filter(|e| e.status().is_some())
+                        {
+                            e.reset(0).expect("reset");
+                        }
+                    }
+                })
             });
             let mut env = VecEnv::new(s.clone(), n, EnvConfig::new("agent"), 2).expect("env");
             let mut obs = vec![0.0; n * env.observation_width()];

@@ -10,6 +10,7 @@
 #   bash benches/peers/run.sh --reps-rotorpy 3 --reps-ours 10
 #   bash benches/peers/run.sh --rev HEAD           # build ours from a commit, not the tree
 #   bash benches/peers/run.sh --no-build           # reuse the package already in the venv
+#   bash benches/peers/run.sh --vector             # many vehicles per call (vector.py)
 #
 # --rev REV exports the commit (git archive) to target/peers-src/COMMIT and builds it with
 # its own target dir (target/peers-target), so edits in progress in the tree do not leak in.
@@ -33,12 +34,14 @@ fi
 
 rev=""
 build=1
+script=benches/peers/compare.py
 pass=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --rev) rev="${2:?--rev needs a revision}"; shift 2 ;;
     --rev=*) rev="${1#--rev=}"; shift ;;
     --no-build) build=0; shift ;;
+    --vector) script=benches/peers/vector.py; shift ;;
     *) pass+=("$1"); shift ;;
   esac
 done
@@ -73,4 +76,7 @@ else
   built_from="unknown (installed earlier)"
 fi
 
-exec "$venv/bin/python" benches/peers/compare.py --built-from "$built_from" "${pass[@]}"
+if [ "$script" = benches/peers/compare.py ]; then
+  pass=(--built-from "$built_from" "${pass[@]}")
+fi
+exec "$venv/bin/python" "$script" "${pass[@]}"

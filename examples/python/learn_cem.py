@@ -8,7 +8,7 @@ environments at once, the thesis' yaw flip under uniform noise (yaw180_noise) an
 adversarial-noise flip (adversarial_noise), all candidates and seeds as lanes of one
 engine per environment: one numpy call per tick for every vehicle.
 
-    python examples/python/learn_cem.py [--generations 12] [--population 32] [--seeds 8]
+    python examples/python/learn_cem.py [--generations 30] [--population 48] [--seeds 8]
 """
 
 import argparse
@@ -73,8 +73,8 @@ def episode_returns(env, params, seed):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--generations", type=int, default=12)
-    ap.add_argument("--population", type=int, default=32)
+    ap.add_argument("--generations", type=int, default=30)
+    ap.add_argument("--population", type=int, default=48)
     ap.add_argument("--seeds", type=int, default=8, help="episodes per candidate and scenario")
     ap.add_argument("--campaign-seeds", type=int, default=100)
     ap.add_argument("--margin-seeds", type=int, default=8)
@@ -115,7 +115,7 @@ def main():
     learned = Learned(mean)
 
     result = ha.run_campaign("yaw180_seeds", seeds=args.campaign_seeds, external=learned)
-    s = result.summary_dict
+    s = result.summary_dict()
     print(f"\nyaw180_seeds, {args.campaign_seeds} seeds per controller:")
     print(f"{'controller':<10} {'success':>8} {'settle median [s]':>18} {'jumps mean':>11}")
     for i, c in enumerate(s["controller"]):

@@ -536,3 +536,82 @@ fn runs_allocate_the_same_whatever_their_length() {
         }
     }
 }
+
+/// The step API and the lanes allocate nothing per tick: an external controller's engine
+/// stepped through `advance_to_control` / `apply` (every level, on the ANT-X plant and the
+/// full quadrotor), and the vectorized environment's `step` across episode ends (one
+/// thread; resets rebuild a lane's engine, which allocates, so only the steps within
+/// episodes are counted).
+#[test]
+fn the_step_api_and_the_environment_do_not_allocate_per_tick() {
+    use quad_sim::control::registry::ExternalLevel;
+    use quad_sim::sim::engine::Engine;
+    use quad_sim::sim::env::{EnvConfig, StepOut, VecEnv};
+    for (name, level, command) in [
+        ("yaw180_noise", ExternalLevel::Moments, vec![0.1, -0.1, 0.2]),
+        (
+            "yaw180_noise",
+            ExternalLevel::Rates,
+            vec![0.1, -0.1, 0.2, 0.5],
+        ),
+        (
+            "yaw180_noise",
+            ExternalLevel::Attitude,
+            vec![1.0, 0.0, 0.0, 0.0, 0.5],
+        ),
+        ("antx_circle", ExternalLevel::Moments, vec![0.0, 0.0, 0.0]),
+        (
+            "antx_circle",
+            ExternalLevel::Attitude,
+            vec![1.0, 0.0, 0.0, 0.0, 0.55],
+        ),
+        ("antx_circle", ExternalLevel::Motors, vec![0.6; 4]),
+    ] {
+        let s = bundled(name).with_external("ext", level).unwrap();
+        let index = s.controllers.len() - 1;
+        let mut engine = Engine::new(&s, index, RunOptions { record: false }).unwrap();
+        assert!(engine.advance_to_control());
+        engine.apply(&command).unwrap();
+        assert_no_alloc(&format!("{name} external {level}"), || {
+            for _ in 0..STEPS / 10 {
+                if engine.advance_to_control() {
+                    let o = engine.observation();
+                    black_box(o);
+                    engine.apply(&command).unwrap();
+                }
+            }
+        });
+    }
+    let s = bundled("yaw180_noise")
+        .with_overrides([("duration_s", toml::Value::Float(0.05))], "test")
+        .unwrap()
+        .with_external("agent", ExternalLevel::Moments)
+        .unwrap();
+    let n = 4;
+    let mut env = VecEnv::new(s, n, EnvConfig::new("agent"), 1).unwrap();
+    let mut obs = vec![0.0; n * env.observation_width()];
+    let (mut r, mut te, mut tr) = (vec![0.0; n], vec![false; n], vec![false; n]);
+    let actions = vec![0.0; n * env.action_width()];
+    env.reset(0, &mut obs).unwrap();
+    let mut stepped = 0;
+    for _ in 0..200 {
+        let ends = tr.iter().any(|t| *t);
+        let (_, count) = counting(|| {
+            env.step(
+                &actions,
+                StepOut {
+                    observations: &mut obs,
+                    rewards: &mut r,
+                    terminated: &mut te,
+                    truncated: &mut tr,
+                },
+            )
+            .unwrap()
+        });
+        if !ends {
+            assert_eq!(count, 0, "a step within episodes allocated {count} times");
+            stepped += 1;
+        }
+    }
+    assert!(stepped > 150, "{stepped} steps counted");
+}

@@ -486,3 +486,61 @@ fn a_log_in_either_format_reruns_to_the_same_metrics() {
         assert_eq!(metrics(&["run", log, "--no-log"]), first, "{format}");
     }
 }
+
+/// A scenario with an external controller entry: `check` accepts it, `run` refuses it
+/// before writing anything (exit 2, naming the controller and how to bind it), `loops`
+/// refuses it with the reason, and the scenario's own laws still run alone.
+#[test]
+fn an_external_entry_is_checked_but_not_run_by_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ext.toml");
+    std::fs::write(
+        &path,
+        "name = \"ext\"\nduration_s = 0.1\n[plant]\nkind = \"antx_attitude\"\n[reference]\n\
+         kind = \"hold\"\nattitude_euler_deg = [0, 0, 170]\n[[controllers]]\nkind = \"hybrid\"\n\
+         [[controllers]]\nkind = \"external\"\nlabel = \"mine\"\nlevel = \"moments\"\n",
+    )
+    .unwrap();
+    let o = run(hybrid().arg("check").arg(&path));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        o.stdout.contains("controllers: hybrid, mine"),
+        "{}",
+        o.stdout
+    );
+    let log = dir.path().join("ext.mcap");
+    let o = run(hybrid().arg("run").arg(&path).arg("-o").arg(&log));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("controller `mine` is external"),
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains("external={\"mine\": obj}"),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(entries(dir.path()), ["ext.toml"], "nothing written");
+    let o = run(hybrid().arg("loops").arg(&path));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("needs a linear model"), "{}", o.stderr);
+    let o = run(hybrid()
+        .args(["run", "--controller", "hybrid", "--no-log", "--quiet"])
+        .arg(&path));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // A missing level is one error naming the key.
+    std::fs::write(
+        &path,
+        "name = \"ext\"\nduration_s = 0.1\n[plant]\nkind = \"antx_attitude\"\n[reference]\nkind = \"hold\"\nattitude_euler_deg = [0, 0, 90]\n\
+         [[controllers]]\nkind = \"external\"\n",
+    )
+    .unwrap();
+    let o = run(hybrid().arg("check").arg(&path));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("controllers[0].level: missing"),
+        "{}",
+        o.stderr
+    );
+}

@@ -71,7 +71,7 @@ def test_a_batch_is_one_call_per_tick_with_every_vehicle():
     assert echo.calls == 3000  # 3 s of 1 kHz rate-loop ticks, all six vehicles per call
     mine = b["controller"] == "Echo"
     base = b["controller"] == "baseline"
-    np.testing.assert_array_equal(b["settle_s"][mine], b["settle_s"][base])
+    np.testing.assert_array_equal(b["settle_time_10deg_s"][mine], b["settle_time_10deg_s"][base])
     np.testing.assert_array_equal(b["jumps"][mine], b["jumps"][base])
 
 
@@ -86,7 +86,7 @@ def test_a_python_law_against_the_hybrid_in_yaw180_noise():
 
 def test_campaigns_and_margins_take_python_controllers():
     c = ha.run_campaign("yaw180_seeds", seeds=4, external={"pd": HybridPD()})
-    s = c.summary_dict
+    s = c.summary_dict()
     assert list(s["controller"]) == ["baseline", "hybrid", "pd"]
     assert s["success_rate"][2] == 1.0
     camp = {

@@ -175,8 +175,8 @@ pub enum LoopError {
     /// of it to analyze.
     #[error(
         "controller `{label}` is external: the loop analysis needs a linear model of the law, \
-         and an external controller's law is outside the engine (use margins by search: \
-         `hybrid margins`, Python `margins`)"
+         and an external controller's law is outside the engine (search its margins instead: \
+         Python `margins(..., external=...)`)"
     )]
     External {
         /// The controller's label.
