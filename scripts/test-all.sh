@@ -43,6 +43,9 @@ HYBRID_BIN=target/debug/hybrid "$fresh/bin/python" -m pytest -q crates/hybrid-py
 (cd target && "../$fresh/bin/python" -m mypy.stubtest hybrid_attitude)  # the .pyi stubs match
 (cd target && MPLBACKEND=Agg "../$fresh/bin/python" ../examples/python/yaw180_compare.py yaw180_compare.png)
 "$fresh/bin/python" examples/python/campaign_dask.py delta_sweep --seeds 10 --shards 4 --workers 2
+# the learning example, briefly (its full run is about a minute: README, A worked example)
+"$fresh/bin/python" examples/python/learn_cem.py --generations 2 --population 8 --seeds 2 \
+  --campaign-seeds 4 --margin-seeds 1
 
 step "hybrid-core feature matrix: std, serde"
 cargo test -p hybrid-core --locked --no-default-features --features std --lib

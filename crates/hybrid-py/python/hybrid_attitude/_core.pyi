@@ -821,12 +821,13 @@ class ReferenceFilter:
     def config(self) -> dict[str, Any]: ...
     def __repr__(self) -> str: ...
 
+@final
 class VecEnv:
     """N vehicles of one scenario driven by an agent at a level (the engine of
     ``hybrid_attitude.gym``)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: _ScenarioLike,
         num_envs: int,
         *,
@@ -840,7 +841,7 @@ class VecEnv:
         max_position_error_m: float = 10.0,
         initial_attitude_deg: float = 0.0,
         threads: Optional[int] = None,
-    ) -> None: ...
+    ) -> "VecEnv": ...
     @property
     def num_envs(self) -> int: ...
     @property

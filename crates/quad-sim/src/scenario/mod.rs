@@ -28,7 +28,7 @@
 //! ```
 //!
 //! Defaults are the ANT-X values (parameters, rates) and, for controller
-//! gains, the thesis' (see [`ControllerSpec`](crate::control::registry::ControllerSpec)).
+//! gains, the thesis' (see [`ControllerSpec`]).
 
 use crate::control::registry::{
     ControllerSetup, ControllerSpec, ExternalKeys, ExternalLevel, controller, unique_labels,

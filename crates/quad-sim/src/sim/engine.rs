@@ -358,8 +358,8 @@ pub fn run_lockstep(
 /// docs, in order. Built-in runs ([`run_with`], [`run_lockstep`]) step it plant step by
 /// plant step; the step API ([`Engine::advance_to_control`], [`Engine::observation`],
 /// [`Engine::apply`]) stops it at each rate-loop tick for a command from outside. Both go
-/// through the same stages ([`Engine::sense`], the gyro, the command, [`Engine::observe`],
-/// [`Engine::advance`]): one loop.
+/// through the same stages (sense, the gyro, the command, observe,
+/// advance): one loop.
 ///
 /// `S` is how the scenario is held: `&Scenario` for runs, `Arc<Scenario>` or `Scenario`
 /// for an engine that lives on its own (Python's environments).

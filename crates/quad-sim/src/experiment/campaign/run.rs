@@ -226,7 +226,7 @@ impl Campaign {
 
     /// [`Campaign::run`] with the controllers `binder` binds to the campaign's external
     /// entries: the runs of their groups go as lanes ([`crate::sim::lanes`]), at most
-    /// [`LANE_BATCH`] runs per batch, after the built-in groups' runs. The rows are the
+    /// `LANE_BATCH` (8,192) runs per batch, after the built-in groups' runs. The rows are the
     /// same whatever the thread count.
     pub fn run_bound(
         &self,
