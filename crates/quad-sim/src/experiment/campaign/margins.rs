@@ -28,10 +28,8 @@ use super::{Campaign, Column, ColumnValues, Problem, problem};
 use crate::ExitStatus;
 use crate::control::registry::ControllerKind;
 use crate::scenario::{Scenario, ScenarioError};
-use crate::sim::batch::BatchJob;
-use crate::sim::engine::{RunOptions, SimError, run_with};
+use crate::sim::engine::{RunOptions, run_with};
 use crate::sim::external::{Binder, Unbound};
-use crate::sim::lanes::run_external;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::ops::ControlFlow;
@@ -507,29 +505,11 @@ impl Campaign {
                         })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            let jobs: Vec<BatchJob<'_>> = scenarios
-                .iter()
-                .map(|s| BatchJob {
-                    scenario: s,
-                    seed: s.seed(),
-                    controller: 0,
-                })
-                .collect();
-            let mut controller = binder.bind(label).ok_or_else(|| CampaignError::Sim {
-                run: first_id,
-                source: SimError::Unbound(label.clone()),
-            })?;
-            let runs = run_external(
-                &jobs,
-                controller.as_mut(),
-                RunOptions { record: false },
-                threads,
-                stop,
-            )
-            .map_err(|e| CampaignError::Sim {
-                run: first_id + due[0].0,
-                source: e,
-            })?;
+            let runs = super::run::run_lane_batch(&scenarios, label, binder, threads, stop)
+                .map_err(|e| CampaignError::Sim {
+                    run: first_id + due[0].0,
+                    source: e,
+                })?;
             for (&(k, _), r) in due.iter().zip(runs) {
                 if matches!(r.status, ExitStatus::Cancelled { .. }) {
                     return Err(CampaignError::Cancelled);

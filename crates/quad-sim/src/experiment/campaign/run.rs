@@ -291,29 +291,12 @@ impl Campaign {
                             .map_err(|e| CampaignError::Scenario { run: id, source: e })
                     })
                     .collect::<Result<Vec<_>, _>>()?;
-                let jobs: Vec<BatchJob<'_>> = scenarios
-                    .iter()
-                    .map(|s| BatchJob {
-                        scenario: s,
-                        seed: s.seed(),
-                        controller: 0,
-                    })
-                    .collect();
-                let mut controller = binder.bind(label).ok_or_else(|| CampaignError::Sim {
-                    run: chunk[0],
-                    source: SimError::Unbound(label.to_string()),
-                })?;
-                let results = run_external(
-                    &jobs,
-                    controller.as_mut(),
-                    RunOptions { record: false },
-                    threads,
-                    &stop,
-                )
-                .map_err(|e| CampaignError::Sim {
-                    run: chunk[0],
-                    source: e,
-                })?;
+                let results = run_lane_batch(&scenarios, label, binder, threads, &stop).map_err(
+                    |source| CampaignError::Sim {
+                        run: chunk[0],
+                        source,
+                    },
+                )?;
                 for ((&id, scenario), r) in chunk.iter().zip(&scenarios).zip(results) {
                     let row = self.row_of(id, scenario, r)?;
                     if on_done(&row).is_break() {
@@ -329,4 +312,34 @@ impl Campaign {
         rows.sort_by_key(|r| r.run);
         Ok(rows)
     }
+}
+
+/// Run one-controller campaign scenarios (the campaign's runs, each its controller 0, an
+/// external entry labelled `label`) as one batch of lanes of the controller `binder` binds
+/// to it, metrics only; results in the scenarios' order.
+pub(super) fn run_lane_batch(
+    scenarios: &[Scenario],
+    label: &str,
+    binder: &dyn Binder,
+    threads: usize,
+    stop: &AtomicBool,
+) -> Result<Vec<RunResult>, SimError> {
+    let jobs: Vec<BatchJob<'_>> = scenarios
+        .iter()
+        .map(|s| BatchJob {
+            scenario: s,
+            seed: s.seed(),
+            controller: 0,
+        })
+        .collect();
+    let mut controller = binder
+        .bind(label)
+        .ok_or_else(|| SimError::Unbound(label.to_string()))?;
+    run_external(
+        &jobs,
+        controller.as_mut(),
+        RunOptions { record: false },
+        threads,
+        stop,
+    )
 }
