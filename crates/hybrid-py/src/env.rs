@@ -256,9 +256,11 @@ impl VecEnv {
             )));
         }
         let owned;
+        // Row-major as the lanes read it: a C-ordered array as it is, any other in its
+        // logical order.
         let actions = match actions.as_slice() {
-            Ok(s) => s,
-            Err(_) => {
+            Ok(s) if actions.is_c_contiguous() => s,
+            _ => {
                 owned = actions.as_array().iter().copied().collect::<Vec<f64>>();
                 &owned
             }

@@ -209,7 +209,13 @@ impl ExternalController for PyController {
             let out = self
                 .object
                 .bind(py)
-                .call_method1("step", (b.views.bind(py),))
+                .call_method1(
+                    "step",
+                    (b.views
+                        .bind(py)
+                        .copy()
+                        .map_err(|e| self.raised(py, e, "step(obs)"))?,),
+                )
                 .map_err(|e| self.raised(py, e, "step(obs)"))?;
             let width = self.width;
             let tick = observations.tick;
@@ -235,9 +241,11 @@ impl ExternalController for PyController {
             if array.shape() != [n, width] {
                 return Err(bad(format!("an array of shape {:?}", array.shape())));
             }
+            // Row-major as the lanes read it: a C-ordered array as it is, any other (a
+            // transposed, Fortran-ordered or strided one) in its logical order.
             match array.as_slice() {
-                Ok(s) => self.commands.copy_from_slice(s),
-                Err(_) => {
+                Ok(s) if array.is_c_contiguous() => self.commands.copy_from_slice(s),
+                _ => {
                     for (dst, src) in self.commands.iter_mut().zip(array.as_array().iter()) {
                         *dst = *src;
                     }

@@ -172,3 +172,19 @@ def test_controllers_without_a_level_or_a_step_are_refused_by_name():
     motors.level = "motors"
     with pytest.raises(ha.ScenarioError, match="needs the full quadrotor"):
         ha.run("yaw180_noise", external=motors)
+
+
+def test_commands_in_any_memory_order_mean_the_same_and_obs_is_fresh_each_tick():
+    class Transposed(HybridPD):
+        label = "transposed"
+
+        def step(self, obs):
+            u = super().step(obs)
+            obs["q"] = None  # rebinding a key must not reach the next tick
+            return np.asfortranarray(u)  # (N, 3) in column-major memory
+
+    b = ha.run_batch("yaw180_noise", seeds=range(4), external=[HybridPD(), Transposed()])
+    c = b["controller"] == "HybridPD"
+    f = b["controller"] == "transposed"
+    np.testing.assert_array_equal(b["effort"][c], b["effort"][f])
+    np.testing.assert_array_equal(b["settle_time_10deg_s"][c], b["settle_time_10deg_s"][f])

@@ -114,3 +114,21 @@ def test_a_tumble_terminates_and_bad_actions_are_named():
         envs.engine.step(np.zeros((4, 2)))
     with pytest.raises(ValueError, match="level: `torque` is not a level"):
         hg.HybridAttitudeEnv("yaw180_noise", level="torque")
+
+
+def test_a_reset_without_a_seed_starts_new_episodes_and_fortran_actions_are_read_by_row():
+    envs = hg.HybridAttitudeVecEnv(3, "yaw180_noise", overrides={"duration_s": 0.002})
+    first, _ = envs.reset(seed=10)
+    envs.step(np.zeros((3, 3)))
+    envs.step(np.zeros((3, 3)))  # the episodes end
+    auto = envs.step(np.zeros((3, 3)))[0]  # NEXT_STEP: episode 1 of every vehicle
+    fresh, _ = envs.reset()  # episode 2: not a replay of episode 1
+    assert not np.array_equal(auto, fresh) and not np.array_equal(first, fresh)
+    engine = hg.HybridAttitudeVecEnv(4, "yaw180_noise").engine
+    a = np.array([[0.1, 0.2, 0.3, 0.4], [0.0, -0.5, 0.5, 1.0], [0.9, 0.0, -0.9, 0.2]]).T
+    assert not a.flags["C_CONTIGUOUS"]
+    engine.reset(0)
+    r_f = engine.step(a)[1]
+    engine.reset(0)
+    r_c = engine.step(np.ascontiguousarray(a))[1]
+    np.testing.assert_array_equal(r_f, r_c)

@@ -151,3 +151,61 @@ fn the_full_observation_is_the_engines_row_and_bad_settings_are_named() {
         .to_string();
     assert_eq!(e, "action_repeat: must be at least 1");
 }
+
+#[test]
+fn a_nan_action_steps_no_lane_and_huge_actions_pay_the_clipped_effort() {
+    use quad_sim::sim::engine::TruthState;
+    let mut env = VecEnv::new(yaw_flip(1.0), 4, EnvConfig::new("agent"), 1).unwrap();
+    let mut out = Out::new(&env);
+    env.reset(0, &mut out.obs).unwrap();
+    let mut actions = vec![0.0; 12];
+    actions[7] = f64::NAN; // lane 2, u_pitch
+    let e = env
+        .step(
+            &actions,
+            StepOut {
+                observations: &mut out.obs,
+                rewards: &mut out.reward,
+                terminated: &mut out.term,
+                truncated: &mut out.trunc,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "action of vehicle 2: u_pitch is NaN");
+    let mut truth = vec![0.0; 4 * TruthState::WIDTH];
+    env.truth(&mut truth);
+    assert!(
+        truth.chunks(TruthState::WIDTH).all(|row| row[0] == 0.0),
+        "no lane stepped"
+    );
+    // An action beyond the space pays the effort of the clipped action, not nothing.
+    let mut a = Out::new(&env);
+    env.reset(0, &mut a.obs).unwrap();
+    a.step(&mut env, &[1e200; 12]);
+    let huge = a.reward.clone();
+    env.reset(0, &mut a.obs).unwrap();
+    a.step(&mut env, &[1.0; 12]);
+    assert_eq!(huge, a.reward);
+    assert!(huge.iter().all(|r| *r < -0.0003), "{huge:?}");
+}
+
+#[test]
+fn a_reset_without_a_seed_never_replays_a_seed() {
+    let mut env = VecEnv::new(yaw_flip(0.002), 3, EnvConfig::new("agent"), 1).unwrap();
+    let mut out = Out::new(&env);
+    env.reset(10, &mut out.obs).unwrap();
+    let mut seen = vec![out.obs.clone()];
+    // one episode ends (2 ticks), the autoreset step starts episode 1 of every lane
+    for _ in 0..3 {
+        out.step(&mut env, &[0.0; 9]);
+    }
+    seen.push(out.obs.clone());
+    env.reset_next(&mut out.obs).unwrap(); // episode 2
+    seen.push(out.obs.clone());
+    for i in 0..seen.len() {
+        for j in 0..i {
+            assert_ne!(seen[i], seen[j], "episodes {j} and {i} start alike");
+        }
+    }
+}

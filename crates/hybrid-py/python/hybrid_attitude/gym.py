@@ -51,7 +51,8 @@ position=0.5, termination=10`` (``reward={...}``).
 the scenario's duration. The vector environment autoresets in Gymnasium's ``NEXT_STEP``
 mode: the step after an end resets that vehicle (its action ignored), with reward 0.
 ``reset(seed=s)`` gives vehicle ``i`` the noise seed ``s + i``, as Gymnasium's own
-``SyncVectorEnv`` seeds its sub-environments.
+``SyncVectorEnv`` seeds its sub-environments; its ``e``-th later episode (autoreset or
+``reset()`` without a seed) ``s + i + e N``: no seed is used twice.
 """
 
 from __future__ import annotations
@@ -112,16 +113,12 @@ class HybridAttitudeEnv(gymnasium.Env):
         kwargs.setdefault("threads", 1)
         self.engine = _engine(1, {"scenario": scenario, **kwargs})
         self.observation_space, self.action_space = _spaces(self.engine)
-        self._seed = 0
 
     def reset(self, *, seed: _t.Optional[int] = None, options: _t.Optional[dict] = None):
         super().reset(seed=seed)
-        if seed is not None:
-            self._seed = int(seed)
-        else:
-            self._seed = self._seed + 1
-        obs = self.engine.reset(self._seed)
-        return obs[0], {"seed": self._seed}
+        # without a seed: the next episode's seed (seed + e), never one used before
+        obs = self.engine.reset(None if seed is None else int(seed))
+        return obs[0], {}
 
     def step(self, action):
         a = np.ascontiguousarray(action, dtype=np.float64).reshape(1, -1)
@@ -154,7 +151,6 @@ class HybridAttitudeVecEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._copy = copy
-        self._seed = 0
 
     def reset(self, *, seed: _t.Union[int, _t.Sequence[int], None] = None, options: _t.Optional[dict] = None):
         if seed is not None and not isinstance(seed, (int, np.integer)):
@@ -163,8 +159,8 @@ class HybridAttitudeVecEnv(VectorEnv):
                 raise ValueError("seed: give one int (vehicle i gets seed + i) or num_envs consecutive ints")
             seed = seeds[0]
         super().reset(seed=None if seed is None else int(seed))
-        self._seed = int(seed) if seed is not None else self._seed + self.num_envs
-        obs = self.engine.reset(self._seed, copy=self._copy)
+        # without a seed: every vehicle's next episode (seed + i + e N), never a seed used before
+        obs = self.engine.reset(None if seed is None else int(seed), copy=self._copy)
         return obs, {}
 
     def step(self, actions):

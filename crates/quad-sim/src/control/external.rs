@@ -21,6 +21,7 @@ use crate::control::registry::{ExternalConfig, ExternalLevel};
 use crate::model::plant::{Command, Plant};
 use hybrid_core::attitude::AttitudeLawState;
 use hybrid_core::cascade::CascadeState;
+use hybrid_core::mixer::QuadXMixer;
 use hybrid_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::rate::RatePid;
 use hybrid_core::{
@@ -59,6 +60,8 @@ pub struct ExternalInner {
 #[derive(Debug, Clone)]
 enum Inner {
     None,
+    /// Level `motors`: the mixer, to report the normalized moments the thrusts produce.
+    Motors(Box<QuadXMixer<f64>>),
     RatePid(RatePid<f64>),
     Cascade(Box<Cascade<f64>>),
     AttitudeOnly(AttitudeLaw<f64>),
@@ -88,8 +91,14 @@ impl ExternalInner {
         attitude_dt: f64,
     ) -> Result<Self, ConfigError> {
         let kinematic = matches!(plant, Plant::Kinematic);
+        let inner = match (config.level, plant) {
+            (ExternalLevel::Motors, Plant::Quadrotor(q)) => {
+                Inner::Motors(Box::new(q.mixer().clone()))
+            }
+            _ => Inner::None,
+        };
         let inner = match config.level {
-            ExternalLevel::Moments | ExternalLevel::Motors => Inner::None,
+            ExternalLevel::Moments | ExternalLevel::Motors => inner,
             ExternalLevel::Rates if kinematic => Inner::None,
             ExternalLevel::Rates => Inner::RatePid(RatePid::new(
                 config.inner.rate,
@@ -218,14 +227,18 @@ impl ExternalInner {
             (Inner::None, ExternalLevel::Rates) => {
                 Some((tick(Command::Rate(v3(0)), v3(0), self.h0), Override::None))
             }
-            (Inner::None, _) => {
+            (inner @ (Inner::None | Inner::Motors(_)), _) => {
                 let motors = [command[0], command[1], command[2], command[3]];
+                // What the metrics and logs see: the normalized moments the thrusts produce.
+                let moments = match inner {
+                    Inner::Motors(mixer) => {
+                        let (_, m) = mixer.wrench(&motors);
+                        m.component_div(&mixer.torque_max())
+                    }
+                    _ => Vector3::zeros(),
+                };
                 Some((
-                    tick(
-                        Command::Moments(Vector3::zeros()),
-                        Vector3::zeros(),
-                        self.h0,
-                    ),
+                    tick(Command::Moments(moments), Vector3::zeros(), self.h0),
                     Override::Motors(motors),
                 ))
             }
@@ -285,7 +298,7 @@ impl ExternalInner {
                 pid.set_saturation(merged);
             }
             Inner::Cascade(c) => c.set_mixer_saturation(saturation),
-            Inner::None | Inner::AttitudeOnly(_) => {}
+            Inner::None | Inner::Motors(_) | Inner::AttitudeOnly(_) => {}
         }
     }
 }

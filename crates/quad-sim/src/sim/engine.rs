@@ -760,10 +760,7 @@ impl<S: Borrow<Scenario>> Engine<S> {
             }
         }
         self.applied = self.input_delay.push(self.last.command);
-        let motors_direct = self
-            .controller
-            .external()
-            .is_some_and(|e| e.level() == ExternalLevel::Motors);
+        let motors_direct = self.motors_direct();
         if let (Some(pl), false) = (self.position_loop.as_mut(), motors_direct) {
             let collective = self.collective.unwrap_or_else(|| pl.collective());
             let mixed = pl.mixer.mix(collective, &self.last.command.vector());
@@ -818,9 +815,16 @@ impl<S: Borrow<Scenario>> Engine<S> {
         }
     }
 
+    /// Whether an external controller commands the motors (level `motors`).
+    fn motors_direct(&self) -> bool {
+        self.controller
+            .external()
+            .is_some_and(|e| e.level() == ExternalLevel::Motors)
+    }
+
     /// One plant step with the held command; a non-finite state ends the run.
     fn advance(&mut self, t: f64, t_next: f64) -> Result<(), ExitStatus> {
-        let mut command = if self.position_loop.is_some() {
+        let mut command = if self.position_loop.is_some() || self.motors_direct() {
             Command::MotorThrusts(self.motor_cmd)
         } else {
             self.applied

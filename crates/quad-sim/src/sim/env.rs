@@ -17,7 +17,7 @@
 //! **Reward** per step, summed over its ticks of `dt` (the rate-loop period):
 //! `-(w_att theta + w_rate |omega| + w_effort |a|^2 + w_pos |p - p_sp|) dt`, with `theta`
 //! the true attitude error angle in `[0, pi]` \[rad\], `omega` the true body rate
-//! \[rad/s\], `a` the action (moments, rates, ...: the level's units), `p - p_sp` the true
+//! \[rad/s\], `a` the action as applied (clipped; the level's units), `p - p_sp` the true
 //! position error \[m\] (quadrotor with a trajectory); an episode that ends terminated
 //! adds `-w_termination`. The reward uses the truth (a training signal, not what a
 //! controller could measure).
@@ -422,8 +422,43 @@ impl VecEnv {
         }
     }
 
+    /// Every lane to its next episode (lane `i`'s `e`-th since the last [`VecEnv::reset`]
+    /// gets seed `seed + i + e N`, never one already used); writes the first observations.
+    /// What a reset without a seed does.
+    pub fn reset_next(&mut self, observations: &mut [f64]) -> Result<(), EnvError> {
+        let width = self.observation_width();
+        if observations.len() != self.len() * width {
+            return Err(EnvError::Buffers(format!(
+                "observations: {} values, expected {} x {width}",
+                observations.len(),
+                self.len()
+            )));
+        }
+        let (ctx, lanes, pool) = self.parts();
+        let work = |(lane, obs): (&mut Lane, &mut [f64])| {
+            lane.episode += 1;
+            ctx.start(lane)?;
+            ctx.observe(&lane.engine, obs);
+            Ok(())
+        };
+        match pool {
+            Some(pool) => pool.install(|| {
+                lanes
+                    .par_iter_mut()
+                    .zip(observations.par_chunks_mut(width))
+                    .with_min_len(crate::sim::lanes::MIN_LANES_PER_THREAD)
+                    .try_for_each(work)
+            }),
+            None => lanes
+                .iter_mut()
+                .zip(observations.chunks_mut(width))
+                .try_for_each(work),
+        }
+    }
+
     /// One step of every lane with `actions` (`n x action_width()`, row-major); writes the
-    /// observations, rewards and episode ends.
+    /// observations, rewards and episode ends. A NaN action is refused before any lane
+    /// steps.
     pub fn step(&mut self, actions: &[f64], out: StepOut<'_>) -> Result<(), EnvError> {
         let n = self.len();
         let (width, aw) = (self.observation_width(), self.action_width());
@@ -443,6 +478,13 @@ impl VecEnv {
                 out.terminated.len(),
                 out.truncated.len()
             )));
+        }
+        if let Some(at) = actions.iter().position(|a| a.is_nan()) {
+            return Err(EnvError::Action {
+                lane: at / aw,
+                field: self.level.fields()[at % aw],
+                reason: "is NaN".into(),
+            });
         }
         let (ctx, lanes, pool) = self.parts();
         type Row<'r> = (
@@ -584,7 +626,8 @@ impl Context<'_> {
         let command = self.command(i, action)?;
         let command = &command[..action.len()];
         let dt = self.base.timing.rate_dt();
-        let effort: f64 = action.iter().map(|a| a * a).sum();
+        // on the action as applied (clipped: bounded), so no action escapes the effort term
+        let effort: f64 = command.iter().map(|a| a * a).sum();
         let w = self.config.reward;
         for _ in 0..self.config.action_repeat {
             lane.engine
@@ -617,8 +660,8 @@ impl Context<'_> {
                 || !within(position_error, self.config.max_position_error_m);
             match lane.engine.status() {
                 Some(ExitStatus::NonFinite { .. }) => *terminated = true,
+                _ if tumble => *terminated = true,
                 Some(_) => *truncated = true,
-                None if tumble => *terminated = true,
                 None => {}
             }
             if *terminated || *truncated || !running {

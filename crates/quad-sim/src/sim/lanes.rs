@@ -120,9 +120,9 @@ impl<S: Borrow<Scenario> + Send> Lanes<S> {
     }
 
     /// Every active lane applies its command (`width` values per lane, row-major) and
-    /// finishes that plant step. A bad command stops nothing else this round but is
-    /// returned: the first by lane index, with the lane and the tick's time; the lanes
-    /// after a bad one have still stepped.
+    /// finishes that plant step. A bad command is returned with its lane and the tick's
+    /// time, and the round is not to be continued: which of the other lanes have stepped
+    /// depends on the threads (the batch ends with the error, as [`run_external`] does).
     pub fn apply(
         &mut self,
         commands: &[f64],
@@ -195,9 +195,12 @@ pub fn run_external(
         }
     }
     if options.record {
-        for j in jobs {
-            crate::sim::budget::check_records(j.scenario, 1).map_err(SimError::TooLarge)?;
-        }
+        // every lane's record at once (the lanes are of one scenario, durations alike)
+        let longest = jobs
+            .iter()
+            .max_by_key(|j| j.scenario.timing.steps)
+            .map_or(first.scenario, |j| j.scenario);
+        crate::sim::budget::check_records(longest, jobs.len()).map_err(SimError::TooLarge)?;
     }
     let engines = jobs
         .iter()

@@ -507,7 +507,7 @@ impl Campaign {
                 .collect::<Result<Vec<_>, _>>()?;
             let runs = super::run::run_lane_batch(&scenarios, label, binder, threads, stop)
                 .map_err(|e| CampaignError::Sim {
-                    run: first_id + due[0].0,
+                    run: first_id + super::run::lane_of(&e).map_or(due[0].0, |lane| due[lane].0),
                     source: e,
                 })?;
             for (&(k, _), r) in due.iter().zip(runs) {

@@ -293,7 +293,7 @@ impl Campaign {
                     .collect::<Result<Vec<_>, _>>()?;
                 let results = run_lane_batch(&scenarios, label, binder, threads, &stop).map_err(
                     |source| CampaignError::Sim {
-                        run: chunk[0],
+                        run: lane_of(&source).map_or(chunk[0], |lane| chunk[lane]),
                         source,
                     },
                 )?;
@@ -342,4 +342,14 @@ pub(super) fn run_lane_batch(
         threads,
         stop,
     )
+}
+
+/// The lane an external controller's error is about, if it names one.
+pub(super) fn lane_of(e: &SimError) -> Option<usize> {
+    match e {
+        SimError::External(crate::sim::external::ExternalError::Command { lane, .. }) => {
+            Some(*lane)
+        }
+        _ => None,
+    }
 }
