@@ -208,14 +208,15 @@ impl VecEnv {
             .time(self.env.scenario().timing.steps)
     }
 
-    /// Every vehicle to a new episode, vehicle `i` with noise seed `seed + i`; returns the
-    /// first observations `(N, D)` (the environment's own array when `copy=False`: it is
-    /// overwritten by the next call).
-    #[pyo3(signature = (seed = 0, *, copy = true))]
+    /// Every vehicle to a new episode, vehicle `i` with noise seed `seed + i`; without a
+    /// seed, every vehicle to its next episode (seeds `seed + i + e N`, none used twice);
+    /// returns the first observations `(N, D)` (the environment's own array when
+    /// `copy=False`: it is overwritten by the next call).
+    #[pyo3(signature = (seed = None, *, copy = true))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
-        seed: u64,
+        seed: Option<u64>,
         copy: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let obs = self.observations.bind(py).clone();
@@ -225,7 +226,11 @@ impl VecEnv {
                 .as_slice_mut()
                 .map_err(|e| PyValueError::new_err(e.to_string()))?;
             let env = &mut self.env;
-            py.detach(|| env.reset(seed, slice)).map_err(env_error)?;
+            py.detach(|| match seed {
+                Some(seed) => env.reset(seed, slice),
+                None => env.reset_next(slice),
+            })
+            .map_err(env_error)?;
         }
         Self::out(py, obs.into_any(), copy)
     }
