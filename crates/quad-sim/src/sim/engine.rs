@@ -443,17 +443,102 @@ impl<S: Borrow<Scenario>> Engine<S> {
         seed: u64,
         options: RunOptions,
     ) -> Result<Self, SimError> {
-        let s = scenario.borrow();
+        let s: &Scenario = scenario.borrow();
         let setup = s
             .controllers
             .get(index)
             .ok_or_else(|| SimError::UnknownController(index.to_string()))?;
-        let parts =
-            Self::build(s, setup, seed, options).map_err(|source| SimError::Controller {
-                label: setup.label.clone(),
-                source,
-            })?;
-        Ok(parts.into_engine(scenario, index, seed, options))
+        let rejected = |source: ConfigError| SimError::Controller {
+            label: setup.label.clone(),
+            source,
+        };
+        // The controller, the filter, the position loop and the sensors; the state at t = 0.
+        let timing = s.timing;
+        let controller = SimController::build(setup, &s.plant, &timing).map_err(rejected)?;
+        let filter = match s.filter {
+            Some(cfg) => {
+                let period = SamplePeriod::new(timing.rate_dt()).map_err(rejected)?;
+                let mut f = ReferenceFilter::new(cfg, period).map_err(rejected)?;
+                f.reset_to(initial_attitude_setpoint(s));
+                Some(f)
+            }
+            None => None,
+        };
+        let mut position_loop = PositionLoop::of(s).map_err(rejected)?;
+        let state: PlantState = s.initial;
+        let mut record = if options.record {
+            Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
+        } else {
+            Record::default()
+        };
+        let plant_input = s.plant.input();
+        record.command_kind = Some(plant_input);
+        // The quadrotor starts with its rotors at the hover speed: command hover thrust.
+        let motor_cmd = position_loop
+            .as_mut()
+            .map(|p| {
+                p.mixer
+                    .mix(scenario_hover(s), &Vector3::zeros())
+                    .motor_thrust_n
+            })
+            .unwrap_or([0.0; 4]);
+        let disturbance = DisturbanceRun::new(&s.disturbances, timing.dt(), seed);
+        let actuator_delay = match disturbance.actuator_delay_steps() {
+            0 => None,
+            n => Some(CommandDelay::new(
+                u32::try_from(n).unwrap_or(u32::MAX),
+                if position_loop.is_some() {
+                    Command::MotorThrusts(motor_cmd)
+                } else {
+                    zero_command(plant_input)
+                },
+            )),
+        };
+        let setpoint = ReferenceSample::hold(initial_attitude_setpoint(s));
+        let last = Tick {
+            command: zero_command(plant_input),
+            rate_sp: Vector3::zeros(),
+            q_e: UnitQuaternion::identity(),
+            h: setup.h0,
+            jumped: false,
+            jumps: 0,
+            fault: false,
+        };
+        let input_delay =
+            CommandDelay::new(s.plant.input_delay_samples(), zero_command(plant_input));
+        let sensors = Sensors::new(s.sensors);
+        let metrics = MetricsBuilder::new(timing.dt(), s.transient_s);
+        Ok(Self {
+            scenario,
+            index,
+            seed,
+            options,
+            controller,
+            filter,
+            position_loop,
+            rng: seeded_rng(seed),
+            sensors,
+            state,
+            record,
+            metrics,
+            raw_setpoint: setpoint.q_d,
+            setpoint,
+            q_meas: state.q,
+            gyro: state.omega,
+            position_meas: (Vector3::zeros(), Vector3::zeros()),
+            last,
+            input_delay,
+            applied: zero_command(plant_input),
+            disturbance,
+            actuator_delay,
+            motor_cmd,
+            collective: None,
+            row: Row::at_rest(state.q, state.omega),
+            jump_now: None,
+            k: 0,
+            due: None,
+            end: None,
+        })
     }
 
     /// The scenario.
@@ -527,6 +612,11 @@ impl<S: Borrow<Scenario>> Engine<S> {
         false
     }
 
+    /// The time of the tick due \[s\] (with none due, of the last plant step).
+    pub fn time(&self) -> f64 {
+        self.due.map_or(self.row.t, |d| d.t)
+    }
+
     /// What the controller sees at the tick [`Engine::advance_to_control`] stopped at (at
     /// any other time: the samples in force).
     pub fn observation(&self) -> Observation {
@@ -541,7 +631,7 @@ impl<S: Borrow<Scenario>> Engine<S> {
             None => (Vector3::zeros(), Vector3::zeros(), 0.0, 0.0),
         };
         Observation {
-            t: self.due.map_or(self.row.t, |d| d.t),
+            t: self.time(),
             q: self.q_meas,
             gyro: self.gyro,
             alpha: self
@@ -860,148 +950,6 @@ impl<S: Borrow<Scenario>> Engine<S> {
             metrics: self.metrics.finish(),
             last_t: self.row.t,
         }
-    }
-}
-
-/// What [`Engine::build`] makes before the scenario is moved in.
-struct Parts {
-    controller: SimController,
-    filter: Option<ReferenceFilter<f64>>,
-    position_loop: Option<PositionLoop>,
-    rng: SimRng,
-    sensors: Sensors,
-    state: PlantState,
-    record: Record,
-    metrics: MetricsBuilder,
-    setpoint: ReferenceSample<f64>,
-    last: Tick,
-    input_delay: CommandDelay,
-    applied: Command,
-    disturbance: DisturbanceRun,
-    actuator_delay: Option<CommandDelay>,
-    motor_cmd: [f64; 4],
-}
-
-impl Parts {
-    fn into_engine<S: Borrow<Scenario>>(
-        self,
-        scenario: S,
-        index: usize,
-        seed: u64,
-        options: RunOptions,
-    ) -> Engine<S> {
-        let state = self.state;
-        Engine {
-            scenario,
-            index,
-            seed,
-            options,
-            controller: self.controller,
-            filter: self.filter,
-            position_loop: self.position_loop,
-            rng: self.rng,
-            sensors: self.sensors,
-            state,
-            record: self.record,
-            metrics: self.metrics,
-            raw_setpoint: self.setpoint.q_d,
-            setpoint: self.setpoint,
-            q_meas: state.q,
-            gyro: state.omega,
-            position_meas: (Vector3::zeros(), Vector3::zeros()),
-            last: self.last,
-            input_delay: self.input_delay,
-            applied: self.applied,
-            disturbance: self.disturbance,
-            actuator_delay: self.actuator_delay,
-            motor_cmd: self.motor_cmd,
-            collective: None,
-            row: Row::at_rest(state.q, state.omega),
-            jump_now: None,
-            k: 0,
-            due: None,
-            end: None,
-        }
-    }
-}
-
-impl<S: Borrow<Scenario>> Engine<S> {
-    /// Build the controller, the filter, the position loop and the sensors; the state at
-    /// t = 0.
-    fn build(
-        scenario: &Scenario,
-        setup: &ControllerSetup,
-        seed: u64,
-        options: RunOptions,
-    ) -> Result<Parts, ConfigError> {
-        let timing = scenario.timing;
-        let controller = SimController::build(setup, &scenario.plant, &timing)?;
-        let filter = match scenario.filter {
-            Some(cfg) => {
-                let mut f = ReferenceFilter::new(cfg, SamplePeriod::new(timing.rate_dt())?)?;
-                f.reset_to(initial_attitude_setpoint(scenario));
-                Some(f)
-            }
-            None => None,
-        };
-        let mut position_loop = PositionLoop::of(scenario)?;
-        let state: PlantState = scenario.initial;
-        let mut record = if options.record {
-            Record::with_capacity(usize::try_from(timing.steps).unwrap_or(0))
-        } else {
-            Record::default()
-        };
-        let plant_input = scenario.plant.input();
-        record.command_kind = Some(plant_input);
-        // The quadrotor starts with its rotors at the hover speed: command hover thrust.
-        let motor_cmd = position_loop
-            .as_mut()
-            .map(|p| {
-                p.mixer
-                    .mix(scenario_hover(scenario), &Vector3::zeros())
-                    .motor_thrust_n
-            })
-            .unwrap_or([0.0; 4]);
-        let disturbance = DisturbanceRun::new(&scenario.disturbances, timing.dt(), seed);
-        let actuator_delay = match disturbance.actuator_delay_steps() {
-            0 => None,
-            n => Some(CommandDelay::new(
-                u32::try_from(n).unwrap_or(u32::MAX),
-                if position_loop.is_some() {
-                    Command::MotorThrusts(motor_cmd)
-                } else {
-                    zero_command(plant_input)
-                },
-            )),
-        };
-        Ok(Parts {
-            controller,
-            filter,
-            position_loop,
-            rng: seeded_rng(seed),
-            sensors: Sensors::new(scenario.sensors),
-            state,
-            record,
-            metrics: MetricsBuilder::new(timing.dt(), scenario.transient_s),
-            setpoint: ReferenceSample::hold(initial_attitude_setpoint(scenario)),
-            last: Tick {
-                command: zero_command(plant_input),
-                rate_sp: Vector3::zeros(),
-                q_e: UnitQuaternion::identity(),
-                h: setup.h0,
-                jumped: false,
-                jumps: 0,
-                fault: false,
-            },
-            input_delay: CommandDelay::new(
-                scenario.plant.input_delay_samples(),
-                zero_command(plant_input),
-            ),
-            applied: zero_command(plant_input),
-            disturbance,
-            actuator_delay,
-            motor_cmd,
-        })
     }
 }
 

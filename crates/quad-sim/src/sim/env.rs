@@ -389,6 +389,18 @@ impl VecEnv {
     /// Every lane to a new first episode: lane `i` with seed `seed + i`; writes the first
     /// observations.
     pub fn reset(&mut self, seed: u64, observations: &mut [f64]) -> Result<(), EnvError> {
+        self.restart(Some(seed), observations)
+    }
+
+    /// Every lane to its next episode (lane `i`'s `e`-th since the last [`VecEnv::reset`]
+    /// gets seed `seed + i + e N`, never one already used); writes the first observations.
+    /// What a reset without a seed does.
+    pub fn reset_next(&mut self, observations: &mut [f64]) -> Result<(), EnvError> {
+        self.restart(None, observations)
+    }
+
+    /// Every lane to a new episode: with `seed`, its first (seed `seed + i`), else its next.
+    fn restart(&mut self, seed: Option<u64>, observations: &mut [f64]) -> Result<(), EnvError> {
         let width = self.observation_width();
         if observations.len() != self.len() * width {
             return Err(EnvError::Buffers(format!(
@@ -399,8 +411,13 @@ impl VecEnv {
         }
         let (ctx, lanes, pool) = self.parts();
         let work = |(i, (lane, obs)): (usize, (&mut Lane, &mut [f64]))| {
-            lane.base_seed = seed.wrapping_add(i as u64);
-            lane.episode = 0;
+            match seed {
+                Some(seed) => {
+                    lane.base_seed = seed.wrapping_add(i as u64);
+                    lane.episode = 0;
+                }
+                None => lane.episode += 1,
+            }
             ctx.start(lane)?;
             ctx.observe(&lane.engine, obs);
             Ok(())
@@ -418,40 +435,6 @@ impl VecEnv {
                 .iter_mut()
                 .zip(observations.chunks_mut(width))
                 .enumerate()
-                .try_for_each(work),
-        }
-    }
-
-    /// Every lane to its next episode (lane `i`'s `e`-th since the last [`VecEnv::reset`]
-    /// gets seed `seed + i + e N`, never one already used); writes the first observations.
-    /// What a reset without a seed does.
-    pub fn reset_next(&mut self, observations: &mut [f64]) -> Result<(), EnvError> {
-        let width = self.observation_width();
-        if observations.len() != self.len() * width {
-            return Err(EnvError::Buffers(format!(
-                "observations: {} values, expected {} x {width}",
-                observations.len(),
-                self.len()
-            )));
-        }
-        let (ctx, lanes, pool) = self.parts();
-        let work = |(lane, obs): (&mut Lane, &mut [f64])| {
-            lane.episode += 1;
-            ctx.start(lane)?;
-            ctx.observe(&lane.engine, obs);
-            Ok(())
-        };
-        match pool {
-            Some(pool) => pool.install(|| {
-                lanes
-                    .par_iter_mut()
-                    .zip(observations.par_chunks_mut(width))
-                    .with_min_len(crate::sim::lanes::MIN_LANES_PER_THREAD)
-                    .try_for_each(work)
-            }),
-            None => lanes
-                .iter_mut()
-                .zip(observations.chunks_mut(width))
                 .try_for_each(work),
         }
     }

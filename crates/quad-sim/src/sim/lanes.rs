@@ -134,7 +134,7 @@ impl<S: Borrow<Scenario> + Send> Lanes<S> {
             if !*active {
                 return Ok(());
             }
-            let t = engine.observation().t;
+            let t = engine.time();
             engine.apply(cmd).map_err(|e| (i, t, e))
         };
         let results: Result<(), _> = match pool {
