@@ -1,0 +1,79 @@
+//! # hybrid-core-c: the core from C and C++
+//!
+//! A C ABI over [`hybrid_core`], for flight stacks written in C or C++ (PX4, the Crazyflie):
+//! the baseline and hybrid cascades (attitude law with PX4's yaw weight and yaw-rate
+//! feed-forward, then PX4's rate PID), the attitude law alone (PX4's `AttitudeControl` role),
+//! the rate PID alone (PX4's `RateControl`), Mayhew's hybrid torque law (2.23) and the S^3
+//! reference filter (2.38), each in `f32` (firmware) and `f64` (host). The header
+//! `include/hybrid_core.h` is generated from this crate by cbindgen and committed; the test
+//! `tests/header.rs` regenerates it and fails on a difference (`HYBRID_BLESS=1` rewrites it).
+//! `include/hybrid_core.hpp` wraps it in C++ classes (RAII, no exceptions, no allocation).
+//!
+//! ## The contract
+//!
+//! - **Storage is the caller's.** Every controller is an opaque, fixed-size struct
+//!   (`HybridCascadeF32`, ...) whose size and alignment are constants of the header
+//!   (`HYBRID_CASCADE_F32_SIZE`, `HYBRID_STATE_ALIGN`), checked against the Rust types at
+//!   build time. Declare it `static`, on the stack or in a class; `*_init` fills it. It holds
+//!   no pointer and no resource: nothing to free, and a `memcpy` of it is a snapshot.
+//! - **Every call returns a [`HybridStatus`].** A null or misaligned pointer, a state that
+//!   was never initialized, a bad gain (with a [`HybridConfigError`] that names the field,
+//!   the axis, the value and the rule, [`hybrid_config_error_message`] in words) and a NaN,
+//!   infinite or zero input ([`HybridStatus::InputFault`]: the output is still written and
+//!   holds the previous command, as the core does) are codes. Nothing is changed by a call
+//!   that returns [`HybridStatus::NullPointer`], [`HybridStatus::Misaligned`],
+//!   [`HybridStatus::NotInitialized`] or [`HybridStatus::InvalidConfig`].
+//! - **Frames and units** are the core's: NED world, FRD body, `q = [w, x, y, z]` rotating
+//!   body vectors into NED, rad and rad/s, moments normalized to `[-1, 1]` (the cascades) or
+//!   N m (Mayhew's law). A flight stack in another convention converts at its edge (the
+//!   Crazyflie example in `examples/c/crazyflie` does).
+//! - **No allocator, no global state, no clock, no panics.** The core's `step` has no error
+//!   path and never panics (fuzzed); this crate checks pointers before it touches them.
+//!   Panic strategy: on a host, a panic that reached an `extern "C"` function would abort the
+//!   process (Rust's rule for `extern "C"`); on a bare target (`target_os = "none"`) the
+//!   `panic-handler` feature supplies a handler that executes a permanently undefined
+//!   instruction (a HardFault the firmware's fault handler sees), then spins. The firmware
+//!   test links the staticlib with `--gc-sections` and checks that no panic path survives.
+//!
+//! ## Threads
+//!
+//! A state is owned by one context at a time (one task, one interrupt); calls on different
+//! states are independent. There is no shared or global data.
+
+#![cfg_attr(target_os = "none", no_std)]
+// Raw pointers from C are the point of this crate; every unsafe block says why it is sound.
+#![allow(unsafe_code)]
+#![deny(missing_docs)]
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+pub mod attitude;
+pub mod cascade;
+pub mod mayhew;
+pub mod rate;
+pub mod reference;
+pub mod status;
+mod storage;
+pub mod types;
+
+pub use attitude::*;
+pub use cascade::*;
+pub use mayhew::*;
+pub use rate::*;
+pub use reference::*;
+pub use status::*;
+pub use types::*;
+
+/// Bare-metal panic handler: a permanently undefined instruction (HardFault), then spin.
+/// Unreachable from the ABI (see the crate docs); here so the staticlib links into C.
+#[cfg(all(target_os = "none", feature = "panic-handler"))]
+#[panic_handler]
+fn panic(_info: &core::panic::PanicInfo<'_>) -> ! {
+    #[cfg(target_arch = "arm")]
+    // SAFETY: `udf` only raises the UsageFault/HardFault exception; it touches no memory.
+    unsafe {
+        core::arch::asm!("udf #0", options(nomem, nostack));
+    }
+    loop {
+        core::hint::spin_loop();
+    }
+}
