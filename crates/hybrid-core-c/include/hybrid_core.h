@@ -917,6 +917,17 @@ enum HybridStatus hybrid_rate_f64_set_config(struct HybridRateF64 *state,
                                              const HybridRateConfigF64 *config,
                                              struct HybridConfigError *error);
 
+// Changes the loop rate `rate_hz` [Hz] (finite, > 0), keeping the gains, the integrator and
+// the saturation flags (for callers that pass a measured `dt`, as PX4's `RateControl` does).
+enum HybridStatus hybrid_rate_f32_set_rate(struct HybridRateF32 *state,
+                                           float rate_hz,
+                                           struct HybridConfigError *error);
+
+// `f64` twin of `hybrid_rate_f32_set_rate`.
+enum HybridStatus hybrid_rate_f64_set_rate(struct HybridRateF64 *state,
+                                           double rate_hz,
+                                           struct HybridConfigError *error);
+
 // The config in force.
 enum HybridStatus hybrid_rate_f32_config(const struct HybridRateF32 *state,
                                          HybridRateConfigF32 *out);

@@ -95,6 +95,21 @@ fn set_config<S: Opaque<Value = RatePid<T>>, T: Real>(
     })
 }
 
+fn set_rate<S: Opaque<Value = RatePid<T>>, T: Real>(
+    state: *mut S,
+    rate_hz: T,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    refusal::outcome(error, || {
+        let period = crate::cascade::period(rate_hz)?;
+        let pid = storage::get_mut(state)?;
+        let mut moved = RatePid::new(*pid.config(), period)?;
+        moved.reset(pid.state());
+        *pid = moved;
+        Ok(HybridStatus::Ok)
+    })
+}
+
 fn get_config<S: Opaque<Value = RatePid<T>>, T: Real>(
     state: *const S,
     out: *mut HybridRateConfig<T>,
@@ -246,6 +261,27 @@ pub extern "C" fn hybrid_rate_f64_set_config(
     error: *mut HybridConfigError,
 ) -> HybridStatus {
     set_config(state, config, error)
+}
+
+/// Changes the loop rate `rate_hz` [Hz] (finite, > 0), keeping the gains, the integrator and
+/// the saturation flags (for callers that pass a measured `dt`, as PX4's `RateControl` does).
+#[unsafe(no_mangle)]
+pub extern "C" fn hybrid_rate_f32_set_rate(
+    state: *mut HybridRateF32,
+    rate_hz: f32,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    set_rate(state, rate_hz, error)
+}
+
+/// `f64` twin of `hybrid_rate_f32_set_rate`.
+#[unsafe(no_mangle)]
+pub extern "C" fn hybrid_rate_f64_set_rate(
+    state: *mut HybridRateF64,
+    rate_hz: f64,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    set_rate(state, rate_hz, error)
 }
 
 /// The config in force.
