@@ -25,6 +25,16 @@
 
 #include "hybrid_core.h"
 
+/* The C firmware (examples/firmware-m4f-c) marks each step for its instruction counter and
+ * measures its stack; on a host these are no-ops. */
+#ifdef SCENARIO_FIRMWARE
+#define BEFORE_STEP() firmware_before_step()
+#define AFTER_STEP() firmware_after_step()
+#else
+#define BEFORE_STEP() ((void)0)
+#define AFTER_STEP() ((void)0)
+#endif
+
 enum { RATE_HZ = 1000, STEPS = 3000 };
 
 /* Plant step [s], equal to the rate-loop period. */
@@ -82,6 +92,9 @@ int main(void) {
         fprintf(stderr, "scenario: the cascade was refused: %s\n", text);
         return 1;
     }
+    /* An empty pair of marks first: the instruction counter's calibration. */
+    BEFORE_STEP();
+    AFTER_STEP();
     printf("c-scenario: hybrid kinematic cascade (f32) through the C ABI %s, rate loop %d Hz, "
            "attitude law every %" PRIu32 " ticks, %d ticks\n",
            hybrid_version(), RATE_HZ, config.attitude_divider, STEPS);
@@ -118,7 +131,9 @@ int main(void) {
         }
 
         HybridCascadeOutputF32 out;
+        BEFORE_STEP();
         HybridStatus status = hybrid_cascade_f32_step(&ctrl, &meas, &setpoint, &out);
+        AFTER_STEP();
         if (status != HYBRID_STATUS_OK && status != HYBRID_STATUS_INPUT_FAULT) {
             fprintf(stderr, "scenario: step %" PRIu32 ": %s\n", k, hybrid_status_message(status));
             return 1;
@@ -151,6 +166,9 @@ int main(void) {
                k, out.attitude_tick ? 'A' : 'R', (int)out.h, out.jumps, bits(out.moments[0]),
                bits(out.moments[1]), bits(out.moments[2]), bits(out.q_e[0]), out.fault != 0);
     }
+#ifdef SCENARIO_FIRMWARE
+    printf("memory state=%u stack_step=%" PRIu32 "\n", (unsigned)sizeof ctrl, firmware_step_stack());
+#endif
     printf("done ticks=%d jumps=%" PRIu32 " faults=%" PRIu32 "\n", STEPS, jumps, faults);
     return faults == 0 ? 0 : 1;
 }

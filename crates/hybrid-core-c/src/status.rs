@@ -195,8 +195,11 @@ struct Buffer<'a> {
 impl core::fmt::Write for Buffer<'_> {
     fn write_str(&mut self, s: &str) -> core::fmt::Result {
         for &b in s.as_bytes() {
-            if self.len + 1 < self.out.len() {
-                self.out[self.len] = b;
+            // The last byte is kept for the NUL.
+            if self.len + 1 < self.out.len()
+                && let Some(slot) = self.out.get_mut(self.len)
+            {
+                *slot = b;
             }
             self.len += 1;
         }
@@ -251,9 +254,9 @@ pub unsafe extern "C" fn hybrid_config_error_message(
     };
     let _ = write!(w, " (got {})", error.value);
     let len = w.len;
-    if !w.out.is_empty() {
-        let end = len.min(w.out.len() - 1);
-        w.out[end] = 0;
+    let end = len.min(w.out.len().saturating_sub(1));
+    if let Some(nul) = w.out.get_mut(end) {
+        *nul = 0;
     }
     len
 }

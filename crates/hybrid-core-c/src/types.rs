@@ -310,16 +310,18 @@ pub(crate) fn mat3_out<T: Real>(m: &Matrix3<T>) -> [T; 9] {
 }
 
 pub(crate) fn fault_bits(f: &InputFault) -> u8 {
-    u8::from(f.attitude) * HYBRID_FAULT_ATTITUDE
-        | u8::from(f.setpoint) * HYBRID_FAULT_SETPOINT
-        | u8::from(f.rates) * HYBRID_FAULT_RATES
-        | u8::from(f.held) * HYBRID_FAULT_HELD
+    let bit = |set: bool, bit: u8| if set { bit } else { 0 };
+    bit(f.attitude, HYBRID_FAULT_ATTITUDE)
+        | bit(f.setpoint, HYBRID_FAULT_SETPOINT)
+        | bit(f.rates, HYBRID_FAULT_RATES)
+        | bit(f.held, HYBRID_FAULT_HELD)
 }
 
 pub(crate) fn axis_bits(flags: &[bool; 3]) -> u8 {
-    u8::from(flags[0]) * HYBRID_AXIS_ROLL
-        | u8::from(flags[1]) * HYBRID_AXIS_PITCH
-        | u8::from(flags[2]) * HYBRID_AXIS_YAW
+    let bit = |set: bool, bit: u8| if set { bit } else { 0 };
+    bit(flags[0], HYBRID_AXIS_ROLL)
+        | bit(flags[1], HYBRID_AXIS_PITCH)
+        | bit(flags[2], HYBRID_AXIS_YAW)
 }
 
 pub(crate) fn saturation(positive: u8, negative: u8) -> Saturation {

@@ -249,7 +249,8 @@ impl<T: Real> Controller<T> for Cascade<T> {
         } else {
             (false, InputFault::default())
         };
-        self.phase = (self.phase + 1) % self.divider;
+        // `checked_rem`: the divider is validated >= 1, and no panic path is compiled in.
+        self.phase = (self.phase + 1).checked_rem(self.divider).unwrap_or(0);
         let att = self.attitude.state();
         let pid = self
             .rate
@@ -286,6 +287,6 @@ impl<T: Real> Controller<T> for Cascade<T> {
         self.attitude.reset(state.attitude);
         self.rate.reset(state.rate);
         self.moments = state.moments;
-        self.phase = state.phase % self.divider;
+        self.phase = state.phase.checked_rem(self.divider).unwrap_or(0);
     }
 }
