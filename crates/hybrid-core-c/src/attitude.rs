@@ -178,7 +178,7 @@ fn reset<S: Opaque<Value = AttitudeLaw<T>>, T: Real>(state: *mut S, h: i8) -> Hy
 /// The thesis' attitude law (3.1.2): `K = (10, 10, 2.8)`, yaw weight 1, `+-10 rad/s`,
 /// hysteresis `delta = 0.11`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_config_thesis(
+pub unsafe extern "C" fn hybrid_attitude_f32_config_thesis(
     out: *mut HybridAttitudeConfigF32,
 ) -> HybridStatus {
     config_out(out, AttitudeConfig::thesis(SignRule::thesis_hybrid()))
@@ -186,7 +186,7 @@ pub extern "C" fn hybrid_attitude_f32_config_thesis(
 
 /// `f64` twin of `hybrid_attitude_f32_config_thesis`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_config_thesis(
+pub unsafe extern "C" fn hybrid_attitude_f64_config_thesis(
     out: *mut HybridAttitudeConfigF64,
 ) -> HybridStatus {
     config_out(out, AttitudeConfig::thesis(SignRule::thesis_hybrid()))
@@ -195,7 +195,7 @@ pub extern "C" fn hybrid_attitude_f64_config_thesis(
 /// PX4 v1.12-v1.15 defaults: `K = (6.5, 6.5, 2.8)`, yaw weight 0.4, limits
 /// `(220, 220, 200)` deg/s, PX4's baseline sign.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_config_px4_default(
+pub unsafe extern "C" fn hybrid_attitude_f32_config_px4_default(
     out: *mut HybridAttitudeConfigF32,
 ) -> HybridStatus {
     config_out(out, AttitudeConfig::px4_default(SignRule::Px4Canonical))
@@ -203,7 +203,7 @@ pub extern "C" fn hybrid_attitude_f32_config_px4_default(
 
 /// `f64` twin of `hybrid_attitude_f32_config_px4_default`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_config_px4_default(
+pub unsafe extern "C" fn hybrid_attitude_f64_config_px4_default(
     out: *mut HybridAttitudeConfigF64,
 ) -> HybridStatus {
     config_out(out, AttitudeConfig::px4_default(SignRule::Px4Canonical))
@@ -211,7 +211,7 @@ pub extern "C" fn hybrid_attitude_f64_config_px4_default(
 
 /// Validates `config` and the law's rate `rate_hz` [Hz] and fills `state` (`h = +1`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_init(
+pub unsafe extern "C" fn hybrid_attitude_f32_init(
     state: *mut HybridAttitudeF32,
     config: *const HybridAttitudeConfigF32,
     rate_hz: f32,
@@ -222,7 +222,7 @@ pub extern "C" fn hybrid_attitude_f32_init(
 
 /// `f64` twin of `hybrid_attitude_f32_init`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_init(
+pub unsafe extern "C" fn hybrid_attitude_f64_init(
     state: *mut HybridAttitudeF64,
     config: *const HybridAttitudeConfigF64,
     rate_hz: f64,
@@ -233,7 +233,7 @@ pub extern "C" fn hybrid_attitude_f64_init(
 
 /// Retunes in flight (PX4's `setProportionalGain`, `setRateLimit`): validates and keeps `h`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_set_config(
+pub unsafe extern "C" fn hybrid_attitude_f32_set_config(
     state: *mut HybridAttitudeF32,
     config: *const HybridAttitudeConfigF32,
     error: *mut HybridConfigError,
@@ -243,7 +243,7 @@ pub extern "C" fn hybrid_attitude_f32_set_config(
 
 /// `f64` twin of `hybrid_attitude_f32_set_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_set_config(
+pub unsafe extern "C" fn hybrid_attitude_f64_set_config(
     state: *mut HybridAttitudeF64,
     config: *const HybridAttitudeConfigF64,
     error: *mut HybridConfigError,
@@ -253,7 +253,7 @@ pub extern "C" fn hybrid_attitude_f64_set_config(
 
 /// The config in force.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_config(
+pub unsafe extern "C" fn hybrid_attitude_f32_config(
     state: *const HybridAttitudeF32,
     out: *mut HybridAttitudeConfigF32,
 ) -> HybridStatus {
@@ -262,7 +262,7 @@ pub extern "C" fn hybrid_attitude_f32_config(
 
 /// `f64` twin of `hybrid_attitude_f32_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_config(
+pub unsafe extern "C" fn hybrid_attitude_f64_config(
     state: *const HybridAttitudeF64,
     out: *mut HybridAttitudeConfigF64,
 ) -> HybridStatus {
@@ -273,7 +273,7 @@ pub extern "C" fn hybrid_attitude_f64_config(
 /// `HYBRID_STATUS_INPUT_FAULT` when `q` or the setpoint was unusable (the previous rate
 /// setpoint is held and the logic not updated).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_step(
+pub unsafe extern "C" fn hybrid_attitude_f32_step(
     state: *mut HybridAttitudeF32,
     q: *const f32,
     setpoint: *const HybridAttitudeSetpointF32,
@@ -284,7 +284,7 @@ pub extern "C" fn hybrid_attitude_f32_step(
 
 /// `f64` twin of `hybrid_attitude_f32_step`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_step(
+pub unsafe extern "C" fn hybrid_attitude_f64_step(
     state: *mut HybridAttitudeF64,
     q: *const f64,
     setpoint: *const HybridAttitudeSetpointF64,
@@ -295,7 +295,7 @@ pub extern "C" fn hybrid_attitude_f64_step(
 
 /// The logic variable `h` (+1 or -1) and the jump counter.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_logic(
+pub unsafe extern "C" fn hybrid_attitude_f32_logic(
     state: *const HybridAttitudeF32,
     h: *mut i8,
     jumps: *mut u32,
@@ -305,7 +305,7 @@ pub extern "C" fn hybrid_attitude_f32_logic(
 
 /// `f64` twin of `hybrid_attitude_f32_logic`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_logic(
+pub unsafe extern "C" fn hybrid_attitude_f64_logic(
     state: *const HybridAttitudeF64,
     h: *mut i8,
     jumps: *mut u32,
@@ -315,12 +315,18 @@ pub extern "C" fn hybrid_attitude_f64_logic(
 
 /// Held outputs and jumps zero, `h` as given (+1 or -1).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f32_reset(state: *mut HybridAttitudeF32, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_attitude_f32_reset(
+    state: *mut HybridAttitudeF32,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }
 
 /// `f64` twin of `hybrid_attitude_f32_reset`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_attitude_f64_reset(state: *mut HybridAttitudeF64, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_attitude_f64_reset(
+    state: *mut HybridAttitudeF64,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }

@@ -214,7 +214,7 @@ fn reset<S: Opaque<Value = Cascade<T>>, T: Real>(state: *mut S, h: i8) -> Hybrid
 /// attitude law every 4 ticks. Set `attitude.sign_rule` to `HYBRID_SIGN_PX4_CANONICAL` for
 /// the baseline.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_config_thesis(
+pub unsafe extern "C" fn hybrid_cascade_f32_config_thesis(
     out: *mut HybridCascadeConfigF32,
 ) -> HybridStatus {
     config_out(out, CascadeConfig::thesis(SignRule::thesis_hybrid()))
@@ -222,7 +222,7 @@ pub extern "C" fn hybrid_cascade_f32_config_thesis(
 
 /// `f64` twin of `hybrid_cascade_f32_config_thesis`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_config_thesis(
+pub unsafe extern "C" fn hybrid_cascade_f64_config_thesis(
     out: *mut HybridCascadeConfigF64,
 ) -> HybridStatus {
     config_out(out, CascadeConfig::thesis(SignRule::thesis_hybrid()))
@@ -231,7 +231,7 @@ pub extern "C" fn hybrid_cascade_f64_config_thesis(
 /// PX4 v1.12-v1.15 default gains and limits (`K = (6.5, 6.5, 2.8)`, yaw weight 0.4, rate
 /// limits `(220, 220, 200)` deg/s, PX4's rate PID) with PX4's baseline sign.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_config_px4_default(
+pub unsafe extern "C" fn hybrid_cascade_f32_config_px4_default(
     out: *mut HybridCascadeConfigF32,
 ) -> HybridStatus {
     config_out(out, CascadeConfig::px4_default(SignRule::Px4Canonical))
@@ -239,7 +239,7 @@ pub extern "C" fn hybrid_cascade_f32_config_px4_default(
 
 /// `f64` twin of `hybrid_cascade_f32_config_px4_default`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_config_px4_default(
+pub unsafe extern "C" fn hybrid_cascade_f64_config_px4_default(
     out: *mut HybridCascadeConfigF64,
 ) -> HybridStatus {
     config_out(out, CascadeConfig::px4_default(SignRule::Px4Canonical))
@@ -249,7 +249,7 @@ pub extern "C" fn hybrid_cascade_f64_config_px4_default(
 /// `state` (`h = +1`, no jumps). On `HYBRID_STATUS_INVALID_CONFIG`, `error` (may be null)
 /// names the field and `state` is untouched.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_init(
+pub unsafe extern "C" fn hybrid_cascade_f32_init(
     state: *mut HybridCascadeF32,
     config: *const HybridCascadeConfigF32,
     rate_hz: f32,
@@ -260,7 +260,7 @@ pub extern "C" fn hybrid_cascade_f32_init(
 
 /// `f64` twin of `hybrid_cascade_f32_init`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_init(
+pub unsafe extern "C" fn hybrid_cascade_f64_init(
     state: *mut HybridCascadeF64,
     config: *const HybridCascadeConfigF64,
     rate_hz: f64,
@@ -272,7 +272,7 @@ pub extern "C" fn hybrid_cascade_f64_init(
 /// Retunes in flight: validates `config`, keeps `h`, the jumps and the integrator (the
 /// divider phase restarts if the divider changed). Refused configs change nothing.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_set_config(
+pub unsafe extern "C" fn hybrid_cascade_f32_set_config(
     state: *mut HybridCascadeF32,
     config: *const HybridCascadeConfigF32,
     error: *mut HybridConfigError,
@@ -282,7 +282,7 @@ pub extern "C" fn hybrid_cascade_f32_set_config(
 
 /// `f64` twin of `hybrid_cascade_f32_set_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_set_config(
+pub unsafe extern "C" fn hybrid_cascade_f64_set_config(
     state: *mut HybridCascadeF64,
     config: *const HybridCascadeConfigF64,
     error: *mut HybridConfigError,
@@ -292,7 +292,7 @@ pub extern "C" fn hybrid_cascade_f64_set_config(
 
 /// The config in force.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_config(
+pub unsafe extern "C" fn hybrid_cascade_f32_config(
     state: *const HybridCascadeF32,
     out: *mut HybridCascadeConfigF32,
 ) -> HybridStatus {
@@ -301,7 +301,7 @@ pub extern "C" fn hybrid_cascade_f32_config(
 
 /// `f64` twin of `hybrid_cascade_f32_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_config(
+pub unsafe extern "C" fn hybrid_cascade_f64_config(
     state: *const HybridCascadeF64,
     out: *mut HybridCascadeConfigF64,
 ) -> HybridStatus {
@@ -312,7 +312,7 @@ pub extern "C" fn hybrid_cascade_f64_config(
 /// input was unusable (the output is written either way; its moments are then the held
 /// ones, never NaN).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_step(
+pub unsafe extern "C" fn hybrid_cascade_f32_step(
     state: *mut HybridCascadeF32,
     measurement: *const HybridMeasurementF32,
     setpoint: *const HybridAttitudeSetpointF32,
@@ -323,7 +323,7 @@ pub extern "C" fn hybrid_cascade_f32_step(
 
 /// `f64` twin of `hybrid_cascade_f32_step`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_step(
+pub unsafe extern "C" fn hybrid_cascade_f64_step(
     state: *mut HybridCascadeF64,
     measurement: *const HybridMeasurementF64,
     setpoint: *const HybridAttitudeSetpointF64,
@@ -334,7 +334,7 @@ pub extern "C" fn hybrid_cascade_f64_step(
 
 /// Landed: the rate integrator is frozen (not reset) while true (PX4 `landed`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_set_landed(
+pub unsafe extern "C" fn hybrid_cascade_f32_set_landed(
     state: *mut HybridCascadeF32,
     landed: bool,
 ) -> HybridStatus {
@@ -343,7 +343,7 @@ pub extern "C" fn hybrid_cascade_f32_set_landed(
 
 /// `f64` twin of `hybrid_cascade_f32_set_landed`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_set_landed(
+pub unsafe extern "C" fn hybrid_cascade_f64_set_landed(
     state: *mut HybridCascadeF64,
     landed: bool,
 ) -> HybridStatus {
@@ -353,7 +353,7 @@ pub extern "C" fn hybrid_cascade_f64_set_landed(
 /// The mixer's saturation after the last step (`HYBRID_AXIS_*` masks), merged with the
 /// cascade's own clamp flags for the next integrator update (PX4 `setSaturationStatus`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_set_mixer_saturation(
+pub unsafe extern "C" fn hybrid_cascade_f32_set_mixer_saturation(
     state: *mut HybridCascadeF32,
     positive: u8,
     negative: u8,
@@ -363,7 +363,7 @@ pub extern "C" fn hybrid_cascade_f32_set_mixer_saturation(
 
 /// `f64` twin of `hybrid_cascade_f32_set_mixer_saturation`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_set_mixer_saturation(
+pub unsafe extern "C" fn hybrid_cascade_f64_set_mixer_saturation(
     state: *mut HybridCascadeF64,
     positive: u8,
     negative: u8,
@@ -373,7 +373,7 @@ pub extern "C" fn hybrid_cascade_f64_set_mixer_saturation(
 
 /// The logic variable `h` (+1 or -1) and the jump counter.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_logic(
+pub unsafe extern "C" fn hybrid_cascade_f32_logic(
     state: *const HybridCascadeF32,
     h: *mut i8,
     jumps: *mut u32,
@@ -383,7 +383,7 @@ pub extern "C" fn hybrid_cascade_f32_logic(
 
 /// `f64` twin of `hybrid_cascade_f32_logic`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_logic(
+pub unsafe extern "C" fn hybrid_cascade_f64_logic(
     state: *const HybridCascadeF64,
     h: *mut i8,
     jumps: *mut u32,
@@ -394,12 +394,18 @@ pub extern "C" fn hybrid_cascade_f64_logic(
 /// Re-arm: integrator, held outputs and jumps zero, `h` as given (+1 or -1, else
 /// `HYBRID_STATUS_INVALID_ARGUMENT`), the attitude law due on the next call.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f32_reset(state: *mut HybridCascadeF32, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_cascade_f32_reset(
+    state: *mut HybridCascadeF32,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }
 
 /// `f64` twin of `hybrid_cascade_f32_reset`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_cascade_f64_reset(state: *mut HybridCascadeF64, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_cascade_f64_reset(
+    state: *mut HybridCascadeF64,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }

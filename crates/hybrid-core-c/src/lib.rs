@@ -35,6 +35,13 @@
 //!   instruction (a HardFault the firmware's fault handler sees), then spins. The firmware
 //!   test links the staticlib with `--gc-sections` and checks that no panic path survives.
 //!
+//! ## Safety (every `unsafe extern "C"` function)
+//!
+//! Each pointer argument is null or points to a live, aligned object of its type (an array
+//! of the documented length for `const float *` arguments), writable where it is an output;
+//! a state is used by one call at a time. Null and misaligned pointers are detected and
+//! refused with a status; dangling ones cannot be.
+//!
 //! ## Threads
 //!
 //! A state is owned by one context at a time (one task, one interrupt); calls on different
@@ -45,6 +52,8 @@
 #![allow(unsafe_code)]
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+// One contract for all of them: the crate docs' *Safety* section.
+#![allow(clippy::missing_safety_doc)]
 
 pub mod attitude;
 pub mod cascade;

@@ -160,7 +160,9 @@ fn reset<S: Opaque<Value = MayhewLaw<T>>, T: Real>(state: *mut S, h: i8) -> Hybr
 
 /// The thesis' `mayhew_stabilization`: `c = 1`, `K_omega = 2 I`, `delta = 0.11`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_config_thesis(out: *mut HybridMayhewConfigF32) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_mayhew_f32_config_thesis(
+    out: *mut HybridMayhewConfigF32,
+) -> HybridStatus {
     storage::status(storage::check_out(out).map(|()| {
         storage::write(out, config_c(&MayhewConfig::thesis()));
         HybridStatus::Ok
@@ -169,7 +171,9 @@ pub extern "C" fn hybrid_mayhew_f32_config_thesis(out: *mut HybridMayhewConfigF3
 
 /// `f64` twin of `hybrid_mayhew_f32_config_thesis`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_config_thesis(out: *mut HybridMayhewConfigF64) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_mayhew_f64_config_thesis(
+    out: *mut HybridMayhewConfigF64,
+) -> HybridStatus {
     storage::status(storage::check_out(out).map(|()| {
         storage::write(out, config_c(&MayhewConfig::thesis()));
         HybridStatus::Ok
@@ -179,7 +183,7 @@ pub extern "C" fn hybrid_mayhew_f64_config_thesis(out: *mut HybridMayhewConfigF6
 /// Validates `config` (`sign_rule` must be `HYBRID_SIGN_HYSTERESIS`) and the loop rate
 /// `rate_hz` [Hz] and fills `state` (`h = +1`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_init(
+pub unsafe extern "C" fn hybrid_mayhew_f32_init(
     state: *mut HybridMayhewF32,
     config: *const HybridMayhewConfigF32,
     rate_hz: f32,
@@ -190,7 +194,7 @@ pub extern "C" fn hybrid_mayhew_f32_init(
 
 /// `f64` twin of `hybrid_mayhew_f32_init`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_init(
+pub unsafe extern "C" fn hybrid_mayhew_f64_init(
     state: *mut HybridMayhewF64,
     config: *const HybridMayhewConfigF64,
     rate_hz: f64,
@@ -201,7 +205,7 @@ pub extern "C" fn hybrid_mayhew_f64_init(
 
 /// Retunes in flight; keeps `h` and the jumps.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_set_config(
+pub unsafe extern "C" fn hybrid_mayhew_f32_set_config(
     state: *mut HybridMayhewF32,
     config: *const HybridMayhewConfigF32,
     error: *mut HybridConfigError,
@@ -211,7 +215,7 @@ pub extern "C" fn hybrid_mayhew_f32_set_config(
 
 /// `f64` twin of `hybrid_mayhew_f32_set_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_set_config(
+pub unsafe extern "C" fn hybrid_mayhew_f64_set_config(
     state: *mut HybridMayhewF64,
     config: *const HybridMayhewConfigF64,
     error: *mut HybridConfigError,
@@ -221,7 +225,7 @@ pub extern "C" fn hybrid_mayhew_f64_set_config(
 
 /// The config in force.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_config(
+pub unsafe extern "C" fn hybrid_mayhew_f32_config(
     state: *const HybridMayhewF32,
     out: *mut HybridMayhewConfigF32,
 ) -> HybridStatus {
@@ -230,7 +234,7 @@ pub extern "C" fn hybrid_mayhew_f32_config(
 
 /// `f64` twin of `hybrid_mayhew_f32_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_config(
+pub unsafe extern "C" fn hybrid_mayhew_f64_config(
     state: *const HybridMayhewF64,
     out: *mut HybridMayhewConfigF64,
 ) -> HybridStatus {
@@ -239,7 +243,7 @@ pub extern "C" fn hybrid_mayhew_f64_config(
 
 /// One tick: the measurement and the attitude to stabilize `q_d` (4 values `[w, x, y, z]`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_step(
+pub unsafe extern "C" fn hybrid_mayhew_f32_step(
     state: *mut HybridMayhewF32,
     measurement: *const HybridMeasurementF32,
     q_d: *const f32,
@@ -250,7 +254,7 @@ pub extern "C" fn hybrid_mayhew_f32_step(
 
 /// `f64` twin of `hybrid_mayhew_f32_step`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_step(
+pub unsafe extern "C" fn hybrid_mayhew_f64_step(
     state: *mut HybridMayhewF64,
     measurement: *const HybridMeasurementF64,
     q_d: *const f64,
@@ -261,7 +265,7 @@ pub extern "C" fn hybrid_mayhew_f64_step(
 
 /// The logic variable `h` (+1 or -1) and the jump counter.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_logic(
+pub unsafe extern "C" fn hybrid_mayhew_f32_logic(
     state: *const HybridMayhewF32,
     h: *mut i8,
     jumps: *mut u32,
@@ -271,7 +275,7 @@ pub extern "C" fn hybrid_mayhew_f32_logic(
 
 /// `f64` twin of `hybrid_mayhew_f32_logic`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_logic(
+pub unsafe extern "C" fn hybrid_mayhew_f64_logic(
     state: *const HybridMayhewF64,
     h: *mut i8,
     jumps: *mut u32,
@@ -281,12 +285,18 @@ pub extern "C" fn hybrid_mayhew_f64_logic(
 
 /// Held torque and jumps zero, `h` as given (+1 or -1).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f32_reset(state: *mut HybridMayhewF32, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_mayhew_f32_reset(
+    state: *mut HybridMayhewF32,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }
 
 /// `f64` twin of `hybrid_mayhew_f32_reset`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_mayhew_f64_reset(state: *mut HybridMayhewF64, h: i8) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_mayhew_f64_reset(
+    state: *mut HybridMayhewF64,
+    h: i8,
+) -> HybridStatus {
     reset(state, h)
 }

@@ -193,7 +193,7 @@ fn integral<S: Opaque<Value = RatePid<T>>, T: Real>(
 /// PX4 defaults (v1.12 to main): P `(0.15, 0.15, 0.2)`, I `(0.2, 0.2, 0.1)`,
 /// D `(0.003, 0.003, 0)`, FF 0, integrator limit 0.3.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_config_px4_default(
+pub unsafe extern "C" fn hybrid_rate_f32_config_px4_default(
     out: *mut HybridRateConfigF32,
 ) -> HybridStatus {
     config_out(out, RatePidConfig::px4_default())
@@ -201,7 +201,7 @@ pub extern "C" fn hybrid_rate_f32_config_px4_default(
 
 /// `f64` twin of `hybrid_rate_f32_config_px4_default`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_config_px4_default(
+pub unsafe extern "C" fn hybrid_rate_f64_config_px4_default(
     out: *mut HybridRateConfigF64,
 ) -> HybridStatus {
     config_out(out, RatePidConfig::px4_default())
@@ -210,19 +210,23 @@ pub extern "C" fn hybrid_rate_f64_config_px4_default(
 /// The thesis' Table 3.2: P `(0.08, 0.08, 0.2)`, I `(0.05, 0.05, 0.1)`,
 /// D `(0.0015, 0.0015, 0)`, FF 0, integrator limit 0.3.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_config_thesis(out: *mut HybridRateConfigF32) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_rate_f32_config_thesis(
+    out: *mut HybridRateConfigF32,
+) -> HybridStatus {
     config_out(out, RatePidConfig::thesis_table_3_2())
 }
 
 /// `f64` twin of `hybrid_rate_f32_config_thesis`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_config_thesis(out: *mut HybridRateConfigF64) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_rate_f64_config_thesis(
+    out: *mut HybridRateConfigF64,
+) -> HybridStatus {
     config_out(out, RatePidConfig::thesis_table_3_2())
 }
 
 /// Validates `config` and the loop rate `rate_hz` [Hz] and fills `state` (integrator 0).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_init(
+pub unsafe extern "C" fn hybrid_rate_f32_init(
     state: *mut HybridRateF32,
     config: *const HybridRateConfigF32,
     rate_hz: f32,
@@ -233,7 +237,7 @@ pub extern "C" fn hybrid_rate_f32_init(
 
 /// `f64` twin of `hybrid_rate_f32_init`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_init(
+pub unsafe extern "C" fn hybrid_rate_f64_init(
     state: *mut HybridRateF64,
     config: *const HybridRateConfigF64,
     rate_hz: f64,
@@ -245,7 +249,7 @@ pub extern "C" fn hybrid_rate_f64_init(
 /// Retunes in flight (PX4's `setPidGains`, `setIntegratorLimit`, `setFeedForwardGain`);
 /// the integrator is kept.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_set_config(
+pub unsafe extern "C" fn hybrid_rate_f32_set_config(
     state: *mut HybridRateF32,
     config: *const HybridRateConfigF32,
     error: *mut HybridConfigError,
@@ -255,7 +259,7 @@ pub extern "C" fn hybrid_rate_f32_set_config(
 
 /// `f64` twin of `hybrid_rate_f32_set_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_set_config(
+pub unsafe extern "C" fn hybrid_rate_f64_set_config(
     state: *mut HybridRateF64,
     config: *const HybridRateConfigF64,
     error: *mut HybridConfigError,
@@ -266,7 +270,7 @@ pub extern "C" fn hybrid_rate_f64_set_config(
 /// Changes the loop rate `rate_hz` [Hz] (finite, > 0), keeping the gains, the integrator and
 /// the saturation flags (for callers that pass a measured `dt`, as PX4's `RateControl` does).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_set_rate(
+pub unsafe extern "C" fn hybrid_rate_f32_set_rate(
     state: *mut HybridRateF32,
     rate_hz: f32,
     error: *mut HybridConfigError,
@@ -276,7 +280,7 @@ pub extern "C" fn hybrid_rate_f32_set_rate(
 
 /// `f64` twin of `hybrid_rate_f32_set_rate`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_set_rate(
+pub unsafe extern "C" fn hybrid_rate_f64_set_rate(
     state: *mut HybridRateF64,
     rate_hz: f64,
     error: *mut HybridConfigError,
@@ -286,7 +290,7 @@ pub extern "C" fn hybrid_rate_f64_set_rate(
 
 /// The config in force.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_config(
+pub unsafe extern "C" fn hybrid_rate_f32_config(
     state: *const HybridRateF32,
     out: *mut HybridRateConfigF32,
 ) -> HybridStatus {
@@ -295,7 +299,7 @@ pub extern "C" fn hybrid_rate_f32_config(
 
 /// `f64` twin of `hybrid_rate_f32_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_config(
+pub unsafe extern "C" fn hybrid_rate_f64_config(
     state: *const HybridRateF64,
     out: *mut HybridRateConfigF64,
 ) -> HybridStatus {
@@ -307,7 +311,7 @@ pub extern "C" fn hybrid_rate_f64_config(
 /// `alpha` may be null for zero); `landed` freezes the integrator. A non-finite input holds
 /// the previous torque with the integrator frozen (`HYBRID_STATUS_INPUT_FAULT`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_update(
+pub unsafe extern "C" fn hybrid_rate_f32_update(
     state: *mut HybridRateF32,
     omega: *const f32,
     rate_sp: *const f32,
@@ -327,7 +331,7 @@ pub extern "C" fn hybrid_rate_f32_update(
 
 /// `f64` twin of `hybrid_rate_f32_update`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_update(
+pub unsafe extern "C" fn hybrid_rate_f64_update(
     state: *mut HybridRateF64,
     omega: *const f64,
     rate_sp: *const f64,
@@ -348,7 +352,7 @@ pub extern "C" fn hybrid_rate_f64_update(
 /// Actuator saturation for the next integrator update (`HYBRID_AXIS_*` masks; PX4
 /// `setSaturationStatus`); replaces the previous flags.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_set_saturation(
+pub unsafe extern "C" fn hybrid_rate_f32_set_saturation(
     state: *mut HybridRateF32,
     positive: u8,
     negative: u8,
@@ -358,7 +362,7 @@ pub extern "C" fn hybrid_rate_f32_set_saturation(
 
 /// `f64` twin of `hybrid_rate_f32_set_saturation`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_set_saturation(
+pub unsafe extern "C" fn hybrid_rate_f64_set_saturation(
     state: *mut HybridRateF64,
     positive: u8,
     negative: u8,
@@ -368,19 +372,19 @@ pub extern "C" fn hybrid_rate_f64_set_saturation(
 
 /// Integrator, held torque and saturation flags zero (PX4 `resetIntegral`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_reset(state: *mut HybridRateF32) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_rate_f32_reset(state: *mut HybridRateF32) -> HybridStatus {
     reset(state)
 }
 
 /// `f64` twin of `hybrid_rate_f32_reset`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_reset(state: *mut HybridRateF64) -> HybridStatus {
+pub unsafe extern "C" fn hybrid_rate_f64_reset(state: *mut HybridRateF64) -> HybridStatus {
     reset(state)
 }
 
 /// The integrator (3 values written to `out`; PX4 `getIntegral`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f32_integral(
+pub unsafe extern "C" fn hybrid_rate_f32_integral(
     state: *const HybridRateF32,
     out: *mut f32,
 ) -> HybridStatus {
@@ -389,7 +393,7 @@ pub extern "C" fn hybrid_rate_f32_integral(
 
 /// `f64` twin of `hybrid_rate_f32_integral`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_rate_f64_integral(
+pub unsafe extern "C" fn hybrid_rate_f64_integral(
     state: *const HybridRateF64,
     out: *mut f64,
 ) -> HybridStatus {

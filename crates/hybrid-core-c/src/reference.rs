@@ -165,7 +165,7 @@ fn reset_to<S: Opaque<Value = ReferenceFilter<T>>, T: Real>(
 
 /// The thesis' filter (2.38): `w_n = 20 rad/s`, `xi = 1`, `K_R = I`, forward Euler.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_config_thesis(
+pub unsafe extern "C" fn hybrid_reference_f32_config_thesis(
     out: *mut HybridReferenceConfigF32,
 ) -> HybridStatus {
     storage::status(storage::check_out(out).map(|()| {
@@ -176,7 +176,7 @@ pub extern "C" fn hybrid_reference_f32_config_thesis(
 
 /// `f64` twin of `hybrid_reference_f32_config_thesis`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_config_thesis(
+pub unsafe extern "C" fn hybrid_reference_f64_config_thesis(
     out: *mut HybridReferenceConfigF64,
 ) -> HybridStatus {
     storage::status(storage::check_out(out).map(|()| {
@@ -188,7 +188,7 @@ pub extern "C" fn hybrid_reference_f64_config_thesis(
 /// Validates `config` and the rate `rate_hz` [Hz]; the filter starts at rest at `q0`
 /// (4 values `[w, x, y, z]`; null for the identity; a NaN or zero one gives the identity).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_init(
+pub unsafe extern "C" fn hybrid_reference_f32_init(
     state: *mut HybridReferenceF32,
     config: *const HybridReferenceConfigF32,
     rate_hz: f32,
@@ -200,7 +200,7 @@ pub extern "C" fn hybrid_reference_f32_init(
 
 /// `f64` twin of `hybrid_reference_f32_init`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_init(
+pub unsafe extern "C" fn hybrid_reference_f64_init(
     state: *mut HybridReferenceF64,
     config: *const HybridReferenceConfigF64,
     rate_hz: f64,
@@ -212,7 +212,7 @@ pub extern "C" fn hybrid_reference_f64_init(
 
 /// Retunes in flight, keeping the filter's state.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_set_config(
+pub unsafe extern "C" fn hybrid_reference_f32_set_config(
     state: *mut HybridReferenceF32,
     config: *const HybridReferenceConfigF32,
     error: *mut HybridConfigError,
@@ -222,7 +222,7 @@ pub extern "C" fn hybrid_reference_f32_set_config(
 
 /// `f64` twin of `hybrid_reference_f32_set_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_set_config(
+pub unsafe extern "C" fn hybrid_reference_f64_set_config(
     state: *mut HybridReferenceF64,
     config: *const HybridReferenceConfigF64,
     error: *mut HybridConfigError,
@@ -232,7 +232,7 @@ pub extern "C" fn hybrid_reference_f64_set_config(
 
 /// The config in force.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_config(
+pub unsafe extern "C" fn hybrid_reference_f32_config(
     state: *const HybridReferenceF32,
     out: *mut HybridReferenceConfigF32,
 ) -> HybridStatus {
@@ -241,7 +241,7 @@ pub extern "C" fn hybrid_reference_f32_config(
 
 /// `f64` twin of `hybrid_reference_f32_config`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_config(
+pub unsafe extern "C" fn hybrid_reference_f64_config(
     state: *const HybridReferenceF64,
     out: *mut HybridReferenceConfigF64,
 ) -> HybridStatus {
@@ -252,7 +252,7 @@ pub extern "C" fn hybrid_reference_f64_config(
 /// the start of the period. An unusable `q_sp` reuses the last good one
 /// (`HYBRID_STATUS_INPUT_FAULT`).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_step(
+pub unsafe extern "C" fn hybrid_reference_f32_step(
     state: *mut HybridReferenceF32,
     q_sp: *const f32,
     out: *mut HybridReferenceSampleF32,
@@ -262,7 +262,7 @@ pub extern "C" fn hybrid_reference_f32_step(
 
 /// `f64` twin of `hybrid_reference_f32_step`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_step(
+pub unsafe extern "C" fn hybrid_reference_f64_step(
     state: *mut HybridReferenceF64,
     q_sp: *const f64,
     out: *mut HybridReferenceSampleF64,
@@ -272,7 +272,7 @@ pub extern "C" fn hybrid_reference_f64_step(
 
 /// Restarts at rest at `q` (4 values; null for the identity).
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f32_reset_to(
+pub unsafe extern "C" fn hybrid_reference_f32_reset_to(
     state: *mut HybridReferenceF32,
     q: *const f32,
 ) -> HybridStatus {
@@ -281,7 +281,7 @@ pub extern "C" fn hybrid_reference_f32_reset_to(
 
 /// `f64` twin of `hybrid_reference_f32_reset_to`.
 #[unsafe(no_mangle)]
-pub extern "C" fn hybrid_reference_f64_reset_to(
+pub unsafe extern "C" fn hybrid_reference_f64_reset_to(
     state: *mut HybridReferenceF64,
     q: *const f64,
 ) -> HybridStatus {
