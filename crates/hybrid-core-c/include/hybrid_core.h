@@ -97,7 +97,7 @@
 // Bytes of `HybridConfigError::field`, its NUL included.
 #define HYBRID_FIELD_LEN 48
 
-// Alignment of every state struct [bytes] (they are arrays of `uint64_t`).
+// Alignment of every state struct (bytes) (they are arrays of `uint64_t`).
 #define HYBRID_STATE_ALIGN 8
 
 // `sign_rule`: PX4's baseline, the sign `canonical()` picks, no memory (thesis 1.4.3).
@@ -650,7 +650,7 @@ enum HybridStatus hybrid_attitude_f32_config_px4_default(HybridAttitudeConfigF32
 // `f64` twin of `hybrid_attitude_f32_config_px4_default`.
 enum HybridStatus hybrid_attitude_f64_config_px4_default(HybridAttitudeConfigF64 *out);
 
-// Validates `config` and the law's rate `rate_hz` [Hz] and fills `state` (`h = +1`).
+// Validates `config` and the law's rate `rate_hz` (Hz) and fills `state` (`h = +1`).
 enum HybridStatus hybrid_attitude_f32_init(struct HybridAttitudeF32 *state,
                                            const HybridAttitudeConfigF32 *config,
                                            float rate_hz,
@@ -728,7 +728,7 @@ enum HybridStatus hybrid_cascade_f32_config_px4_default(HybridCascadeConfigF32 *
 // `f64` twin of `hybrid_cascade_f32_config_px4_default`.
 enum HybridStatus hybrid_cascade_f64_config_px4_default(HybridCascadeConfigF64 *out);
 
-// Validates `config` and the rate-loop rate `rate_hz` [Hz] (finite, > 0) and fills
+// Validates `config` and the rate-loop rate `rate_hz` (Hz) (finite, > 0) and fills
 // `state` (`h = +1`, no jumps). On `HYBRID_STATUS_INVALID_CONFIG`, `error` (may be null)
 // names the field and `state` is untouched.
 enum HybridStatus hybrid_cascade_f32_init(struct HybridCascadeF32 *state,
@@ -820,7 +820,7 @@ enum HybridStatus hybrid_mayhew_f32_config_thesis(HybridMayhewConfigF32 *out);
 enum HybridStatus hybrid_mayhew_f64_config_thesis(HybridMayhewConfigF64 *out);
 
 // Validates `config` (`sign_rule` must be `HYBRID_SIGN_HYSTERESIS`) and the loop rate
-// `rate_hz` [Hz] and fills `state` (`h = +1`).
+// `rate_hz` (Hz) and fills `state` (`h = +1`).
 enum HybridStatus hybrid_mayhew_f32_init(struct HybridMayhewF32 *state,
                                          const HybridMayhewConfigF32 *config,
                                          float rate_hz,
@@ -894,7 +894,7 @@ enum HybridStatus hybrid_rate_f32_config_thesis(HybridRateConfigF32 *out);
 // `f64` twin of `hybrid_rate_f32_config_thesis`.
 enum HybridStatus hybrid_rate_f64_config_thesis(HybridRateConfigF64 *out);
 
-// Validates `config` and the loop rate `rate_hz` [Hz] and fills `state` (integrator 0).
+// Validates `config` and the loop rate `rate_hz` (Hz) and fills `state` (integrator 0).
 enum HybridStatus hybrid_rate_f32_init(struct HybridRateF32 *state,
                                        const HybridRateConfigF32 *config,
                                        float rate_hz,
@@ -917,7 +917,7 @@ enum HybridStatus hybrid_rate_f64_set_config(struct HybridRateF64 *state,
                                              const HybridRateConfigF64 *config,
                                              struct HybridConfigError *error);
 
-// Changes the loop rate `rate_hz` [Hz] (finite, > 0), keeping the gains, the integrator and
+// Changes the loop rate `rate_hz` (Hz) (finite, > 0), keeping the gains, the integrator and
 // the saturation flags (for callers that pass a measured `dt`, as PX4's `RateControl` does).
 enum HybridStatus hybrid_rate_f32_set_rate(struct HybridRateF32 *state,
                                            float rate_hz,
@@ -986,7 +986,7 @@ enum HybridStatus hybrid_reference_f32_config_thesis(HybridReferenceConfigF32 *o
 // `f64` twin of `hybrid_reference_f32_config_thesis`.
 enum HybridStatus hybrid_reference_f64_config_thesis(HybridReferenceConfigF64 *out);
 
-// Validates `config` and the rate `rate_hz` [Hz]; the filter starts at rest at `q0`
+// Validates `config` and the rate `rate_hz` (Hz); the filter starts at rest at `q0`
 // (4 values `[w, x, y, z]`; null for the identity; a NaN or zero one gives the identity).
 enum HybridStatus hybrid_reference_f32_init(struct HybridReferenceF32 *state,
                                             const HybridReferenceConfigF32 *config,

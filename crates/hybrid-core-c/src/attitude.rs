@@ -209,7 +209,7 @@ pub unsafe extern "C" fn hybrid_attitude_f64_config_px4_default(
     config_out(out, AttitudeConfig::px4_default(SignRule::Px4Canonical))
 }
 
-/// Validates `config` and the law's rate `rate_hz` [Hz] and fills `state` (`h = +1`).
+/// Validates `config` and the law's rate `rate_hz` (Hz) and fills `state` (`h = +1`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_attitude_f32_init(
     state: *mut HybridAttitudeF32,

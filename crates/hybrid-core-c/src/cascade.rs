@@ -245,7 +245,7 @@ pub unsafe extern "C" fn hybrid_cascade_f64_config_px4_default(
     config_out(out, CascadeConfig::px4_default(SignRule::Px4Canonical))
 }
 
-/// Validates `config` and the rate-loop rate `rate_hz` [Hz] (finite, > 0) and fills
+/// Validates `config` and the rate-loop rate `rate_hz` (Hz) (finite, > 0) and fills
 /// `state` (`h = +1`, no jumps). On `HYBRID_STATUS_INVALID_CONFIG`, `error` (may be null)
 /// names the field and `state` is untouched.
 #[unsafe(no_mangle)]

@@ -181,7 +181,7 @@ pub unsafe extern "C" fn hybrid_mayhew_f64_config_thesis(
 }
 
 /// Validates `config` (`sign_rule` must be `HYBRID_SIGN_HYSTERESIS`) and the loop rate
-/// `rate_hz` [Hz] and fills `state` (`h = +1`).
+/// `rate_hz` (Hz) and fills `state` (`h = +1`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_mayhew_f32_init(
     state: *mut HybridMayhewF32,

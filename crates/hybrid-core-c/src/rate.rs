@@ -224,7 +224,7 @@ pub unsafe extern "C" fn hybrid_rate_f64_config_thesis(
     config_out(out, RatePidConfig::thesis_table_3_2())
 }
 
-/// Validates `config` and the loop rate `rate_hz` [Hz] and fills `state` (integrator 0).
+/// Validates `config` and the loop rate `rate_hz` (Hz) and fills `state` (integrator 0).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_rate_f32_init(
     state: *mut HybridRateF32,
@@ -267,7 +267,7 @@ pub unsafe extern "C" fn hybrid_rate_f64_set_config(
     set_config(state, config, error)
 }
 
-/// Changes the loop rate `rate_hz` [Hz] (finite, > 0), keeping the gains, the integrator and
+/// Changes the loop rate `rate_hz` (Hz) (finite, > 0), keeping the gains, the integrator and
 /// the saturation flags (for callers that pass a measured `dt`, as PX4's `RateControl` does).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_rate_f32_set_rate(

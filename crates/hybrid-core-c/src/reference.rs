@@ -185,7 +185,7 @@ pub unsafe extern "C" fn hybrid_reference_f64_config_thesis(
     }))
 }
 
-/// Validates `config` and the rate `rate_hz` [Hz]; the filter starts at rest at `q0`
+/// Validates `config` and the rate `rate_hz` (Hz); the filter starts at rest at `q0`
 /// (4 values `[w, x, y, z]`; null for the identity; a NaN or zero one gives the identity).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_reference_f32_init(

@@ -7,7 +7,7 @@
 use hybrid_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use hybrid_core::{InputFault, LogicVar, Real, Saturation, SignRule};
 
-/// Alignment of every state struct [bytes] (they are arrays of `uint64_t`).
+/// Alignment of every state struct (bytes) (they are arrays of `uint64_t`).
 pub const HYBRID_STATE_ALIGN: usize = 8;
 
 /// `sign_rule`: PX4's baseline, the sign `canonical()` picks, no memory (thesis 1.4.3).
