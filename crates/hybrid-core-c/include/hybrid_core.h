@@ -928,6 +928,28 @@ enum HybridStatus hybrid_rate_f64_set_rate(struct HybridRateF64 *state,
                                            double rate_hz,
                                            struct HybridConfigError *error);
 
+// Changes the loop period to `dt` seconds (finite, > 0), keeping the gains, the integrator
+// and the saturation flags: for callers that pass a measured `dt` on every call (PX4's
+// `RateControl::update`), without the rounding of `1 / (1 / dt)`.
+enum HybridStatus hybrid_rate_f32_set_period(struct HybridRateF32 *state,
+                                             float dt,
+                                             struct HybridConfigError *error);
+
+// `f64` twin of `hybrid_rate_f32_set_period`.
+enum HybridStatus hybrid_rate_f64_set_period(struct HybridRateF64 *state,
+                                             double dt,
+                                             struct HybridConfigError *error);
+
+// Zeroes the integrator on the `HYBRID_AXIS_*` bits of `axes` and keeps everything else
+// (the other axes, the held torque, the saturation flags): PX4's `resetIntegral()` with all
+// three bits, `resetIntegral(axis)` with one. Other bits: `HYBRID_STATUS_INVALID_ARGUMENT`.
+enum HybridStatus hybrid_rate_f32_reset_axes(struct HybridRateF32 *state,
+                                             uint8_t axes);
+
+// `f64` twin of `hybrid_rate_f32_reset_axes`.
+enum HybridStatus hybrid_rate_f64_reset_axes(struct HybridRateF64 *state,
+                                             uint8_t axes);
+
 // The config in force.
 enum HybridStatus hybrid_rate_f32_config(const struct HybridRateF32 *state,
                                          HybridRateConfigF32 *out);

@@ -104,6 +104,8 @@ HYBRID_CORE_ABI(double, F64)
     inline HybridStatus init(HybridRate##S *st, const HybridRateConfig##S *c, float_##s hz, HybridConfigError *e) { return hybrid_rate_##s##_init(st, c, hz, e); } \
     inline HybridStatus set_config(HybridRate##S *st, const HybridRateConfig##S *c, HybridConfigError *e) { return hybrid_rate_##s##_set_config(st, c, e); } \
     inline HybridStatus set_rate(HybridRate##S *st, float_##s hz, HybridConfigError *e) { return hybrid_rate_##s##_set_rate(st, hz, e); } \
+    inline HybridStatus set_period(HybridRate##S *st, float_##s dt, HybridConfigError *e) { return hybrid_rate_##s##_set_period(st, dt, e); } \
+    inline HybridStatus reset_axes(HybridRate##S *st, uint8_t axes) { return hybrid_rate_##s##_reset_axes(st, axes); } \
     inline HybridStatus config(const HybridRate##S *st, HybridRateConfig##S *c) { return hybrid_rate_##s##_config(st, c); } \
     inline HybridStatus update(HybridRate##S *st, const float_##s *w, const float_##s *sp, const float_##s *a, bool l, HybridRateOutput##S *o) { return hybrid_rate_##s##_update(st, w, sp, a, l, o); } \
     inline HybridStatus set_saturation(HybridRate##S *st, uint8_t p, uint8_t n) { return hybrid_rate_##s##_set_saturation(st, p, n); } \
@@ -231,6 +233,12 @@ public:
     Status set_rate(T rate_hz, HybridConfigError *error = nullptr) {
         return detail::wrap(detail::set_rate(&this->state_, rate_hz, error));
     }
+    /// A new loop period dt [s], the integrator kept.
+    Status set_period(T dt, HybridConfigError *error = nullptr) {
+        return detail::wrap(detail::set_period(&this->state_, dt, error));
+    }
+    /// Integrator zero on the HYBRID_AXIS_* bits of `axes`; the rest (flags included) kept.
+    Status reset_axes(uint8_t axes) { return detail::wrap(detail::reset_axes(&this->state_, axes)); }
     Status config(Config &out) const { return detail::wrap(detail::config(&this->state_, &out)); }
     /// Rates [rad/s], angular acceleration [rad/s^2] (nullptr for zero), 3 values each.
     Status update(const T omega[3], const T rate_sp[3], const T *alpha, bool landed, Output &out) {

@@ -6,7 +6,7 @@ use crate::status::{HybridConfigError, HybridStatus, refusal};
 use crate::storage::{self, Opaque, opaque};
 use crate::types::*;
 use hybrid_core::nalgebra::Vector3;
-use hybrid_core::{RatePid, RatePidConfig, RatePidState, Real};
+use hybrid_core::{RatePid, RatePidConfig, RatePidState, Real, SamplePeriod};
 
 /// 64-bit words of `HybridRateF32`.
 pub const HYBRID_RATE_F32_WORDS: usize = 16;
@@ -102,12 +102,53 @@ fn set_rate<S: Opaque<Value = RatePid<T>>, T: Real>(
 ) -> HybridStatus {
     refusal::outcome(error, || {
         let period = crate::cascade::period(rate_hz)?;
+        move_to(state, period)
+    })
+}
+
+fn set_period<S: Opaque<Value = RatePid<T>>, T: Real>(
+    state: *mut S,
+    dt: T,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    refusal::outcome(error, || {
+        let period = SamplePeriod::new(dt)?;
+        move_to(state, period)
+    })
+}
+
+/// The PID at a new period, gains, integrator and flags kept.
+fn move_to<S: Opaque<Value = RatePid<T>>, T: Real>(
+    state: *mut S,
+    period: SamplePeriod<T>,
+) -> Result<HybridStatus, refusal::Refusal> {
+    {
         let pid = storage::get_mut(state)?;
         let mut moved = RatePid::new(*pid.config(), period)?;
         moved.reset(pid.state());
         *pid = moved;
         Ok(HybridStatus::Ok)
-    })
+    }
+}
+
+fn reset_axes<S: Opaque<Value = RatePid<T>>, T: Real>(state: *mut S, axes: u8) -> HybridStatus {
+    storage::status((|| {
+        if axes & !(HYBRID_AXIS_ROLL | HYBRID_AXIS_PITCH | HYBRID_AXIS_YAW) != 0 {
+            return Err(HybridStatus::InvalidArgument);
+        }
+        let pid = storage::get_mut(state)?;
+        let mut kept = pid.state();
+        for (k, bit) in [HYBRID_AXIS_ROLL, HYBRID_AXIS_PITCH, HYBRID_AXIS_YAW]
+            .into_iter()
+            .enumerate()
+        {
+            if axes & bit != 0 {
+                kept.integral[k] = T::zero();
+            }
+        }
+        pid.reset(kept);
+        Ok(HybridStatus::Ok)
+    })())
 }
 
 fn get_config<S: Opaque<Value = RatePid<T>>, T: Real>(
@@ -286,6 +327,48 @@ pub unsafe extern "C" fn hybrid_rate_f64_set_rate(
     error: *mut HybridConfigError,
 ) -> HybridStatus {
     set_rate(state, rate_hz, error)
+}
+
+/// Changes the loop period to `dt` seconds (finite, > 0), keeping the gains, the integrator
+/// and the saturation flags: for callers that pass a measured `dt` on every call (PX4's
+/// `RateControl::update`), without the rounding of `1 / (1 / dt)`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hybrid_rate_f32_set_period(
+    state: *mut HybridRateF32,
+    dt: f32,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    set_period(state, dt, error)
+}
+
+/// `f64` twin of `hybrid_rate_f32_set_period`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hybrid_rate_f64_set_period(
+    state: *mut HybridRateF64,
+    dt: f64,
+    error: *mut HybridConfigError,
+) -> HybridStatus {
+    set_period(state, dt, error)
+}
+
+/// Zeroes the integrator on the `HYBRID_AXIS_*` bits of `axes` and keeps everything else
+/// (the other axes, the held torque, the saturation flags): PX4's `resetIntegral()` with all
+/// three bits, `resetIntegral(axis)` with one. Other bits: `HYBRID_STATUS_INVALID_ARGUMENT`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hybrid_rate_f32_reset_axes(
+    state: *mut HybridRateF32,
+    axes: u8,
+) -> HybridStatus {
+    reset_axes(state, axes)
+}
+
+/// `f64` twin of `hybrid_rate_f32_reset_axes`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hybrid_rate_f64_reset_axes(
+    state: *mut HybridRateF64,
+    axes: u8,
+) -> HybridStatus {
+    reset_axes(state, axes)
 }
 
 /// The config in force.
