@@ -283,6 +283,23 @@ static void rate_terms(void) {
     CHECK(hybrid_rate_f64_reset(&pid) == HYBRID_STATUS_OK);
     hybrid_rate_f64_integral(&pid, after);
     CHECK(after[0] == 0.0);
+
+    /* A new period (PX4's dt): the next step integrates by exactly that dt. */
+    CHECK(hybrid_rate_f64_set_period(&pid, 0.004, NULL) == HYBRID_STATUS_OK);
+    const double both[3] = {1, 0, 1};
+    hybrid_rate_f64_update(&pid, omega, both, NULL, false, &out);
+    hybrid_rate_f64_integral(&pid, after);
+    CHECK(fabs(after[0] - 0.2 * 0.004 * (1.0 - fade * fade)) < 1e-15);
+    CHECK(fabs(after[2] - 0.1 * 0.004 * (1.0 - fade * fade)) < 1e-15);
+    HybridConfigError error;
+    CHECK(hybrid_rate_f64_set_period(&pid, 0.0, &error) == HYBRID_STATUS_INVALID_CONFIG);
+    CHECK(strcmp(error.field, "sample_period") == 0);
+    /* One axis reset: roll zero, yaw kept. */
+    CHECK(hybrid_rate_f64_reset_axes(&pid, HYBRID_AXIS_ROLL) == HYBRID_STATUS_OK);
+    double kept[3];
+    hybrid_rate_f64_integral(&pid, kept);
+    CHECK(kept[0] == 0.0 && kept[2] == after[2]);
+    CHECK(hybrid_rate_f64_reset_axes(&pid, 8) == HYBRID_STATUS_INVALID_ARGUMENT);
 }
 
 static void plain_data(void) {
