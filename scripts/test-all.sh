@@ -3,8 +3,10 @@
 #   bash scripts/test-all.sh
 # Needs: Rust (rustup) with rustfmt, clippy and the thumbv7em-none-eabihf target, and
 # python3 with venv (the Python checks make their own environment in target/py-venv).
-# The firmware test also needs qemu-system-arm, binutils-arm-none-eabi and gcc; the fuzz
-# step the nightly toolchain and cargo-fuzz.
+# The firmware test also needs qemu-system-arm, binutils-arm-none-eabi and gcc; the C ABI's
+# tests gcc, g++, make, libgtest-dev, gcc-arm-none-eabi and libnewlib-arm-none-eabi (they skip
+# with a message where one is missing, unless HYBRID_REQUIRE_C_TOOLS=1, which .ci/run sets);
+# the fuzz step the nightly toolchain and cargo-fuzz.
 # .ci/run installs those on a fresh machine, then calls this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -85,6 +85,7 @@ int main(void) {
     HybridCascadeConfigF32 config;
     static HybridCascadeF32 ctrl; /* static storage, as firmware would have it */
     HybridConfigError error;
+    memset(&error, 0, sizeof error);
     if (hybrid_cascade_f32_config_thesis(&config) != HYBRID_STATUS_OK ||
         hybrid_cascade_f32_init(&ctrl, &config, (float)RATE_HZ, &error) != HYBRID_STATUS_OK) {
         char text[128];

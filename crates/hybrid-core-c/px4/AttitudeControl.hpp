@@ -45,6 +45,13 @@
  *   core refuses a negative or non-finite gain (or a NaN yaw weight, or a negative delta):
  *   then the last accepted configuration stays in force, and lastStatus() /
  *   lastError() say what was refused. No exceptions are thrown, nothing is allocated.
+ * - Setpoint sign. PX4 builds q_d from a wrapped yaw angle (stabilized modes) or from a
+ *   rotation matrix (position modes), so its sign can jump between two calls; PX4's law does
+ *   not care, the hybrid reads it (eta_e = q_d . q). update() therefore uses the
+ *   representative of q_d in the hemisphere of the one it used last (of the measured q on
+ *   the first update), and adaptAttitudeSetpoint() rotates that reference with the
+ *   estimator's reset. With delta = 0 this changes nothing (PX4's law is invariant under
+ *   q_d -> -q_d). The measured q must be sign-continuous itself (EKF2's is).
  * - Yaw-speed feed-forward. PX4 skips a non-finite yawspeed_setpoint; our core would treat
  *   it as a faulty setpoint, so the drop-in hands over 0 instead (the same rate setpoint).
  * - Faulty inputs. A NaN, infinite or zero measured quaternion (or setpoint) makes the core
@@ -149,6 +156,9 @@ public:
 	{
 		_attitude_setpoint_q = q_delta * _attitude_setpoint_q;
 		_attitude_setpoint_q.normalize();
+		// The estimator rotated q by the same q_delta: rotate the reference of the sign too,
+		// so eta_e = q_d . q is unchanged by the reset.
+		_last_setpoint_q = q_delta * _last_setpoint_q;
 	}
 
 	/**
@@ -158,6 +168,7 @@ public:
 	matrix::Vector3f update(const matrix::Quatf &q)
 	{
 		const float qv[4] = {q(0), q(1), q(2), q(3)};
+		alignSetpoint(q);
 		HybridAttitudeSetpointF32 sp;
 
 		for (size_t i = 0; i < 4; i++) {
@@ -252,7 +263,33 @@ private:
 	hybrid::AttitudeLaw<float> _law;
 	HybridAttitudeConfigF32 _config{};   ///< the config in force in the core
 	matrix::Vector3f _rate_limit;        ///< PX4's limits as given (zero by default)
+	/// The setpoint's representative in the hemisphere of the one used last (of the measured
+	/// attitude on the first update): PX4 builds setpoints from wrapped yaw angles and from
+	/// rotation matrices, whose quaternion sign jumps; the hybrid reads that sign.
+	void alignSetpoint(const matrix::Quatf &q)
+	{
+		const matrix::Quatf &reference = _have_last_setpoint ? _last_setpoint_q : q;
+		float dot = 0.f;
+
+		for (size_t i = 0; i < 4; i++) {
+			dot += _attitude_setpoint_q(i) * reference(i);
+		}
+
+		if (dot < 0.f) {
+			for (size_t i = 0; i < 4; i++) {
+				_attitude_setpoint_q(i) = -_attitude_setpoint_q(i);
+			}
+		}
+
+		if (std::isfinite(dot)) {
+			_last_setpoint_q = _attitude_setpoint_q;
+			_have_last_setpoint = true;
+		}
+	}
+
 	matrix::Quatf _attitude_setpoint_q;  ///< identity by default
+	matrix::Quatf _last_setpoint_q;      ///< the representative used by the last update
+	bool _have_last_setpoint{false};
 	float _yawspeed_setpoint{0.f};
 	hybrid::Status _status{hybrid::Status::NotInitialized};
 	hybrid::Status _update_status{hybrid::Status::Ok};

@@ -310,7 +310,9 @@ pub unsafe extern "C" fn hybrid_cascade_f64_config(
 
 /// One rate-loop tick. Returns `HYBRID_STATUS_OK`, or `HYBRID_STATUS_INPUT_FAULT` when an
 /// input was unusable (the output is written either way; its moments are then the held
-/// ones, never NaN).
+/// ones, never NaN). The attitude quaternions are read on attitude ticks only (every
+/// `attitude_divider`-th call), so a NaN `q` shows on the next attitude tick; the rates on
+/// every tick.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_cascade_f32_step(
     state: *mut HybridCascadeF32,
@@ -392,7 +394,8 @@ pub unsafe extern "C" fn hybrid_cascade_f64_logic(
 }
 
 /// Re-arm: integrator, held outputs and jumps zero, `h` as given (+1 or -1, else
-/// `HYBRID_STATUS_INVALID_ARGUMENT`), the attitude law due on the next call.
+/// `HYBRID_STATUS_INVALID_ARGUMENT`), the attitude law due on the next call. The landed flag
+/// and the config are kept.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_cascade_f32_reset(
     state: *mut HybridCascadeF32,

@@ -37,10 +37,26 @@
 //!
 //! ## Safety (every `unsafe extern "C"` function)
 //!
-//! Each pointer argument is null or points to a live, aligned object of its type (an array
-//! of the documented length for `const float *` arguments), writable where it is an output;
-//! a state is used by one call at a time. Null and misaligned pointers are detected and
-//! refused with a status; dangling ones cannot be.
+//! Each pointer argument is null or points to a live, aligned, initialized object of its
+//! type (an array of the documented length for `const float *` arguments), writable where it
+//! is an output; outputs overlap neither the state nor the inputs. A state is used by one
+//! call at a time (the read-only getters `*_config`, `*_logic`, `*_integral` may overlap each
+//! other, never a step or a setter). Null and misaligned pointers are detected and refused
+//! with a status; dangling ones cannot be.
+//!
+//! `HYBRID_STATUS_NOT_INITIALIZED` detects storage that is zeroed (a `static`, or after
+//! `memset`) and a state written by another build of the library (the tag mixes the version
+//! and the layout). It cannot detect a stack variable that was never initialized: its bytes
+//! may still hold an earlier state from the same address. Initialize every state with its
+//! `*_init` (or zero it) before the first call.
+//!
+//! ## Quaternion signs
+//!
+//! The hybrid laws read the sign of `eta_e = q_d . q`: `q` and `-q` are the same attitude but
+//! not the same input. Feed the measured `q` and the setpoint `q_d` sign-continuous over time
+//! (an estimator's output normally is; a setpoint built from a wrapped yaw angle or from a
+//! rotation matrix is not: flip it to the hemisphere of the previous one, as the PX4 drop-in
+//! and the Crazyflie example do). The baseline (`HYBRID_SIGN_PX4_CANONICAL`) does not care.
 //!
 //! ## Threads
 //!

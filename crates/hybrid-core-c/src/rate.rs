@@ -453,7 +453,8 @@ pub unsafe extern "C" fn hybrid_rate_f64_set_saturation(
     set_saturation(state, positive, negative)
 }
 
-/// Integrator, held torque and saturation flags zero (PX4 `resetIntegral`).
+/// Integrator, held torque and saturation flags zero (a re-arm; PX4's `resetIntegral`, which
+/// keeps the flags, is `hybrid_rate_f32_reset_axes` with all three axes).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_rate_f32_reset(state: *mut HybridRateF32) -> HybridStatus {
     reset(state)
@@ -465,7 +466,8 @@ pub unsafe extern "C" fn hybrid_rate_f64_reset(state: *mut HybridRateF64) -> Hyb
     reset(state)
 }
 
-/// The integrator (3 values written to `out`; PX4 `getIntegral`).
+/// The integrator (3 values written to `out`; PX4 v1.15 reads it through
+/// `getRateControlStatus`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hybrid_rate_f32_integral(
     state: *const HybridRateF32,

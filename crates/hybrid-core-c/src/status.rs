@@ -24,7 +24,7 @@ pub enum HybridStatus {
     /// which input.
     InputFault = 5,
     /// An argument that is not a configuration is out of range (a logic value other than
-    /// +1 or -1, an unknown enum value).
+    /// +1 or -1, axis bits other than `HYBRID_AXIS_*`). Nothing was changed.
     InvalidArgument = 6,
 }
 
@@ -113,7 +113,11 @@ impl HybridConfigError {
     }
 
     fn field_str(&self) -> &str {
-        let len = self.field.iter().position(|&c| c == 0).unwrap_or(0);
+        let len = self
+            .field
+            .iter()
+            .position(|&c| c == 0)
+            .unwrap_or(HYBRID_FIELD_LEN);
         // SAFETY: `c_char` and `u8` have the same size and alignment; the slice is in bounds.
         let bytes = unsafe { core::slice::from_raw_parts(self.field.as_ptr().cast::<u8>(), len) };
         core::str::from_utf8(bytes).unwrap_or("?")
@@ -210,7 +214,9 @@ impl core::fmt::Write for Buffer<'_> {
 /// Writes `error` in words into `buffer` (`capacity` bytes, NUL-terminated, truncated when
 /// too small), like `attitude.kp[2]: must be >= 0 (got -1)`; returns the length of the
 /// whole message without its NUL, as `snprintf` does. `buffer` may be null when `capacity`
-/// is 0 (to ask for the length); a null `error` gives 0.
+/// is 0 (to ask for the length); a null `error` gives 0 and an empty string. Firmware may
+/// prefer to print `error->field` alone: this function links core's float formatting
+/// (about 14 to 25 KiB of flash).
 ///
 /// # Safety
 ///
@@ -224,6 +230,10 @@ pub unsafe extern "C" fn hybrid_config_error_message(
 ) -> usize {
     use core::fmt::Write as _;
     if error.is_null() || !error.is_aligned() {
+        if !buffer.is_null() && capacity > 0 {
+            // SAFETY: `buffer` points to at least one writable byte per the contract.
+            unsafe { buffer.write(0) };
+        }
         return 0;
     }
     // SAFETY: non-null and aligned, a `HybridConfigError` per the contract (plain data).

@@ -15,6 +15,8 @@
 #[allow(dead_code)]
 mod scenario;
 
+mod common;
+
 use hybrid_core::Controller;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -41,7 +43,7 @@ fn out_dir() -> PathBuf {
 fn have_gcc() -> bool {
     let ok = Command::new("gcc").arg("--version").output().is_ok();
     if !ok {
-        eprintln!("skipped: gcc not found");
+        common::skip("gcc not found");
     }
     ok
 }

@@ -13,6 +13,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -42,7 +44,7 @@ fn out_dir() -> PathBuf {
 fn have_gcc() -> bool {
     let ok = Command::new("gcc").arg("--version").output().is_ok();
     if !ok {
-        eprintln!("skipped: gcc not found");
+        common::skip("gcc not found");
     }
     ok
 }

@@ -12,9 +12,10 @@
 //! 3. **Footprint**: the whole firmware (`arm-none-eabi-size`) and the controller's share
 //!    (the symbols of hybrid-core, hybrid-core-c, nalgebra, simba, num-traits and libm), the
 //!    state, the stack of one step (painted by the firmware).
-//! 4. **No panic path** in the controller: no function of hybrid-core or of the ABI calls a
-//!    panicking function; the only callers left are core's float formatting (the
-//!    `hybrid_config_error_message` path, taken only for a refused config).
+//! 4. **No panic path** from the ABI: in the call graph of the ELF (direct branches), no
+//!    panicking function is reachable from any exported `hybrid_*` function but
+//!    `hybrid_config_error_message`, whose float formatting (reached through `fmt`'s function
+//!    pointers) keeps core's internal asserts.
 //!
 //! Skipped, with a message, where `arm-none-eabi-gcc` or `qemu-system-arm` is missing
 //! (`.ci/run` installs them).
@@ -25,8 +26,10 @@
 #[allow(dead_code)]
 mod scenario;
 
+mod common;
+
 use hybrid_core::Controller;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -41,7 +44,7 @@ fn root() -> PathBuf {
 fn have(program: &str) -> bool {
     let ok = Command::new(program).arg("--version").output().is_ok();
     if !ok {
-        eprintln!("skipped: {program} not found (.ci/run installs it)");
+        common::skip(&format!("{program} not found (.ci/run installs it)"));
     }
     ok
 }
@@ -146,40 +149,83 @@ fn spread(mut xs: Vec<u64>) -> (u64, u64, u64) {
     (xs[0], xs[xs.len() / 2], xs[xs.len() - 1])
 }
 
-/// Functions (demangled) that branch to a panicking function.
-fn panic_callers(elf: &Path) -> BTreeSet<String> {
+/// The call graph of `elf` (demangled names): each function and the functions its direct
+/// branches (`bl`, `b`, `b.w`, conditional `b<cc>.w`, `blx` to a symbol) reach. Indirect
+/// calls (`blx rN`) are not followed; the core and the ABI make none (no trait objects, no
+/// function pointers).
+fn call_graph(elf: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let dis = tool(
         "arm-none-eabi-objdump",
         &["-d", "-C", "--no-show-raw-insn"],
         elf,
     );
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     let mut current = String::new();
-    let mut callers = BTreeSet::new();
     for line in dis.lines() {
         if let Some(name) = line
             .split_once(" <")
-            .filter(|(addr, _)| addr.chars().all(|c| c.is_ascii_hexdigit()) && !addr.is_empty())
+            .filter(|(addr, _)| !addr.is_empty() && addr.chars().all(|c| c.is_ascii_hexdigit()))
             .and_then(|(_, rest)| rest.strip_suffix(">:"))
         {
             current = name.to_string();
+            graph.entry(current.clone()).or_default();
             continue;
         }
-        let target = line.rsplit_once('<').map(|(_, t)| t).unwrap_or("");
-        let is_branch =
-            line.contains("\tbl\t") || line.contains("\tb.w\t") || line.contains("\tb\t");
-        if is_branch
-            && (target.starts_with("core::panicking::")
-                || target.starts_with("core::slice::index::slice_index_fail"))
-        {
-            callers.insert(current.clone());
+        // An instruction line: "addr:\tmnemonic\toperands <target+0x..>".
+        let mut fields = line.split('\t');
+        let mnemonic = fields.nth(1).unwrap_or("").trim();
+        let is_branch = mnemonic.starts_with('b')
+            && !mnemonic.starts_with("bic")
+            && !mnemonic.starts_with("bfc")
+            && !mnemonic.starts_with("bfi")
+            && !mnemonic.starts_with("bkpt");
+        if !is_branch {
+            continue;
+        }
+        let Some((_, target)) = fields.next().and_then(|operands| operands.split_once(" <")) else {
+            continue;
+        };
+        let target = target.strip_suffix('>').unwrap_or(target);
+        let target = target.split_once("+0x").map_or(target, |(name, _)| name);
+        if target != current {
+            graph
+                .entry(current.clone())
+                .or_default()
+                .insert(target.to_string());
         }
     }
-    callers
+    graph
+}
+
+/// Functions that only exist to panic.
+fn is_panic(name: &str) -> bool {
+    let name = name.trim_start_matches('<');
+    name.starts_with("core::panicking::")
+        || name.contains("rust_begin_unwind")
+        || name.contains("unwrap_failed")
+        || name.contains("expect_failed")
+        || name.starts_with("core::slice::index::")
+        || name.contains("slice_error_fail")
+        || name.contains("str_index_overflow_fail")
+}
+
+/// Everything reachable from `roots` in `graph`.
+fn reachable(graph: &BTreeMap<String, BTreeSet<String>>, roots: &[String]) -> BTreeSet<String> {
+    let mut seen: BTreeSet<String> = roots.iter().cloned().collect();
+    let mut todo: Vec<String> = roots.to_vec();
+    while let Some(f) = todo.pop() {
+        for callee in graph.get(&f).into_iter().flatten() {
+            if seen.insert(callee.clone()) {
+                todo.push(callee.clone());
+            }
+        }
+    }
+    seen
 }
 
 #[test]
 fn the_c_firmware_equals_rust_and_reports_its_cost() {
-    if !(have("arm-none-eabi-gcc") && have("qemu-system-arm") && have("gcc")) {
+    if !(have("arm-none-eabi-gcc") && have("qemu-system-arm") && have("gcc") && have("make")) {
         return;
     }
     let elf = build();
@@ -290,19 +336,34 @@ fn the_c_firmware_equals_rust_and_reports_its_cost() {
     let stack_step = field(&stdout, "memory", "stack_step");
     assert!(stack_step > 0 && stack_step < 4096);
 
-    // 4. No panic path in the controller's code.
-    let callers = panic_callers(&elf);
-    let ours: Vec<&String> = callers
-        .iter()
-        .filter(|f| f.contains("hybrid") || f.starts_with("nalgebra") || f.starts_with("libm"))
+    // 4. No panic path from the ABI: nothing reachable from an exported `hybrid_*` function
+    // (the error message aside: core's float formatting keeps internal asserts) panics.
+    let graph = call_graph(&elf);
+    let roots: Vec<String> = graph
+        .keys()
+        .filter(|f| f.starts_with("hybrid_") && *f != "hybrid_config_error_message")
+        .cloned()
         .collect();
-    assert!(ours.is_empty(), "panic paths in the controller: {ours:?}");
-    for f in &callers {
-        assert!(
-            f.trim_start_matches('<').starts_with("core::"),
-            "an unexpected function calls a panic: {f}"
-        );
-    }
+    assert!(
+        roots.iter().any(|f| f == "hybrid_cascade_f32_step"),
+        "the call graph lacks the ABI: {roots:?}"
+    );
+    let reached = reachable(&graph, &roots);
+    let panics: Vec<&String> = reached.iter().filter(|f| is_panic(f)).collect();
+    assert!(
+        panics.is_empty(),
+        "panic paths reachable from the ABI: {panics:?}"
+    );
+    // The parser does see branches to panics: core's float formatting (linked for the error
+    // message, which reaches it through `fmt::Arguments`' function pointers) calls them.
+    let panic_callers = graph
+        .values()
+        .filter(|callees| callees.iter().any(|c| is_panic(c)))
+        .count();
+    assert!(
+        panic_callers > 0,
+        "the call graph follows no branch (objdump format?)"
+    );
 
     eprintln!(
         "firmware_c: instructions per step through the C ABI (QEMU counts instructions), \
@@ -310,7 +371,8 @@ fn the_c_firmware_equals_rust_and_reports_its_cost() {
          firmware: flash {} B (text {text} + data {data}), static RAM {} B\n\
          controller's share: flash {ctrl_flash} B (of which the ABI {abi_flash} B), RAM \
          {} B (state storage {state} + stack of one step {stack_step})\n\
-         functions with a panic path (all in core's float formatting): {}",
+         no panic reachable from the {} ABI functions linked ({} functions reached); \
+         {panic_callers} functions of core's float formatting call panics",
         a.0,
         a.1,
         a.2,
@@ -320,6 +382,7 @@ fn the_c_firmware_equals_rust_and_reports_its_cost() {
         text + data,
         data + bss,
         state + stack_step,
-        callers.len(),
+        roots.len(),
+        reached.len(),
     );
 }

@@ -12,6 +12,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -36,12 +38,12 @@ fn out_dir() -> PathBuf {
 
 fn have_gxx_and_gtest() -> bool {
     if Command::new("g++").arg("--version").output().is_err() {
-        eprintln!("skipped: g++ not found");
+        common::skip("g++ not found");
         return false;
     }
     if !Path::new("/usr/include/gtest/gtest.h").exists() {
-        eprintln!(
-            "skipped: gtest headers not found (/usr/include/gtest/gtest.h; apt install libgtest-dev)"
+        common::skip(
+            "gtest headers not found (/usr/include/gtest/gtest.h; apt install libgtest-dev)",
         );
         return false;
     }
@@ -195,7 +197,8 @@ fn attitude_control_dropin_passes_px4s_cases_and_ours() {
             "BaselineAndHybrid/Px4CaseAtDelta.YawWeightScaling/0",
             "BaselineAndHybrid/Px4CaseAtDelta.YawWeightScaling/1",
             "Px4Convergence.AllPairsConvergeWithPx4Sign",
-            "Px4Convergence.HybridFailsExactlyPairFourSix",
+            "Px4Convergence.HybridConvergesOnEveryPair",
+            "Px4Convergence.SetpointSignFlipChangesNothing",
             // What the hybrid promises instead.
             "HybridPromise.NoiseAcrossZeroInsideTheBandKeepsH",
             "HybridPromise.PastMinusDeltaHJumpsOnce",

@@ -6,8 +6,9 @@
  *    measured quaternion's sign flipped every step, stop when the rate norm stops shrinking,
  *    then state == goal within 1e-4 and i > 0) and the yaw-weight scaling case.
  *    (a) delta = 0 (PX4's sign): every case passes.
- *    (b) delta = 0.11 (the hybrid): the same cases; exactly one convergence pair fails, (4, 6),
- *        asserted below with the reason.
+ *    (b) delta = 0.11 (the hybrid): the same cases; every pair converges (three take a few
+ *        more updates: asserted below with the reason), and a setpoint handed over as -q_d
+ *        changes nothing.
  * 2. What the hybrid promises instead: noise across eta_e = 0 near a 180 deg error does not
  *    switch h (the baseline's command flips); past -delta h jumps once; delta = 0 gives
  *    hand-computed values; NaN inputs are held.
@@ -174,33 +175,23 @@ TEST(Px4Convergence, AllPairsConvergeWithPx4Sign)
 	}
 }
 
-// (b) The same 64 pairs at the thesis' delta = 0.11: exactly one pair fails, (4, 6).
+// (b) The same 64 pairs at the thesis' delta = 0.11: all converge.
 //
-// Why. PX4's test negates the measured quaternion after every step and so assumes a law
-// that is invariant under q -> -q. The hybrid law is not, by design: u(-q, h) = -u(q, h).
-// Outside its band (|eta_e| > delta) the flip puts (eta_e, h) in the jump set, h jumps, and
-// u(-q, -h) = u(q, h): the run is the baseline's (or its mirror image), with a jump on every
-// step after the first; we check both. Inside the band h keeps its value: that memory is
-// what stops chattering near 180 deg, and it is what the test cannot see.
+// PX4's test negates the measured quaternion after every step and so assumes a law that is
+// invariant under q -> -q. The hybrid law is not, by design: u(-q, h) = -u(q, h). Outside its
+// band (|eta_e| > delta) the flip puts (eta_e, h) in the jump set, h jumps, and
+// u(-q, -h) = u(q, h): the run is the baseline's (or its mirror image). Inside the band h
+// keeps its value (the memory that stops chattering near 180 deg) and the flipped
+// measurement reverses the command for one step.
 //
-// - (4, 6) fails. eta_e starts at -0.055 (a 186.3 deg error), inside the band, and h = +1 is
-//   carried over from pair (4, 5), so h eta_e < 0: the hybrid keeps h and turns the long
-//   way, back through 180 deg. One step moves eta_e to +0.079 (171 deg); the test's sign flip
-//   makes the measured eta_e -0.079, still inside the band, so h stays and the command
-//   reverses; its norm grows (1.007 -> 1.088), so the loop stops at its second update with
-//   the state far from the goal (i > 0 still holds; the position check fails). Primed with
-//   h = -1 the same pair converges (next test).
-// - The other pairs that start inside the band pass. (6, 4) has the same eta_e = -0.055 but
-//   enters with h = -1 (the short way); (4, 7) and (7, 4) start at eta_e = +0.082 with
-//   h = +1 (the short way); (1, 4) and (4, 1) start at +0.024 with h = -1 (the long way by
-//   3 deg), and the 180 deg pairs (0, 1), (0, 2), (0, 3), ... start at eta_e = 0 exactly
-//   (first outputs (1, 0, 0), (0, 1.2, 0), (0, 0, 0.88), negated when h enters as -1): in
-//   all of these the first command
-//   (0.88 to 1.06 rad) carries eta_e out of the band (|eta_e| = 0.32 to 0.54 at the next
-//   update), so the next flip lands in the jump set and the run is the baseline's or its
-//   mirror image. Only (1, 4) needs one update more than the baseline (52, not 51): its first
-//   step goes the long way.
-TEST(Px4Convergence, HybridFailsExactlyPairFourSix)
+// Every pair still converges because every run leaves the band in its first step (the first
+// command is 0.88 to 1.06 rad) and because the drop-in takes each new setpoint in the
+// hemisphere of the one it used last (PX4 hands over q_d with an arbitrary sign). Without
+// that alignment pair (4, 6) failed: it started at eta_e = -0.055 with h = +1, turned the
+// long way, and the flip reversed the command before it left the band. Three pairs that
+// start inside the band turn the long way first and take a few more updates than the
+// baseline: (6, 4), (7, 4) and, with PX4's matrix library, (4, 7).
+TEST(Px4Convergence, HybridConvergesOnEveryPair)
 {
 	AttitudeControl baseline;
 	AttitudeControl hybrid;
@@ -222,45 +213,50 @@ TEST(Px4Convergence, HybridFailsExactlyPairFourSix)
 				std::printf("delta 0.11 fails %s: h_in %+d, eta_e %.4f, %d update(s)\n", pairName(a, b).c_str(),
 					    run.h_in, run.eta_start, run.updates);
 
-			} else {
-				EXPECT_GE(run.jumps + 1, static_cast<uint32_t>(run.updates));
+			} else if (run.updates != base.updates) {
+				longer.insert(std::make_pair(a, b));
+				EXPECT_LT(std::fabs(run.eta_start), kThesisDelta); // started inside the band
+				EXPECT_LE(run.updates, base.updates + 8);
 
-				if (run.updates != base.updates) {
-					longer.insert(std::make_pair(a, b));
-					EXPECT_EQ(run.updates, base.updates + 1);
-				}
+			} else {
+				EXPECT_GE(run.jumps + 1, static_cast<uint32_t>(run.updates)); // the baseline's run
 			}
 
 			most_updates = std::max(most_updates, base.updates);
 		}
 	}
 
-	const std::set<std::pair<int, int>> expected_failing{std::make_pair(4, 6)};
-	EXPECT_EQ(failing, expected_failing);
-	const std::set<std::pair<int, int>> expected_longer{std::make_pair(1, 4)};
-	EXPECT_EQ(longer, expected_longer);
+	EXPECT_TRUE(failing.empty());
+	// (6, 4) and (7, 4) always; (4, 7) too with PX4's matrix library, whose rounding of the
+	// test's own state update differs from our small one's (its start is near the band).
+	EXPECT_EQ(longer.count(std::make_pair(6, 4)), 1u);
+	EXPECT_EQ(longer.count(std::make_pair(7, 4)), 1u);
+	EXPECT_LE(longer.size(), 3u);
 	EXPECT_EQ(most_updates, 67); // the baseline's longest run, as PX4's class
 }
 
-// The failing pair converges when h points the short way: prime h = -1 by one update at
-// eta_e = -1 (the measured attitude is minus the goal), then run PX4's loop.
-TEST(Px4Convergence, PairFourSixConvergesWhenHPointsTheShortWay)
+// The setpoint's sign: the same attitude handed over as -q_d (as PX4's Euler and matrix
+// conversions may) gives the same command and no jump, inside the band too.
+TEST(Px4Convergence, SetpointSignFlipChangesNothing)
 {
 	AttitudeControl hybrid;
 	configureLikePx4Fixture(hybrid, kThesisDelta);
 	Quatf goal = px4Quaternion(6);
 	goal.normalize();
 	hybrid.setAttitudeSetpoint(goal, 0.f);
+	Quatf start = px4Quaternion(4);
+	start.normalize();
+	const Vector3f first = hybrid.update(start);
+	const float eta = hybrid.lastOutput().q_e[0];
+	EXPECT_LT(std::fabs(eta), kThesisDelta); // inside the band
+
 	Quatf minus_goal = goal;
 	minus_goal = -minus_goal;
-	hybrid.update(minus_goal);
-	ASSERT_EQ(hybrid.getLogicVariable(), -1);
-
-	const ConvergenceRun run = runConvergence(hybrid, px4Quaternion(4), px4Quaternion(6));
-	EXPECT_LT(run.eta_start, 0.f);
-	EXPECT_GT(run.eta_start, -kThesisDelta);
-	EXPECT_TRUE(run.at_goal);
-	EXPECT_GT(run.i, 0);
+	hybrid.setAttitudeSetpoint(minus_goal, 0.f);
+	const Vector3f again = hybrid.update(start);
+	EXPECT_EQ(again, first);
+	EXPECT_EQ(hybrid.lastOutput().q_e[0], eta);
+	EXPECT_EQ(hybrid.getJumpCount(), 0u);
 }
 
 // ---- 2. What the hybrid promises instead --------------------------------------------------
@@ -318,9 +314,9 @@ TEST(HybridPromise, NoiseAcrossZeroInsideTheBandKeepsH)
 
 	const NearFlipRun baseline = ditherAround180(0.f);
 	EXPECT_EQ(baseline.command_sign_changes, 9); // every one of the 9 crossings
-	// The sign canonical() picks switches at each crossing, and once on the first sample
-	// (from the initial +1 to -1: eta_e = -0.025 there).
-	EXPECT_EQ(baseline.jumps, 10u);
+	// The sign canonical() picks switches at each crossing (the first sample starts at
+	// eta_e = +0.025: the setpoint is taken in the measured attitude's hemisphere).
+	EXPECT_EQ(baseline.jumps, 9u);
 	EXPECT_GT(baseline.min_abs_yaw_rate, 0.8f);
 }
 
@@ -555,6 +551,7 @@ TEST(DropIn, SetHysteresis)
 	configureLikePx4Fixture(control, kThesisDelta);
 	EXPECT_EQ(control.getHysteresis(), kThesisDelta);
 	control.setAttitudeSetpoint(Quatf(), 0.f);
+	control.update(Quatf());         // level: the setpoint's hemisphere is set, eta_e = 1
 	control.update(yaw(kPi + 0.5f)); // eta_e = -0.247 < -delta: one jump
 	EXPECT_EQ(control.getLogicVariable(), -1);
 	EXPECT_EQ(control.getJumpCount(), 1u);

@@ -81,6 +81,15 @@ static void null_and_uninitialized(void) {
     CHECK(hybrid_cascade_f32_reset(&ctrl, -1) == HYBRID_STATUS_OK);
     CHECK(hybrid_cascade_f32_logic(&ctrl, &h, &jumps) == HYBRID_STATUS_OK && h == -1);
 
+    /* The tag is per type (and per build): an attitude law's storage is no Mayhew law. */
+    HybridAttitudeConfigF32 ac;
+    HybridAttitudeF32 law;
+    hybrid_attitude_f32_config_thesis(&ac);
+    CHECK(hybrid_attitude_f32_init(&law, &ac, 250.0f, NULL) == HYBRID_STATUS_OK);
+    HybridMayhewF32 *not_mayhew = (HybridMayhewF32 *)(void *)&law;
+    CHECK(hybrid_mayhew_f32_logic(not_mayhew, &h, &jumps) == HYBRID_STATUS_NOT_INITIALIZED);
+    CHECK(hybrid_attitude_f32_logic(&law, &h, &jumps) == HYBRID_STATUS_OK);
+
     /* Every other law refuses a null state too. */
     CHECK(hybrid_attitude_f32_step(NULL, LEVEL, NULL, NULL) == HYBRID_STATUS_NULL_POINTER);
     CHECK(hybrid_rate_f32_update(NULL, NULL, NULL, NULL, false, NULL) ==

@@ -13,7 +13,9 @@
  * - gains: the firmware's own PID_* parameters of the platform, converted to the core's
  *   units (hybrid_cf_cascade_config);
  * - output: controlModeLegacy, int16 roll/pitch/yaw = 32767 x the normalized FRD moments,
- *   the mixer and the thrust scale the stock PID uses, so its gains carry over exactly;
+ *   the mixer and the thrust scale the stock PID uses, so its gains carry over through one
+ *   scale (the D term differences the gyro at 1 kHz where the stock PID does at 500 Hz, so
+ *   gyro noise meets about twice the D gain);
  * - thrust: the setpoint's (manual), or the firmware's PID position controller's when
  *   mode.x/y/z ask for it (at POSITION_RATE, as controllerPid does); thrust 0 outputs zero
  *   and re-arms the cascade (h = +1), as controllerPid resets its PIDs;
@@ -77,6 +79,11 @@ static uint8_t appliedBaseline = 0;
 
 /* The last output, and what the log group reads. */
 static HybridCascadeOutputF32 last;
+/* Consecutive ticks with an input fault (a NaN or zero attitude, non-finite gyro). */
+static uint32_t faultTicks;
+/* After this many (50 ms) the held moments are dropped: zero moments, thrust kept, until the
+ * inputs are good again (the supervisor decides what else to do). */
+#define HYBRID_CF_FAULT_HOLD_TICKS 50u
 static int8_t logH = 1;
 static uint32_t logJumps;
 static float logEtaE;
@@ -265,8 +272,10 @@ void controllerOutOfTree(control_t *control, const setpoint_t *setpoint, const s
 
     const int status = hybrid_cascade_f32_step(&cascade, &m, &sp, &last);
     control->controlMode = controlModeLegacy;
-    if (status == HYBRID_STATUS_OK || status == HYBRID_STATUS_INPUT_FAULT) {
-        /* On an input fault the output holds the previous moments (never NaN). */
+    faultTicks = status == HYBRID_STATUS_INPUT_FAULT ? faultTicks + 1 : 0;
+    if (status == HYBRID_STATUS_OK ||
+        (status == HYBRID_STATUS_INPUT_FAULT && faultTicks <= HYBRID_CF_FAULT_HOLD_TICKS)) {
+        /* On a short input fault the output holds the previous moments (never NaN). */
         hybrid_cf_moments_to_legacy(last.moments, &control->roll, &control->pitch, &control->yaw);
     } else {
         control->roll = 0;

@@ -27,7 +27,10 @@ bool controllerOutOfTreeTest(void);
 void controllerOutOfTree(control_t *control, const setpoint_t *setpoint, const sensorData_t *sensors,
                          const state_t *state, const stabilizerStep_t stabilizerStep);
 
-/* The hysteresis sign rule with half-width `delta` (parameter hybrid.delta; 0.11 by default,
+/* For tests and the host bindings only: these apply at once from the caller's task, so on the
+ * firmware set the parameters instead (the stabilizer task applies them itself).
+ *
+ * The hysteresis sign rule with half-width `delta` (parameter hybrid.delta; 0.11 by default,
  * 0 is the discontinuous sign, >= 1 never jumps). Applied at once, keeping h and the jumps;
  * returns false and changes nothing when the core refuses the value (NaN, negative). */
 bool controllerOutOfTreeHybridSetDelta(float delta);
