@@ -189,13 +189,22 @@ for suite in attitude_control_test rate_control_test; do
   record "suite-$suite" "our suite with PX4's matrix" "$suite.cpp" "$rc" gate
 done
 
+echo "==> (4) PX4's class and ours side by side at delta 0, on random inputs" >&2
+"$cxx" "${flags[@]}" -I"$att_dir" "${ours_inc[@]}" "$dropins/tests/compare_with_px4.cpp" "$lib" \
+  -o compare_with_px4 -pthread -ldl -lm
+rc=0
+compare=$(./compare_with_px4) || rc=$?
+echo "$compare"
+results+=("$(printf '%-34s %-28s %s' "PX4's class vs ours, delta 0" compare_with_px4.cpp "${compare#compare_with_px4: }")")
+[ "$rc" -ne 0 ] && all_ok=0
+
 echo
 echo "PX4 tree:    $px4"
 echo "PX4 version: $px4_version"
 echo "Compiler:    $("$cxx" --version | head -1)"
 printf '%s\n' "${results[@]}"
 if [ "$all_ok" = 1 ]; then
-  echo "OK: PX4's classes pass PX4's tests, our drop-ins pass them at delta 0, our suites pass."
+  echo "OK: PX4's classes pass PX4's tests, our drop-ins pass them at delta 0, our suites pass, ours matches PX4's class on random inputs."
   exit 0
 fi
 echo "FAILED: see the lines above and the logs in $build." >&2
