@@ -25,15 +25,6 @@ fn crate_dir() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The staticlib cargo built with this test (`target/<profile>/libhybrid_core_c.a`).
-fn staticlib() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let lib = profile_dir.join("libhybrid_core_c.a");
-    assert!(lib.exists(), "{} not built", lib.display());
-    lib
-}
-
 fn out_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c-programs");
     std::fs::create_dir_all(&dir).unwrap();
@@ -63,7 +54,7 @@ fn build(source: &Path, name: &str, sanitize: bool) -> PathBuf {
     .arg("-I")
     .arg(crate_dir().join("include"))
     .arg(source)
-    .arg(staticlib())
+    .arg(common::staticlib())
     .args(["-lm", "-lpthread", "-ldl"])
     .arg("-o")
     .arg(&exe);

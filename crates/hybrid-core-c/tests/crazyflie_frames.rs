@@ -26,15 +26,6 @@ fn crazyflie_src() -> PathBuf {
     crate_dir().join("../../examples/c/crazyflie/src")
 }
 
-/// The staticlib cargo built with this test (`target/<profile>/libhybrid_core_c.a`).
-fn staticlib() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let lib = profile_dir.join("libhybrid_core_c.a");
-    assert!(lib.exists(), "{} not built", lib.display());
-    lib
-}
-
 fn out_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("crazyflie-frames");
     std::fs::create_dir_all(&dir).unwrap();
@@ -66,7 +57,7 @@ fn build(name: &str, sanitize: bool) -> PathBuf {
     .arg(crazyflie_src())
     .arg(crate_dir().join("tests/c/crazyflie_frames.c"))
     .arg(crazyflie_src().join("hybrid_cf_frames.c"))
-    .arg(staticlib())
+    .arg(common::staticlib())
     .args(["-lm", "-lpthread", "-ldl"])
     .arg("-o")
     .arg(&exe);

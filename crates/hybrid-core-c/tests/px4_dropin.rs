@@ -21,15 +21,6 @@ fn crate_dir() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The staticlib cargo built with this test (`target/<profile>/libhybrid_core_c.a`).
-fn staticlib() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let lib = profile_dir.join("libhybrid_core_c.a");
-    assert!(lib.exists(), "{} not built", lib.display());
-    lib
-}
-
 fn out_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("px4-dropin");
     std::fs::create_dir_all(&dir).unwrap();
@@ -90,7 +81,7 @@ fn build(suite: &str, variant: &Variant) -> PathBuf {
         ]);
     }
     cmd.arg(&source)
-        .arg(staticlib())
+        .arg(common::staticlib())
         .args(["-lgtest", "-lgtest_main", "-pthread", "-ldl", "-lm"])
         .arg("-o")
         .arg(&exe);

@@ -189,8 +189,9 @@ TEST(Px4Convergence, AllPairsConvergeWithPx4Sign)
 // hemisphere of the one it used last (PX4 hands over q_d with an arbitrary sign). Without
 // that alignment pair (4, 6) failed: it started at eta_e = -0.055 with h = +1, turned the
 // long way, and the flip reversed the command before it left the band. Three pairs that
-// start inside the band turn the long way first and take a few more updates than the
-// baseline: (6, 4), (7, 4) and, with PX4's matrix library, (4, 7).
+// start inside the band may turn the long way first and take a few more updates than the
+// baseline: (6, 4) always; (7, 4) and (4, 7), which start near the band's edge, depending on
+// float rounding (the matrix library, the math library behind the core).
 TEST(Px4Convergence, HybridConvergesOnEveryPair)
 {
 	AttitudeControl baseline;
@@ -213,13 +214,20 @@ TEST(Px4Convergence, HybridConvergesOnEveryPair)
 				std::printf("delta 0.11 fails %s: h_in %+d, eta_e %.4f, %d update(s)\n", pairName(a, b).c_str(),
 					    run.h_in, run.eta_start, run.updates);
 
-			} else if (run.updates != base.updates) {
-				longer.insert(std::make_pair(a, b));
-				EXPECT_LT(std::fabs(run.eta_start), kThesisDelta); // started inside the band
+			} else if (std::fabs(run.eta_start) < kThesisDelta) {
+				// Started inside the band: may go the long way first. Which of these do is
+				// decided near the band's edge by float rounding (PX4's matrix library or
+				// ours, libm or the platform's sinf behind the core).
 				EXPECT_LE(run.updates, base.updates + 8);
 
+				if (run.updates != base.updates) {
+					longer.insert(std::make_pair(a, b));
+				}
+
 			} else {
-				EXPECT_GE(run.jumps + 1, static_cast<uint32_t>(run.updates)); // the baseline's run
+				// Outside the band: the baseline's run, a jump on every step after the first.
+				EXPECT_EQ(run.updates, base.updates);
+				EXPECT_GE(run.jumps + 1, static_cast<uint32_t>(run.updates));
 			}
 
 			most_updates = std::max(most_updates, base.updates);
@@ -227,10 +235,8 @@ TEST(Px4Convergence, HybridConvergesOnEveryPair)
 	}
 
 	EXPECT_TRUE(failing.empty());
-	// (6, 4) and (7, 4) always; (4, 7) too with PX4's matrix library, whose rounding of the
-	// test's own state update differs from our small one's (its start is near the band).
+	// (6, 4) starts mid-band (eta_e = -0.055) and always goes the long way first.
 	EXPECT_EQ(longer.count(std::make_pair(6, 4)), 1u);
-	EXPECT_EQ(longer.count(std::make_pair(7, 4)), 1u);
 	EXPECT_LE(longer.size(), 3u);
 	EXPECT_EQ(most_updates, 67); // the baseline's longest run, as PX4's class
 }

@@ -9,3 +9,15 @@ pub fn skip(why: &str) {
     );
     eprintln!("skipped: {why}");
 }
+
+/// The staticlib cargo built with this test: `target/<profile>/deps/libhybrid_core_c.a`,
+/// beside the test program (`cargo test` leaves it there; only `cargo build` copies it up to
+/// `target/<profile>/`, where an older one may lie).
+#[allow(dead_code)] // firmware_c builds its own, for the M4F
+pub fn staticlib() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("the test program's path");
+    let deps = exe.parent().expect("the test program's folder");
+    let lib = deps.join("libhybrid_core_c.a");
+    assert!(lib.exists(), "{} not built", lib.display());
+    lib
+}
