@@ -11,6 +11,7 @@ import multiprocessing
 import os
 import pickle
 import random
+import signal
 import subprocess
 import sys
 import threading
@@ -350,7 +351,10 @@ def test_progress_line_and_ctrl_c(monkeypatch, capsys):
     ha.Campaign("yaw180_seeds", seeds=10).run(progress=True)
     err = capsys.readouterr().err
     assert "yaw180_seeds: 20/20 runs (100 %)" in err and err.endswith("\n")
-    # Ctrl-C stops a long campaign within a run or so
+    # Ctrl-C stops a long campaign within a run or so. Python's own SIGINT handler first: a
+    # process started in the background by a non-interactive shell inherits SIGINT ignored,
+    # and then interrupt_main() does nothing.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     c = ha.Campaign("uniform_so3", seeds=20000)  # 60000 runs of 5 s: a minute on 2 cores
     timer = threading.Timer(0.3, _thread.interrupt_main)
     started = time.perf_counter()
@@ -360,6 +364,7 @@ def test_progress_line_and_ctrl_c(monkeypatch, capsys):
             c.run(threads=2)
     finally:
         timer.cancel()  # never interrupt pytest itself
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - started < 2.0
 
 
