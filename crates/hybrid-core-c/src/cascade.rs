@@ -159,11 +159,7 @@ fn step<S: Opaque<Value = Cascade<T>>, T: Real>(
                 saturated_negative: axis_bits(&o.saturation.negative),
             },
         );
-        Ok(if fault == 0 {
-            HybridStatus::Ok
-        } else {
-            HybridStatus::InputFault
-        })
+        Ok(step_status(fault))
     })())
 }
 
@@ -190,14 +186,7 @@ fn logic<S: Opaque<Value = Cascade<T>>, T: Real>(
     h: *mut i8,
     jumps: *mut u32,
 ) -> HybridStatus {
-    storage::status((|| {
-        storage::check_out(h)?;
-        storage::check_out(jumps)?;
-        let l = storage::get(state)?.state().attitude.logic;
-        storage::write(h, l.h.as_i8());
-        storage::write(jumps, l.jumps);
-        Ok(HybridStatus::Ok)
-    })())
+    storage::write_logic(state, h, jumps, |law| law.state().attitude.logic)
 }
 
 fn reset<S: Opaque<Value = Cascade<T>>, T: Real>(state: *mut S, h: i8) -> HybridStatus {

@@ -193,11 +193,7 @@ fn update<S: Opaque<Value = RatePid<T>>, T: Real>(
                 fault,
             },
         );
-        Ok(if fault == 0 {
-            HybridStatus::Ok
-        } else {
-            HybridStatus::InputFault
-        })
+        Ok(step_status(fault))
     })())
 }
 

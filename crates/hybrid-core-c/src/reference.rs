@@ -144,11 +144,7 @@ fn step<S: Opaque<Value = ReferenceFilter<T>>, T: Real>(
                 fault,
             },
         );
-        Ok(if fault == 0 {
-            HybridStatus::Ok
-        } else {
-            HybridStatus::InputFault
-        })
+        Ok(step_status(fault))
     })())
 }
 

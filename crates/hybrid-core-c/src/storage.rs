@@ -156,3 +156,20 @@ pub(crate) fn write<T>(ptr: *mut T, value: T) {
 pub(crate) fn status(result: Result<HybridStatus, HybridStatus>) -> HybridStatus {
     result.unwrap_or_else(|e| e)
 }
+
+/// The `*_logic` getters: `h` and the jump counter of the law in `state`, read by `of`.
+pub(crate) fn write_logic<S: Opaque>(
+    state: *const S,
+    h: *mut i8,
+    jumps: *mut u32,
+    of: impl FnOnce(&S::Value) -> hybrid_core::LogicState,
+) -> HybridStatus {
+    status((|| {
+        check_out(h)?;
+        check_out(jumps)?;
+        let logic = of(get(state)?);
+        write(h, logic.h.as_i8());
+        write(jumps, logic.jumps);
+        Ok(HybridStatus::Ok)
+    })())
+}

@@ -317,6 +317,15 @@ pub(crate) fn fault_bits(f: &InputFault) -> u8 {
         | bit(f.held, HYBRID_FAULT_HELD)
 }
 
+/// What a step returns for its `fault` bits: `Ok`, or `InputFault` (the output held).
+pub(crate) fn step_status(fault: u8) -> crate::status::HybridStatus {
+    if fault == 0 {
+        crate::status::HybridStatus::Ok
+    } else {
+        crate::status::HybridStatus::InputFault
+    }
+}
+
 pub(crate) fn axis_bits(flags: &[bool; 3]) -> u8 {
     let bit = |set: bool, bit: u8| if set { bit } else { 0 };
     bit(flags[0], HYBRID_AXIS_ROLL)
