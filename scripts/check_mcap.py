@@ -7,14 +7,19 @@ CRCs validated) and check them against what the log says about itself.
 For each log: every chunk and attachment CRC validates; the `metrics.json` and
 `scenario.toml` attachments and the `run` metadata are present and agree; every controller
 has its topics with the expected schema names (`foxglove.FrameTransform`,
-`foxglove.PoseInFrame`, `hybrid_attitude.*`) and message counts (rows at the logged rate,
-scene topics at the scene rate, one jump message per jump); every message decodes (protobuf
-channels with `mcap-protobuf-support` from the descriptor set in their schema record, JSON
-channels with `json`) with exactly its schema's fields, finite numbers and log time equal to
-its simulated time;
-jump messages carry the hybrid time (t, j) of the metrics' jump times with h flipping.
+`foxglove.PoseInFrame`, `hybrid_attitude.*`) and message counts, each at its own rate (the
+control topic at every rate-loop tick, the attitude sample at every attitude tick, the truth
+and the scene at the log's rates, as the `run` metadata gives them and the scenario's rates
+agree; one jump message per jump); every message decodes (protobuf channels with
+`mcap-protobuf-support` from the descriptor set in their schema record, JSON channels with
+`json`) with exactly its schema's fields (the quadrotor's only on quadrotor runs), finite
+numbers and log time equal to its simulated time; jump messages carry the hybrid time (t, j)
+of the metrics' jump times with h flipping, and the logic topic is the hybrid arc of h: from
+(0, 0), flowing with h and j held, jumping at the same t with h flipped and j + 1 at exactly
+the metrics' jump times, to the end of a completed run.
 With `--layout`, every message path of a Foxglove layout's Plot and RawMessages panels must
-name a topic present in at least one of the logs and resolve in its messages there.
+name a topic present in at least one of the logs and resolve in its first message in at
+least one of them (the quadrotor's fields are in the quadrotor runs' logs only).
 With `--hybrid`, the stored scenario is run again (`hybrid run stored.toml --json`) and must
 give the stored metrics exactly: the log alone reproduces its run.
 
@@ -35,18 +40,20 @@ from google.protobuf.descriptor_pb2 import FileDescriptorSet
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-SIGNAL_TOPICS = {
-    "attitude": "hybrid_attitude.Attitude",
-    "rates": "hybrid_attitude.Rates",
-    "command": "hybrid_attitude.Command",
-    "logic": "hybrid_attitude.Logic",
+# topic leaf -> (schema, the `run` metadata key of its period in plant steps)
+TIMED_TOPICS = {
+    "control": ("hybrid_attitude.Control", "rate_every_steps"),
+    "attitude_sample": ("hybrid_attitude.AttitudeSample", "attitude_every_steps"),
+    "truth": ("hybrid_attitude.Truth", "truth_every_steps"),
+    "tf": ("foxglove.FrameTransform", "scene_every_steps"),
+    "setpoint": ("foxglove.PoseInFrame", "scene_every_steps"),
 }
-SCENE_TOPICS = {
-    "tf": "foxglove.FrameTransform",
-    "pose": "foxglove.PoseInFrame",
-    "setpoint": "foxglove.PoseInFrame",
+# fields a schema has only on quadrotor runs
+QUAD_FIELDS = {
+    "hybrid_attitude.Control": {"thrust_sp", "motor_thrust_n"},
+    "hybrid_attitude.Truth": {"position", "velocity", "position_sp", "pos_err_m"},
 }
-OPTIONAL_FIELDS = {"hybrid_attitude.Command": {"thrust_sp", "motor_thrust_n"}}
+U_KINDS = {"moments", "torque", "rate"}
 
 
 def numbers(value, path=""):
@@ -142,9 +149,17 @@ def check_log(path, hybrid=None):
     if run.get("controllers", "").split(",") != labels:
         fail(f"run metadata controllers {run.get('controllers')} != {labels}")
     plant_hz = report["plant_hz"]
-    state_every = int(run["state_every_steps"])
-    scene_every = int(run["scene_every_steps"])
+    every = {key: int(run.get(key, 0)) for _, key in TIMED_TOPICS.values()}
+    rates = scenario.get("rates", {})
+    for key, loop, default in (("rate_every_steps", "rate_loop_hz", 1000),
+                               ("attitude_every_steps", "attitude_loop_hz", 250)):
+        if every[key] * rates.get(loop, default) != plant_hz:
+            fail(f"run metadata {key} = {every[key]} is not the scenario's {loop}")
+    if min(every.values()) < 1:
+        fail(f"run metadata periods {every}: each must be >= 1 plant step")
+        return problems
     quad = "trajectory" in scenario
+    channel_of = {c.topic: c for c in summary.channels.values()}
 
     expected_topics = {"/world"}
     for r in report["runs"]:
@@ -152,25 +167,25 @@ def check_log(path, hybrid=None):
         if metadata.get(f"metrics/{label}", {}).get("jumps") != str(m["jumps"]):
             fail(f"metrics/{label} metadata disagrees with metrics.json")
         rows = round(r["end_s"] * plant_hz) + 1
-        topics = dict(SIGNAL_TOPICS)
-        if quad:
-            topics["vehicle"] = "hybrid_attitude.Vehicle"
-        want = {leaf: math.ceil(rows / state_every) for leaf in topics}
-        want.update({leaf: math.ceil(rows / scene_every) for leaf in SCENE_TOPICS})
-        topics.update(SCENE_TOPICS)
+        topics = {leaf: schema for leaf, (schema, _) in TIMED_TOPICS.items()}
+        want = {leaf: math.ceil(rows / every[key]) for leaf, (_, key) in TIMED_TOPICS.items()}
         want["jump"] = m["jumps"]
         topics["jump"] = "hybrid_attitude.Jump"
+        topics["logic"] = "hybrid_attitude.Logic"
         for leaf, schema_name in topics.items():
             topic = f"/{label}/{leaf}"
             expected_topics.add(topic)
             got = messages.get(topic, [])
-            if len(got) != want[leaf]:
+            if leaf in want and len(got) != want[leaf]:
                 fail(f"{topic}: {len(got)} messages, expected {want[leaf]}")
-            channel_schema = {c.topic: summary.schemas[c.schema_id].name
-                              for c in summary.channels.values()}.get(topic)
+            channel = channel_of.get(topic)
+            channel_schema = summary.schemas[channel.schema_id].name if channel else None
             if channel_schema != schema_name:
                 fail(f"{topic}: schema {channel_schema}, expected {schema_name}")
-            check_messages(topic, schema_name, got, summary, plant_hz, fail)
+            check_messages(topic, schema_name, got, summary, plant_hz, quad, fail)
+        control = channel_of.get(f"/{label}/control")
+        if control is not None and control.metadata.get("u_kind") not in U_KINDS:
+            fail(f"/{label}/control: channel metadata u_kind = {control.metadata.get('u_kind')}")
         jumps = [data for _, data in messages.get(f"/{label}/jump", [])]
         if [j["t"] for j in jumps] != m["jump_times_s"]:
             fail(f"/{label}/jump: times differ from the metrics' jump_times_s")
@@ -179,6 +194,9 @@ def check_log(path, hybrid=None):
                 fail(f"/{label}/jump #{n}: hybrid time j = {j['j']}")
             if j["before"]["h"] != -j["after"]["h"] or abs(j["after"]["h"]) != 1:
                 fail(f"/{label}/jump #{n}: h does not flip: {j['before']} -> {j['after']}")
+        arc = [data for _, data in messages.get(f"/{label}/logic", [])]
+        check_arc(f"/{label}/logic", arc, m["jump_times_s"],
+                  r["end_s"] if r["status"] == "completed" else None, fail)
     if set(messages) - expected_topics:
         fail(f"unexpected topics {sorted(set(messages) - expected_topics)}")
     channels = {c.topic for c in summary.channels.values()}
@@ -202,15 +220,39 @@ def check_log(path, hybrid=None):
     return problems
 
 
-def check_messages(topic, schema_name, got, summary, plant_hz, fail):
+def check_arc(topic, arc, jump_times, end_s, fail):
+    """The points of /L/logic are the hybrid arc of h: from (t, j) = (0, 0), flows (h and j
+    held, t rising) and jumps (the same t, h flipped, j + 1) at the metrics' jump times, to
+    the end of a completed run."""
+    if not arc:
+        fail(f"{topic}: no messages")
+        return
+    first = arc[0]
+    if (first["t"], first["j"]) != (0.0, 0) or abs(first["h"]) != 1:
+        fail(f"{topic}: starts at (t, h, j) = ({first['t']}, {first['h']}, {first['j']}), not at t = 0, j = 0")
+    jumps = []
+    for n, (a, b) in enumerate(zip(arc, arc[1:]), start=1):
+        if b["t"] == a["t"] and b["h"] == -a["h"] and b["j"] == a["j"] + 1:
+            jumps.append(b["t"])
+        elif not (b["t"] > a["t"] and b["h"] == a["h"] and b["j"] == a["j"]):
+            fail(f"{topic} point {n}: ({a['t']}, {a['h']}, {a['j']}) -> ({b['t']}, {b['h']}, {b['j']}) is neither a flow nor a jump")
+            return
+    if jumps != jump_times:
+        fail(f"{topic}: jumps at {jumps[:5]}..., the metrics' at {jump_times[:5]}...")
+    if end_s is not None and arc[-1]["t"] != end_s:
+        fail(f"{topic}: ends at t = {arc[-1]['t']}, the run at {end_s}")
+
+
+def check_messages(topic, schema_name, got, summary, plant_hz, quad, fail):
     schema = next(s for s in summary.schemas.values() if s.name == schema_name)
     fields = schema_fields(schema)
-    optional = OPTIONAL_FIELDS.get(schema_name, set())
+    quad_only = QUAD_FIELDS.get(schema_name, set())
+    want = fields if quad else fields - quad_only
     last = -1
     for n, (msg, data) in enumerate(got):
         keys = set(data)
-        if not (fields - optional <= keys <= fields):
-            fail(f"{topic} message {n}: fields {sorted(keys)} != schema {sorted(fields)}")
+        if keys != want:
+            fail(f"{topic} message {n}: fields {sorted(keys)} != {sorted(want)}")
             return
         for p, x in numbers(data):
             if not math.isfinite(x):
@@ -242,24 +284,29 @@ def layout_paths(layout):
 
 def check_layout(layout_path, logs):
     layout = json.loads(Path(layout_path).read_text())
-    first = {}  # topic -> first decoded message, across the logs
+    first = defaultdict(list)  # topic -> its first decoded message in each log that has it
     decoders = DecoderFactory()
     for log in logs:
+        seen = set()
         with open(log, "rb") as f:
             for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
-                if channel.topic not in first:
-                    first[channel.topic] = decode(schema, channel, message, decoders)
+                if channel.topic not in seen:
+                    seen.add(channel.topic)
+                    first[channel.topic].append(decode(schema, channel, message, decoders))
     problems = []
+
+    def resolves(value, fields):
+        for f in fields:
+            if not isinstance(value, dict) or f not in value:
+                return False
+            value = value[f]
+        return True
+
     for panel, topic, fields in layout_paths(layout):
         if topic not in first:
             problems.append(f"{layout_path}: {panel}: topic {topic} is in none of the logs")
-            continue
-        value = first[topic]
-        for f in fields:
-            if not isinstance(value, dict) or f not in value:
-                problems.append(f"{layout_path}: {panel}: {topic}.{'.'.join(fields)} does not resolve")
-                break
-            value = value[f]
+        elif not any(resolves(m, fields) for m in first[topic]):
+            problems.append(f"{layout_path}: {panel}: {topic}.{'.'.join(fields)} does not resolve")
     return problems
 
 

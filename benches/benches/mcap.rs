@@ -1,5 +1,6 @@
 //! MCAP logs of a full-quadrotor run (antx_circle stretched to 60 s at 1 kHz, its three
-//! controllers, every signal at every plant step): criterion group `mcap`.
+//! controllers, the default log: each value at its own rate, the truth at 100 Hz):
+//! criterion group `mcap`.
 //!
 //! - `mcap/antx_circle_60s/write/{protobuf_zstd,protobuf_lz4,protobuf_none,json_zstd}`: one
 //!   iteration is `hybrid_mcap::write` of the recorded runs into memory (the runs are

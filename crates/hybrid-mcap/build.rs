@@ -19,13 +19,15 @@ const FILES: [&str; 7] = [
 ];
 
 /// The schemas a log uses: (full message name, the file that declares it).
-const SCHEMAS: [(&str, &str); 8] = [
-    ("hybrid_attitude.Attitude", "hybrid_attitude/messages.proto"),
-    ("hybrid_attitude.Rates", "hybrid_attitude/messages.proto"),
-    ("hybrid_attitude.Command", "hybrid_attitude/messages.proto"),
+const SCHEMAS: [(&str, &str); 7] = [
+    ("hybrid_attitude.Truth", "hybrid_attitude/messages.proto"),
+    (
+        "hybrid_attitude.AttitudeSample",
+        "hybrid_attitude/messages.proto",
+    ),
+    ("hybrid_attitude.Control", "hybrid_attitude/messages.proto"),
     ("hybrid_attitude.Logic", "hybrid_attitude/messages.proto"),
     ("hybrid_attitude.Jump", "hybrid_attitude/messages.proto"),
-    ("hybrid_attitude.Vehicle", "hybrid_attitude/messages.proto"),
     ("foxglove.FrameTransform", "foxglove/FrameTransform.proto"),
     ("foxglove.PoseInFrame", "foxglove/PoseInFrame.proto"),
 ];

@@ -112,10 +112,12 @@ struct RunArgs {
 /// What the log holds and how it is encoded.
 #[derive(Debug, Args)]
 struct LogArgs {
-    /// Log the signal topics every N plant steps (1 = every step).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
-    log_every: u64,
-    /// Highest rate of the 3D topics (tf, pose, setpoint), in Hz.
+    /// Highest rate of the true state (topic L/truth), in Hz; the plant rate or more logs
+    /// every plant step. The controller's ticks and the sensor samples are logged at their
+    /// own rates.
+    #[arg(long, value_name = "HZ", default_value_t = hybrid_mcap::DEFAULT_TRUTH_HZ)]
+    truth_hz: f64,
+    /// Highest rate of the 3D topics (tf, setpoint), in Hz.
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     scene_hz: f64,
     /// Message encoding: protobuf (descriptor sets in the file) or json (JSON Schema).
@@ -149,9 +151,10 @@ enum CompressionArg {
 impl LogArgs {
     /// The writer's options; a bad combination is a usage error naming the flag.
     fn options(&self) -> Result<hybrid_mcap::LogOptions, Failure> {
-        check_scene_hz(self.scene_hz)?;
+        check_rate("--truth-hz", self.truth_hz)?;
+        check_rate("--scene-hz", self.scene_hz)?;
         let options = hybrid_mcap::LogOptions {
-            state_every: self.log_every,
+            truth_hz: self.truth_hz,
             scene_hz: self.scene_hz,
             format: match self.log_format {
                 LogFormatArg::Protobuf => hybrid_mcap::LogFormat::Protobuf,
@@ -169,7 +172,7 @@ impl LogArgs {
         options.check().map_err(|e| match &e {
             hybrid_mcap::LogError::BadOption { option, .. } => {
                 let flag = match option {
-                    hybrid_mcap::LogOption::StateEvery => "--log-every",
+                    hybrid_mcap::LogOption::TruthHz => "--truth-hz",
                     hybrid_mcap::LogOption::SceneHz => "--scene-hz",
                     hybrid_mcap::LogOption::Format => "--log-format",
                     hybrid_mcap::LogOption::Compression => "--compression",
@@ -419,13 +422,13 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
     run_and_report(loaded, &indices, &output)
 }
 
-/// `--scene-hz` must be a positive rate.
-pub(crate) fn check_scene_hz(scene_hz: f64) -> Result<(), Failure> {
-    if scene_hz.is_finite() && scene_hz > 0.0 {
+/// A rate option (`--truth-hz`, `--scene-hz`) must be a positive number of Hz.
+pub(crate) fn check_rate(flag: &str, hz: f64) -> Result<(), Failure> {
+    if hz.is_finite() && hz > 0.0 {
         Ok(())
     } else {
         Err(Failure::Input(format!(
-            "--scene-hz: must be a positive number of Hz (got {scene_hz})"
+            "{flag}: must be a positive number of Hz (got {hz})"
         )))
     }
 }

@@ -248,7 +248,7 @@ fn bad_inputs_name_file_place_and_reason_exit_2_and_write_nothing() {
     // usage errors are clap's, also exit 2
     assert_eq!(run(hybrid().args(["run"])).code, 2);
     assert_eq!(run(hybrid().args(["frobnicate"])).code, 2);
-    assert_eq!(run(hybrid().args(["run", &f, "--log-every", "0"])).code, 2);
+    assert_eq!(run(hybrid().args(["run", &f, "--truth-hz", "0"])).code, 2);
     assert_eq!(
         entries(dir.path())
             .iter()

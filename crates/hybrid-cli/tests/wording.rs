@@ -147,6 +147,13 @@ fn every_error_kind_names_its_file_field_and_direction() {
         &[],
     );
     says(
+        &["run", "short.toml", "--truth-hz=-1"],
+        d,
+        2,
+        &["--truth-hz", "positive number of Hz"],
+        &[],
+    );
+    says(
         &["replay", "text.ulg", "--fresh-ms=-3"],
         d,
         2,

@@ -4,7 +4,7 @@
 //! The `hybrid` command writes them as it runs (`hybrid run`: [`run_and_write_file`]), the
 //! Python package from recorded runs ([`write_file`]): the same bytes for the same runs.
 //!
-//! ## Protobuf channels, with `prost` and the `mcap` crate
+//! ## Protobuf channels, with `prost`
 //!
 //! Every channel is `protobuf`-encoded by default, its schema record holding the
 //! `FileDescriptorSet` of its message (the message's `.proto` file and its imports), so
@@ -14,60 +14,72 @@
 //! their names and field numbers in `proto/foxglove/`); the build compiles them with
 //! `protox` (no `protoc` needed) into Rust types (`prost-build`) and the descriptor sets
 //! ([`proto`]). We chose `prost` over the `foxglove` SDK: the SDK's writer owns the file,
-//! while ours writes metadata and attachments through the `mcap` crate and needs our own
-//! messages; encoding is a small part of a log's cost (most is compression and framing:
-//! the README gives the profile). Signals are single precision (7 significant
-//! digits, like PX4's logs), `t` and Foxglove's messages double; `LogFormat::Json` writes
-//! the JSON channels (JSON Schema derived from [`messages`]) of earlier versions, in full
-//! double precision.
+//! while ours writes metadata and attachments and needs our own messages. Signals are
+//! single precision (7 significant digits, like PX4's logs), `t` and Foxglove's messages
+//! double; `LogFormat::Json` writes JSON channels (JSON Schema derived from [`messages`])
+//! with the same topics and fields, in full double precision.
 //!
-//! Messages are encoded on the caller's thread and written (framed, chunked, compressed)
-//! on a second one, a bounded queue between the two; [`run_and_write_file`] logs runs as
-//! they run, keeping no record, so memory stays bounded whatever the duration.
+//! The file is written by this crate's own small MCAP writer (`writer.rs`: chunks built in
+//! memory and compressed in one call, which the `mcap` crate's streaming writer took 2.7
+//! times as long to do); the `mcap` crate reads the logs back (and tests every index the
+//! writer writes). The caller's thread makes the messages and a second thread encodes the
+//! high-rate ones and frames, chunks, compresses and writes them all, a bounded queue
+//! between the two; [`run_and_write_file`] logs runs as they run, keeping no record, so
+//! memory stays bounded whatever the duration.
 //!
-//! ## What a log holds
+//! ## What a log holds: each value once, when it is made
 //!
 //! For every controller with label `L`:
 //!
-//! | topic | schema | rate |
+//! | topic | schema | when |
 //! |---|---|---|
-//! | `/L/attitude` | `hybrid_attitude.Attitude`: `q`, `q_meas`, `q_d`, `q_e`, `q_e_meas` (`w, x, y, z`), Euler angles and their setpoints \[deg\], error angle \[deg\] | every logged row |
-//! | `/L/rates` | `hybrid_attitude.Rates`: `omega`, `omega_meas`, `omega_d`, `rate_sp` \[rad/s\] | every logged row |
-//! | `/L/command` | `hybrid_attitude.Command`: `u.roll/pitch/yaw` and its `kind`; quadrotor: `thrust_sp`, `motor_thrust_n` | every logged row |
-//! | `/L/logic` | `hybrid_attitude.Logic`: `h`, `j`, `eta_meas`, `eta`, `h_eta_meas` | every logged row |
+//! | `/L/control` | `hybrid_attitude.Control`: the controller's inputs and outputs: gyro sample `omega_meas`, setpoint `q_d` (with `euler_d_deg`) and `omega_d`, its error `q_e_meas` and `h_eta_meas`, `rate_sp`, command `u` (channel metadata `u_kind`: `moments`, `torque` or `rate`); quadrotor: `thrust_sp`, `motor_thrust_n` | every rate-loop tick |
+//! | `/L/attitude_sample` | `hybrid_attitude.AttitudeSample`: the attitude sensor's sample `q_meas` | every attitude-sensor sample |
+//! | `/L/logic` | `hybrid_attitude.Logic`: `h`, `j`: the hybrid arc of the logic variable | at the start, on both sides of every jump (the same `t`), at the end |
 //! | `/L/jump` | `hybrid_attitude.Jump`: hybrid time `(t, j)`, `(h, j)` before and after, `eta` and the flow state at the jump | one message per jump |
-//! | `/L/vehicle` | `hybrid_attitude.Vehicle` (quadrotor only): position, setpoint, velocity NED \[m\], \[m/s\] | every logged row |
-//! | `/L/tf` | `foxglove.FrameTransform`: `ned` -> `L/body` | scene rate |
-//! | `/L/pose` | `foxglove.PoseInFrame`: the vehicle in `ned` | scene rate |
-//! | `/L/setpoint` | `foxglove.PoseInFrame`: the setpoint (`q_d` at the position setpoint) in `ned` | scene rate |
+//! | `/L/truth` | `hybrid_attitude.Truth`: true `q`, `euler_deg`, `omega`, error `q_e` from the setpoint in force, `att_err_deg`; quadrotor: `position`, `velocity`, `position_sp`, `pos_err_m` (NED \[m\], \[m/s\]) | the truth rate, [`LogOptions::truth_hz`] (100 Hz by default) |
+//! | `/L/tf` | `foxglove.FrameTransform`: `ned` -> `L/body`, the vehicle | the scene rate, [`LogOptions::scene_hz`] (50 Hz) |
+//! | `/L/setpoint` | `foxglove.PoseInFrame`: the setpoint (`q_d` at the position setpoint) in `ned` | the scene rate |
 //!
 //! and `/world` (`foxglove.FrameTransform` `world` -> `ned`, once at t = 0): `world` is
 //! z-up (x = East, y = North, z = Up), so Foxglove's 3D panel, which assumes z up, shows NED
 //! the right way round. Attitude-only plants have no position: controller `i` sits
 //! `1.5 i` m east of the origin so the vehicles stand side by side.
 //!
-//! "Every logged row" is every plant step unless [`LogOptions::state_every`] decimates; the
-//! scene rate is at most [`LogOptions::scene_hz`]. Log time and publish time are the
+//! The rates are the scenario's (`rates.rate_loop_hz`, `rates.attitude_loop_hz`) for the
+//! values the loops make, the log's for the truth and the scene: a truth or scene rate is an
+//! upper bound, every `ceil(plant_hz / rate)` plant steps, so a truth rate at or above the
+//! plant rate logs the true state at every plant step. A value held between two ticks is
+//! not logged again in between (the zero-order hold is the reader's to draw); the held
+//! values a controller reads at every tick (its setpoint, its error from the last attitude
+//! sample, a cascade's `rate_sp`) are in every `/L/control` message: measured on
+//! `antx_circle`, they cost 7 of its 40 compressed bytes, less than a topic of their own
+//! would (16 bytes of message index per message alone). Log time and publish time are the
 //! simulated time in integer nanoseconds (`k * 10^9 / plant_hz` for plant step `k`): exact
 //! and monotonic; messages are written in time order across all channels.
 //!
-//! Metadata records: `run` (scenario name, source, seed, version, controllers, rates,
-//! decimation) and `metrics/L` per controller (every metric of [`quad_sim::Metrics`], JSON
-//! values as strings). Attachments: `scenario.toml` (the scenario as run, seed included:
-//! `hybrid run scenario.toml` reproduces the log) and `metrics.json` (the
-//! [`quad_sim::Report`], the same document `hybrid run --json` prints).
+//! Metadata records: `run` (scenario name, source, seed, version, controllers, rates, the
+//! period of each timed topic in plant steps: `rate_every_steps`, `attitude_every_steps`,
+//! `truth_every_steps`, `scene_every_steps`) and `metrics/L` per controller (every metric
+//! of [`quad_sim::Metrics`], JSON values as strings). Attachments: `scenario.toml` (the
+//! scenario as run, seed included: `hybrid run scenario.toml` reproduces the log) and
+//! `metrics.json` (the [`quad_sim::Report`], the same document `hybrid run --json` prints).
 //!
 //! Files are chunked (1 MiB by default), zstd-compressed at level 1 by default (lz4 or none
 //! on request, see [`LogOptions`]) with CRCs, and written atomically: to a temporary file
-//! beside the output, renamed over it only once complete.
+//! beside the output, renamed over it only once complete and synced.
 
+mod files;
 mod log;
 pub mod messages;
 pub mod proto;
 mod records;
 pub mod replay;
 mod topics;
+mod writer;
 
+use files::with_temp_file;
+pub use files::{STALE_PART_AGE, part_file_beside};
 use log::{Schemas, Setup};
 pub use mcap::Compression;
 use mcap::McapError;
@@ -75,8 +87,7 @@ use quad_sim::sim::engine::{RunOptions, run_lockstep};
 use quad_sim::{RunResult, Scenario};
 use records::write_records;
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{Seek, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use topics::{Decimation, Track};
@@ -112,9 +123,11 @@ impl LogFormat {
 /// How much to log, and how.
 #[derive(Debug, Clone)]
 pub struct LogOptions {
-    /// Log the signal topics every this many plant steps (1: every step).
-    pub state_every: u64,
-    /// Highest rate of the 3D topics (`tf`, `pose`, `setpoint`) \[Hz\].
+    /// Highest rate of `/L/truth`, the plant's true state \[Hz\]: every
+    /// `ceil(plant_hz / truth_hz)` plant steps, so any rate at or above the plant rate logs
+    /// every plant step.
+    pub truth_hz: f64,
+    /// Highest rate of the 3D topics (`tf`, `setpoint`) \[Hz\].
     pub scene_hz: f64,
     /// Message encoding.
     pub format: LogFormat,
@@ -131,6 +144,9 @@ pub struct LogOptions {
     pub chunk_size: u64,
 }
 
+/// The default rate of `/L/truth` \[Hz\] ([`LogOptions::truth_hz`]).
+pub const DEFAULT_TRUTH_HZ: f64 = 100.0;
+
 /// The default chunk size \[bytes\] (the `mcap` crate's).
 pub const DEFAULT_CHUNK_SIZE: u64 = mcap::WriteOptions::DEFAULT_CHUNK_SIZE;
 
@@ -139,14 +155,17 @@ pub const DEFAULT_CHUNK_SIZE: u64 = mcap::WriteOptions::DEFAULT_CHUNK_SIZE;
 pub const MAX_CHUNK_SIZE: u64 = 256 * 1024 * 1024;
 
 impl LogOptions {
-    /// Refuse options no log can be written with, in this order: a zero decimation, a scene
-    /// rate that is not a positive number, a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
+    /// Refuse options no log can be written with, in this order: a truth rate, then a scene
+    /// rate, that is not a positive number, a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
     /// compression level out of the compressor's range (zstd 0 to 22, lz4 0 to 12). The
     /// error says which option ([`LogError::BadOption`]).
     pub fn check(&self) -> Result<(), LogError> {
         let bad = |option, reason: String| Err(LogError::BadOption { option, reason });
-        if self.state_every == 0 {
-            return bad(LogOption::StateEvery, "state_every must be >= 1".into());
+        if !(self.truth_hz.is_finite() && self.truth_hz > 0.0) {
+            return bad(
+                LogOption::TruthHz,
+                format!("truth_hz must be > 0 (got {})", self.truth_hz),
+            );
         }
         if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
             return bad(
@@ -188,8 +207,8 @@ impl LogOptions {
 /// it their way: a flag, a keyword).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LogOption {
-    /// [`LogOptions::state_every`].
-    StateEvery,
+    /// [`LogOptions::truth_hz`].
+    TruthHz,
     /// [`LogOptions::scene_hz`].
     SceneHz,
     /// [`LogOptions::format`].
@@ -241,7 +260,7 @@ impl LogFormat {
 impl Default for LogOptions {
     fn default() -> Self {
         Self {
-            state_every: 1,
+            truth_hz: DEFAULT_TRUTH_HZ,
             scene_hz: 50.0,
             format: LogFormat::Protobuf,
             compression: Some(Compression::Zstd),
@@ -309,8 +328,15 @@ pub enum LogError {
     Sim(#[from] quad_sim::sim::engine::SimError),
 }
 
+impl From<std::io::Error> for LogError {
+    /// A write that failed (the output path is then untouched).
+    fn from(e: std::io::Error) -> Self {
+        Self::Mcap(McapError::Io(e))
+    }
+}
+
 /// Write the log of `runs` (all made from `scenario`, which came from `source`) to `path`,
-/// atomically. `progress` is called every few thousand messages with the rows written so far
+/// atomically. `progress` is called every 512 rows (plant steps times controllers) with the rows written so far
 /// and the rows in all; when it returns `ControlFlow::Break` the temporary file is removed
 /// and [`LogError::Cancelled`] returned.
 pub fn write_file(
@@ -344,82 +370,6 @@ pub fn run_and_write_file(
         run_and_write(file, scenario, source, indices, options, progress)
     })?;
     Ok((runs, stats))
-}
-
-/// `write` a log through a temporary file beside `path`, renamed over it once complete
-/// and synced; on any error the temporary file is removed and `path` left untouched.
-fn with_temp_file<R>(
-    path: &Path,
-    write: impl FnOnce(BufWriter<File>) -> Result<(BufWriter<File>, LogStats, R), LogError>,
-) -> Result<(LogStats, R), LogError> {
-    let io = |source| LogError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let temp = part_file_beside(path).map_err(io)?;
-    let file = temp.as_file().try_clone().map_err(io)?;
-    let (file, stats, r) = write(BufWriter::with_capacity(1 << 20, file))?;
-    let file = file.into_inner().map_err(|e| io(e.into_error()))?;
-    file.sync_all().map_err(io)?;
-    let bytes = file.metadata().map_err(io)?.len();
-    temp.persist(path).map_err(|e| io(e.error))?;
-    Ok((LogStats { bytes, ..stats }, r))
-}
-
-/// How old a leftover temporary file must be before a new write beside it removes it: a
-/// live write's file is younger (it is renamed or removed as soon as the write ends).
-pub const STALE_PART_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
-
-/// An empty temporary file `.NAME.XXXXXX.part` in the directory of `path` (created if
-/// missing), for a writer to rename over `path` once complete; mode 0666 less the umask on
-/// Unix. Every temporary file of the project is such a hidden `.part` file, so none can be
-/// taken for an output (no `*.mcap`, `*.png` or `*.csv` matches it); leftovers of a killed
-/// write to the same `path` (`.NAME.*.part`) older than [`STALE_PART_AGE`] are removed first.
-pub fn part_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    let prefix = format!(".{name}.");
-    remove_stale_parts(&dir, &prefix);
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".part");
-    #[cfg(unix)]
-    {
-        // An output is an ordinary file (0666 less the umask), not tempfile's private 0600.
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    builder.tempfile_in(&dir)
-}
-
-/// Remove `dir/{prefix}*.part` files older than [`STALE_PART_AGE`] (best effort).
-fn remove_stale_parts(dir: &Path, prefix: &str) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if !(name.starts_with(prefix) && name.ends_with(".part")) {
-            continue;
-        }
-        let old = entry
-            .metadata()
-            .ok()
-            .filter(std::fs::Metadata::is_file)
-            .and_then(|m| m.modified().ok())
-            .and_then(|t| t.elapsed().ok())
-            .is_some_and(|age| age > STALE_PART_AGE);
-        if old {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
 }
 
 /// Write the log of the recorded `runs` to any seekable writer and hand it back (`bytes` in
@@ -515,7 +465,7 @@ fn write_log<W: Write + Seek + Send, R: std::borrow::Borrow<[RunResult]>>(
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
     produce: impl FnOnce(&mut [Track], &mut log::Log<'_>, Decimation) -> Result<R, LogError>,
 ) -> Result<(W, LogStats, R), LogError> {
-    let every = Decimation::new(options, scenario.timing.plant_hz)?;
+    let every = Decimation::new(options, &scenario.timing)?;
     let mut setup = Setup::create(out, options)?;
     let schemas = Schemas::add(setup.writer(), options.format)?;
     let mut tracks = Track::add_all(&mut setup, &schemas, scenario, labels)?;
@@ -634,37 +584,176 @@ mod tests {
         log_with(&LogOptions::default())
     }
 
+    /// The messages of `bytes` on topic `topic`, decoded as `T`.
+    fn decoded<T: prost::Message + Default>(bytes: &[u8], topic: &str) -> Vec<(u64, T)> {
+        mcap::MessageStream::new(bytes)
+            .unwrap()
+            .map(Result::unwrap)
+            .filter(|m| m.channel.topic == topic)
+            .map(|m| (m.log_time, T::decode(&*m.data).unwrap()))
+            .collect()
+    }
+
     #[test]
-    fn every_row_every_jump_and_the_scene_are_logged_in_time_order() {
+    fn each_topic_is_written_at_its_own_rate_in_time_order() {
+        // GIVEN 0.5 s at 1 kHz, rate loop 1 kHz, attitude 250 Hz, truth 100 Hz, scene 50 Hz
         let (bytes, stats, runs) = log();
         let rows = runs[0].record.len() as u64;
         assert_eq!(rows, 500);
-        let jumps: u64 = runs.iter().map(|r| r.record.jumps.len() as u64).sum();
         // hybrid starts with h = -1 at eta = cos 45 deg: it jumps at the first tick
         assert_eq!(runs[1].metrics.jumps, 1);
-        // 2 controllers x (4 signal topics x 500 rows + 3 scene topics x 25) + jumps + /world
-        assert_eq!(stats.messages, 2 * (4 * rows + 3 * 25) + jumps + 1);
-        assert_eq!(stats.channels, 2 * 8 + 1);
+        // THEN per controller: control every row, the attitude sample every 4th, the truth
+        // every 10th, 2 scene topics every 20th; the logic's arc: baseline start and end,
+        // hybrid (0, -1, 0), (0, 1, 1) and the end; one jump; and /world
+        let per_controller = rows + rows / 4 + rows / 10 + 2 * rows / 20;
+        assert_eq!(stats.messages, 2 * per_controller + 2 + 3 + 1 + 1);
+        assert_eq!(stats.channels, 2 * 7 + 1);
         let mut last = 0;
-        let mut jump_msgs = Vec::new();
         for m in mcap::MessageStream::new(&bytes).unwrap() {
             let m = m.unwrap();
             assert!(m.log_time >= last, "time order");
             last = m.log_time;
             assert_eq!(m.channel.message_encoding, "protobuf");
-            if m.channel.topic == "/hybrid/jump" {
-                use prost::Message;
-                jump_msgs.push(proto::hybrid_attitude::Jump::decode(&*m.data).unwrap());
-            }
         }
         assert_eq!(last, 499 * 1_000_000);
-        assert_eq!(jump_msgs.len(), 1);
-        let jm = &jump_msgs[0];
+        use proto::hybrid_attitude as pb;
+        let times = |topic| -> Vec<u64> {
+            mcap::MessageStream::new(&bytes)
+                .unwrap()
+                .map(Result::unwrap)
+                .filter(|m| m.channel.topic == topic)
+                .map(|m| m.log_time)
+                .collect()
+        };
+        let every = |ms: u64, n: u64| (0..n).map(|i| i * ms * 1_000_000).collect::<Vec<_>>();
+        assert_eq!(times("/hybrid/control"), every(1, 500));
+        assert_eq!(times("/hybrid/attitude_sample"), every(4, 125));
+        assert_eq!(times("/hybrid/truth"), every(10, 50));
+        assert_eq!(times("/hybrid/tf"), every(20, 25));
+        let control = decoded::<pb::Control>(&bytes, "/hybrid/control");
+        let (_, c) = &control[3];
+        assert_eq!(c.t, 0.003);
+        assert_eq!(
+            c.motor_thrust_n,
+            Vec::<f32>::new(),
+            "an attitude plant has no motors"
+        );
+        let sample = decoded::<pb::AttitudeSample>(&bytes, "/hybrid/attitude_sample");
+        assert_eq!(sample[1].1.q_meas, quat_of(runs[1].record.q_meas[4]));
+        let truth = decoded::<pb::Truth>(&bytes, "/hybrid/truth");
+        assert_eq!(truth[2].1.q, quat_of(runs[1].record.q[20]));
+        assert!(truth[2].1.position.is_none());
+
+        let jumps = decoded::<pb::Jump>(&bytes, "/hybrid/jump");
+        assert_eq!(jumps.len(), 1);
+        let jm = &jumps[0].1;
         assert_eq!(jm.t, 0.0);
         assert_eq!(jm.j, 1);
         assert_eq!(jm.before.unwrap().h, -1);
         assert_eq!(jm.after.unwrap().h, 1);
         assert_eq!(jm.after.unwrap().j, 1);
+        let arc = |topic| -> Vec<(u64, i32, u32)> {
+            decoded::<pb::Logic>(&bytes, topic)
+                .into_iter()
+                .map(|(t, l)| (t, l.h, l.j))
+                .collect()
+        };
+        assert_eq!(arc("/baseline/logic"), [(0, 1, 0), (499_000_000, 1, 0)]);
+        assert_eq!(
+            arc("/hybrid/logic"),
+            [(0, -1, 0), (0, 1, 1), (499_000_000, 1, 1)]
+        );
+        let control_metadata = mcap::Summary::read(&bytes)
+            .unwrap()
+            .unwrap()
+            .channels
+            .values()
+            .find(|c| c.topic == "/hybrid/control")
+            .unwrap()
+            .metadata
+            .clone();
+        assert_eq!(control_metadata["u_kind"], "moments");
+    }
+
+    fn quat_of(q: [f64; 4]) -> Option<proto::hybrid_attitude::Quat> {
+        Some(proto::hybrid_attitude::Quat {
+            w: q[0] as f32,
+            x: q[1] as f32,
+            y: q[2] as f32,
+            z: q[3] as f32,
+        })
+    }
+
+    #[test]
+    fn the_truth_at_the_plant_rate_is_every_plant_step_and_the_other_topics_do_not_change() {
+        let (default, default_stats, _) = log();
+        for truth_hz in [1000.0, 5000.0] {
+            let (bytes, stats, _) = log_with(&LogOptions {
+                truth_hz,
+                ..LogOptions::default()
+            });
+            assert_eq!(stats.messages, default_stats.messages + 2 * (500 - 50));
+            let n = |b: &[u8], topic: &str| {
+                mcap::MessageStream::new(b)
+                    .unwrap()
+                    .filter(|m| m.as_ref().unwrap().channel.topic == topic)
+                    .count()
+            };
+            assert_eq!(n(&bytes, "/baseline/truth"), 500);
+            assert_eq!(
+                n(&bytes, "/baseline/control"),
+                n(&default, "/baseline/control")
+            );
+        }
+        let e = log_options_error(LogOptions {
+            truth_hz: 0.0,
+            ..LogOptions::default()
+        });
+        assert!(
+            matches!(
+                e,
+                LogError::BadOption {
+                    option: LogOption::TruthHz,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+
+    fn log_options_error(options: LogOptions) -> LogError {
+        options.check().unwrap_err()
+    }
+
+    #[test]
+    fn a_quadrotor_log_carries_the_position_and_the_motors() {
+        let scenario = Scenario::from_toml(
+            &std::fs::read_to_string(
+                Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/antx_circle.toml"),
+            )
+            .unwrap()
+            .replace("duration_s = 20.0", "duration_s = 0.05"),
+        )
+        .unwrap();
+        let (out, _, runs) = run_and_write(
+            Cursor::new(Vec::new()),
+            &scenario,
+            "<test>",
+            &[0],
+            &LogOptions::default(),
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+        .unwrap();
+        let bytes = out.into_inner();
+        let label = &runs[0].label;
+        use proto::hybrid_attitude as pb;
+        let truth = decoded::<pb::Truth>(&bytes, &format!("/{label}/truth"));
+        let t = &truth[1].1;
+        assert!(t.position.is_some() && t.velocity.is_some() && t.position_sp.is_some());
+        assert!(t.pos_err_m.unwrap() >= 0.0);
+        let control = decoded::<pb::Control>(&bytes, &format!("/{label}/control"));
+        assert_eq!(control[0].1.motor_thrust_n.len(), 4);
+        assert!(control[0].1.thrust_sp.unwrap() > 0.0);
     }
 
     #[test]
@@ -672,7 +761,7 @@ mod tests {
         for format in [LogFormat::Protobuf, LogFormat::Json] {
             let options = LogOptions {
                 format,
-                state_every: 3,
+                truth_hz: 300.0,
                 ..LogOptions::default()
             };
             let (recorded, stats, runs) = log_with(&options);

@@ -95,60 +95,75 @@ impl Axes {
     }
 }
 
-/// `hybrid_attitude.Attitude`: true, measured and desired attitude, and the errors.
+/// `hybrid_attitude.Truth`: the plant's true state and its error from the setpoints in
+/// force, at the log's truth rate.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
-pub struct Attitude {
+pub struct Truth {
     /// Simulated time.
     pub timestamp: Time,
     /// Simulated time \[s\].
     pub t: f64,
     /// True attitude.
     pub q: Quat,
-    /// Attitude the controller saw (noisy, delayed, held between sensor samples).
-    pub q_meas: Quat,
-    /// Desired attitude (after the reference filter, if any).
-    pub q_d: Quat,
-    /// True attitude error `q_d^-1 q` (thesis 1.28).
-    pub q_e: Quat,
-    /// The controller's attitude error (from the measurement).
-    pub q_e_meas: Quat,
     /// True ZYX Euler angles \[deg\].
     pub euler_deg: Axes,
-    /// Desired ZYX Euler angles \[deg\].
-    pub euler_d_deg: Axes,
+    /// True body rate, FRD \[rad/s\].
+    pub omega: Vec3,
+    /// True attitude error `q_d^-1 q` (thesis 1.28), `q_d` the setpoint in force.
+    pub q_e: Quat,
     /// True attitude error angle `2 atan2(|eps_e|, |eta_e|)` \[deg\], in \[0, 180\].
     pub att_err_deg: f64,
+    /// Quadrotor: position, NED \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec3>,
+    /// Quadrotor: velocity, NED \[m/s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec3>,
+    /// Quadrotor: the position setpoint in force, NED \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_sp: Option<Vec3>,
+    /// Quadrotor: `|position - position_sp|` \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pos_err_m: Option<f64>,
 }
 
-/// `hybrid_attitude.Rates`: body rates, FRD \[rad/s\].
+/// `hybrid_attitude.AttitudeSample`: the attitude sensor's sample, at the attitude rate.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
-pub struct Rates {
+pub struct AttitudeSample {
     /// Simulated time.
     pub timestamp: Time,
     /// Simulated time \[s\].
     pub t: f64,
-    /// True body rate \[rad/s\].
-    pub omega: Vec3,
-    /// Gyro measurement \[rad/s\].
+    /// The sample (noisy, delayed, flipped or held as the scenario says).
+    pub q_meas: Quat,
+}
+
+/// `hybrid_attitude.Control`: one rate-loop tick of the controller, what it was given and
+/// what it commanded.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct Control {
+    /// Simulated time.
+    pub timestamp: Time,
+    /// Simulated time \[s\].
+    pub t: f64,
+    /// Gyro sample of this tick, FRD \[rad/s\].
     pub omega_meas: Vec3,
+    /// Attitude setpoint (after the reference filter, if any).
+    pub q_d: Quat,
+    /// Its ZYX Euler angles \[deg\].
+    pub euler_d_deg: Axes,
     /// Desired rate `omega_d`, desired frame \[rad/s\].
     pub omega_d: Vec3,
+    /// The controller's attitude error (from the attitude sample).
+    pub q_e_meas: Quat,
+    /// `h eta_meas` (`eta_meas = q_e_meas.w`): the logic jumps when it falls below `-delta`.
+    pub h_eta_meas: f64,
     /// The cascade's body-rate setpoint \[rad/s\] (zero for torque laws).
     pub rate_sp: Vec3,
-}
-
-/// `hybrid_attitude.Command`: what the controller commanded.
-#[derive(Debug, Clone, Serialize, JsonSchema)]
-pub struct Command {
-    /// Simulated time.
-    pub timestamp: Time,
-    /// Simulated time \[s\].
-    pub t: f64,
-    /// What `u` holds: `moments` (normalized, +-1), `torque` \[N m\] or `rate` \[rad/s\].
-    pub kind: &'static str,
-    /// The command per body axis.
+    /// The command per body axis (the channel's metadata `u_kind` says what it holds:
+    /// `moments`, normalized +-1; `torque` \[N m\]; `rate` \[rad/s\]).
     pub u: Axes,
-    /// Quadrotor: collective thrust setpoint of the position loop (normalized, 0..1).
+    /// Quadrotor: the collective thrust the mixer used (normalized, 0..1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thrust_sp: Option<f64>,
     /// Quadrotor: motor thrust commands after the mixer \[N\], PX4 motor numbering 1-4.
@@ -156,23 +171,18 @@ pub struct Command {
     pub motor_thrust_n: Option<[f64; 4]>,
 }
 
-/// `hybrid_attitude.Logic`: the hybrid logic variable and what it acts on.
+/// `hybrid_attitude.Logic`: a point of the logic variable's hybrid arc (at the start, on
+/// both sides of every jump, at the end).
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct Logic {
     /// Simulated time.
     pub timestamp: Time,
     /// Simulated time \[s\].
     pub t: f64,
-    /// Logic variable in force, +1 or -1 (baseline: the sign PX4's `canonical()` picked).
+    /// Logic variable, +1 or -1 (baseline: the sign PX4's `canonical()` picked).
     pub h: i8,
     /// Jumps so far (the `j` of hybrid time `(t, j)`).
     pub j: u32,
-    /// Scalar part of the controller's (measured) error quaternion.
-    pub eta_meas: f64,
-    /// Scalar part of the true error quaternion.
-    pub eta: f64,
-    /// `h eta_meas`: the logic jumps when it falls to `-delta`.
-    pub h_eta_meas: f64,
 }
 
 /// The discrete part of the hybrid state.
@@ -206,23 +216,6 @@ pub struct Jump {
     pub q: Quat,
     /// Body rate at the jump (true) \[rad/s\].
     pub omega: Vec3,
-}
-
-/// `hybrid_attitude.Vehicle`: the quadrotor's translational state, NED.
-#[derive(Debug, Clone, Serialize, JsonSchema)]
-pub struct Vehicle {
-    /// Simulated time.
-    pub timestamp: Time,
-    /// Simulated time \[s\].
-    pub t: f64,
-    /// Position, NED \[m\].
-    pub position: Vec3,
-    /// Position setpoint, NED \[m\].
-    pub position_sp: Vec3,
-    /// Velocity, NED \[m/s\].
-    pub velocity: Vec3,
-    /// `|position - position_sp|` \[m\].
-    pub pos_err_m: f64,
 }
 
 /// A quaternion in Foxglove's field order.

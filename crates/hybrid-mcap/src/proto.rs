@@ -4,8 +4,8 @@
 //! a timestamp becomes a `google.protobuf.Timestamp`).
 
 use crate::messages::{
-    Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
-    PoseInFrame, Quat, Rates, Time, Vec3, Vehicle,
+    AttitudeSample, Axes, Control, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
+    PoseInFrame, Quat, Time, Truth, Vec3,
 };
 
 /// Package `hybrid_attitude` (`proto/hybrid_attitude/`).
@@ -34,12 +34,11 @@ macro_rules! descriptor_sets {
 }
 
 descriptor_sets!(
-    "hybrid_attitude.Attitude",
-    "hybrid_attitude.Rates",
-    "hybrid_attitude.Command",
+    "hybrid_attitude.Truth",
+    "hybrid_attitude.AttitudeSample",
+    "hybrid_attitude.Control",
     "hybrid_attitude.Logic",
     "hybrid_attitude.Jump",
-    "hybrid_attitude.Vehicle",
     "foxglove.FrameTransform",
     "foxglove.PoseInFrame",
 );
@@ -115,45 +114,49 @@ fn foxglove_quaternion(q: FoxgloveQuaternion) -> Option<foxglove::Quaternion> {
     })
 }
 
-impl LogMessage for Attitude {
-    type Proto = hybrid_attitude::Attitude;
+impl LogMessage for Truth {
+    type Proto = hybrid_attitude::Truth;
     fn to_proto(&self) -> Self::Proto {
-        hybrid_attitude::Attitude {
+        hybrid_attitude::Truth {
             timestamp: timestamp(self.timestamp),
             t: self.t,
             q: quat(self.q),
-            q_meas: quat(self.q_meas),
-            q_d: quat(self.q_d),
-            q_e: quat(self.q_e),
-            q_e_meas: quat(self.q_e_meas),
             euler_deg: axes(self.euler_deg),
-            euler_d_deg: axes(self.euler_d_deg),
-            att_err_deg: single(self.att_err_deg),
-        }
-    }
-}
-
-impl LogMessage for Rates {
-    type Proto = hybrid_attitude::Rates;
-    fn to_proto(&self) -> Self::Proto {
-        hybrid_attitude::Rates {
-            timestamp: timestamp(self.timestamp),
-            t: self.t,
             omega: vec3(self.omega),
-            omega_meas: vec3(self.omega_meas),
-            omega_d: vec3(self.omega_d),
-            rate_sp: vec3(self.rate_sp),
+            q_e: quat(self.q_e),
+            att_err_deg: single(self.att_err_deg),
+            position: self.position.and_then(vec3),
+            velocity: self.velocity.and_then(vec3),
+            position_sp: self.position_sp.and_then(vec3),
+            pos_err_m: self.pos_err_m.map(single),
         }
     }
 }
 
-impl LogMessage for Command {
-    type Proto = hybrid_attitude::Command;
+impl LogMessage for AttitudeSample {
+    type Proto = hybrid_attitude::AttitudeSample;
     fn to_proto(&self) -> Self::Proto {
-        hybrid_attitude::Command {
+        hybrid_attitude::AttitudeSample {
             timestamp: timestamp(self.timestamp),
             t: self.t,
-            kind: self.kind.to_string(),
+            q_meas: quat(self.q_meas),
+        }
+    }
+}
+
+impl LogMessage for Control {
+    type Proto = hybrid_attitude::Control;
+    fn to_proto(&self) -> Self::Proto {
+        hybrid_attitude::Control {
+            timestamp: timestamp(self.timestamp),
+            t: self.t,
+            omega_meas: vec3(self.omega_meas),
+            q_d: quat(self.q_d),
+            euler_d_deg: axes(self.euler_d_deg),
+            omega_d: vec3(self.omega_d),
+            q_e_meas: quat(self.q_e_meas),
+            h_eta_meas: single(self.h_eta_meas),
+            rate_sp: vec3(self.rate_sp),
             u: axes(self.u),
             thrust_sp: self.thrust_sp.map(single),
             motor_thrust_n: self
@@ -172,9 +175,6 @@ impl LogMessage for Logic {
             t: self.t,
             h: i32::from(self.h),
             j: self.j,
-            eta_meas: single(self.eta_meas),
-            eta: single(self.eta),
-            h_eta_meas: single(self.h_eta_meas),
         }
     }
 }
@@ -192,20 +192,6 @@ impl LogMessage for Jump {
             eta: single(self.eta),
             q: quat(self.q),
             omega: vec3(self.omega),
-        }
-    }
-}
-
-impl LogMessage for Vehicle {
-    type Proto = hybrid_attitude::Vehicle;
-    fn to_proto(&self) -> Self::Proto {
-        hybrid_attitude::Vehicle {
-            timestamp: timestamp(self.timestamp),
-            t: self.t,
-            position: vec3(self.position),
-            position_sp: vec3(self.position_sp),
-            velocity: vec3(self.velocity),
-            pos_err_m: single(self.pos_err_m),
         }
     }
 }
@@ -241,9 +227,250 @@ impl LogMessage for PoseInFrame<'_> {
     }
 }
 
+/// The protobuf wire format, written directly: what prost writes for the generated types
+/// (proto3: a scalar equal to 0 is left out, an optional or message field is written when
+/// present, fields in number order, repeated floats packed), without building the
+/// generated type first (no allocation) and without prost's per-field length passes.
+/// Used for the three high-rate messages ([`FastEncode`]); a test holds it to prost's bytes
+/// message by message.
+struct Wire<'a>(&'a mut Vec<u8>);
+
+impl Wire<'_> {
+    fn varint(&mut self, mut v: u64) {
+        while v >= 0x80 {
+            self.0.push((v as u8) | 0x80);
+            v >>= 7;
+        }
+        self.0.push(v as u8);
+    }
+    fn key(&mut self, field: u32, wire_type: u32) {
+        self.varint(u64::from(field << 3 | wire_type));
+    }
+    fn float(&mut self, field: u32, v: f32) {
+        if v != 0.0 {
+            self.optional_float(field, v);
+        }
+    }
+    fn optional_float(&mut self, field: u32, v: f32) {
+        self.key(field, 5);
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn double(&mut self, field: u32, v: f64) {
+        if v != 0.0 {
+            self.key(field, 1);
+            self.0.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    /// A length-delimited field written by `body`: its length is known only after, so one
+    /// byte is kept for it and the body moved if the length needs more.
+    fn message(&mut self, field: u32, body: impl FnOnce(&mut Self)) {
+        self.key(field, 2);
+        let at = self.0.len();
+        self.0.push(0);
+        body(self);
+        let len = self.0.len() - at - 1;
+        if len < 0x80 {
+            self.0[at] = len as u8;
+        } else {
+            let mut prefix = Vec::with_capacity(4);
+            Wire(&mut prefix).varint(len as u64);
+            self.0.splice(at..=at, prefix);
+        }
+    }
+    fn timestamp(&mut self, field: u32, t: Time) {
+        self.message(field, |w| {
+            if t.sec != 0 {
+                w.key(1, 0);
+                w.varint(u64::from(t.sec));
+            }
+            if t.nsec != 0 {
+                w.key(2, 0);
+                w.varint(u64::from(t.nsec));
+            }
+        });
+    }
+    fn quat(&mut self, field: u32, q: Quat) {
+        self.message(field, |w| {
+            w.float(1, single(q.w));
+            w.float(2, single(q.x));
+            w.float(3, single(q.y));
+            w.float(4, single(q.z));
+        });
+    }
+    fn vec3(&mut self, field: u32, v: Vec3) {
+        self.message(field, |w| {
+            w.float(1, single(v.x));
+            w.float(2, single(v.y));
+            w.float(3, single(v.z));
+        });
+    }
+    fn axes(&mut self, field: u32, a: Axes) {
+        self.message(field, |w| {
+            w.float(1, single(a.roll));
+            w.float(2, single(a.pitch));
+            w.float(3, single(a.yaw));
+        });
+    }
+}
+
+/// A high-rate message encoded straight to the wire: the bytes of
+/// `self.to_proto().encode_raw(buf)`, faster.
+pub(crate) trait FastEncode {
+    /// Append the message's protobuf encoding to `buf`.
+    fn encode_to(&self, buf: &mut Vec<u8>);
+}
+
+impl FastEncode for Control {
+    fn encode_to(&self, buf: &mut Vec<u8>) {
+        let mut w = Wire(buf);
+        w.timestamp(1, self.timestamp);
+        w.double(2, self.t);
+        w.vec3(3, self.omega_meas);
+        w.quat(4, self.q_d);
+        w.axes(5, self.euler_d_deg);
+        w.vec3(6, self.omega_d);
+        w.quat(7, self.q_e_meas);
+        w.float(8, single(self.h_eta_meas));
+        w.vec3(9, self.rate_sp);
+        w.axes(10, self.u);
+        if let Some(thrust) = self.thrust_sp {
+            w.optional_float(11, single(thrust));
+        }
+        if let Some(motors) = self.motor_thrust_n {
+            w.key(12, 2);
+            w.varint(4 * motors.len() as u64);
+            for m in motors {
+                w.0.extend_from_slice(&single(m).to_le_bytes());
+            }
+        }
+    }
+}
+
+impl FastEncode for AttitudeSample {
+    fn encode_to(&self, buf: &mut Vec<u8>) {
+        let mut w = Wire(buf);
+        w.timestamp(1, self.timestamp);
+        w.double(2, self.t);
+        w.quat(3, self.q_meas);
+    }
+}
+
+impl FastEncode for Truth {
+    fn encode_to(&self, buf: &mut Vec<u8>) {
+        let mut w = Wire(buf);
+        w.timestamp(1, self.timestamp);
+        w.double(2, self.t);
+        w.quat(3, self.q);
+        w.axes(4, self.euler_deg);
+        w.vec3(5, self.omega);
+        w.quat(6, self.q_e);
+        w.float(7, single(self.att_err_deg));
+        for (field, v) in [
+            (8, self.position),
+            (9, self.velocity),
+            (10, self.position_sp),
+        ] {
+            if let Some(v) = v {
+                w.vec3(field, v);
+            }
+        }
+        if let Some(e) = self.pos_err_m {
+            w.optional_float(11, single(e));
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::single;
+    use super::*;
+    use prost::Message;
+
+    fn quat(w: f64, x: f64, y: f64, z: f64) -> Quat {
+        Quat { w, x, y, z }
+    }
+
+    fn vec3(x: f64, y: f64, z: f64) -> Vec3 {
+        Vec3 { x, y, z }
+    }
+
+    /// The direct encoding of `m` and prost's, equal.
+    fn same_bytes<T: FastEncode + LogMessage>(m: &T) {
+        let mut fast = Vec::new();
+        m.encode_to(&mut fast);
+        let mut prost = Vec::new();
+        m.to_proto().encode_raw(&mut prost);
+        assert_eq!(fast, prost);
+    }
+
+    #[test]
+    fn a_long_field_gets_a_longer_length_prefix() {
+        let mut buf = Vec::new();
+        Wire(&mut buf).message(3, |w| (1..=40).for_each(|i| w.float(1, i as f32)));
+        // key (3 << 3 | 2), length 200 as a two-byte varint, then the 40 floats
+        assert_eq!(&buf[..3], [0x1a, 0xc8, 0x01]);
+        assert_eq!(buf.len(), 3 + 200);
+        assert_eq!(&buf[3..8], [0x0d, 0x00, 0x00, 0x80, 0x3f]);
+    }
+
+    #[test]
+    fn the_direct_encoding_is_prosts_byte_for_byte() {
+        // GIVEN values with zeros (left out), negative zeros, huge, tiny and non-finite ones,
+        // times at 0 and past a second, and messages with and without their optional fields
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -0.25,
+            1e-30,
+            3e38,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        for (i, &x) in values.iter().enumerate() {
+            let y = values[(i + 3) % values.len()];
+            let time = Time::from_nanos(if i % 2 == 0 {
+                0
+            } else {
+                1_234_567_891 * i as u64
+            });
+            let t = i as f64 * 0.001;
+            let motors = (i % 2 == 0).then_some([x, y, 0.5, -x]);
+            same_bytes(&Control {
+                timestamp: time,
+                t,
+                omega_meas: vec3(x, y, 0.0),
+                q_d: quat(1.0, 0.0, x, y),
+                euler_d_deg: Axes::from_array([y, x, 180.0]),
+                omega_d: vec3(0.0, 0.0, 0.0),
+                q_e_meas: quat(x, -y, 0.5, 0.0),
+                h_eta_meas: -x,
+                rate_sp: vec3(y, 0.0, x),
+                u: Axes::from_array([x, 0.0, y]),
+                thrust_sp: motors.map(|_| y),
+                motor_thrust_n: motors,
+            });
+            same_bytes(&AttitudeSample {
+                timestamp: time,
+                t,
+                q_meas: quat(x, y, 0.0, 1.0),
+            });
+            let quad = i % 3 == 0;
+            same_bytes(&Truth {
+                timestamp: time,
+                t,
+                q: quat(y, x, 0.0, 0.0),
+                euler_deg: Axes::from_array([x, y, x]),
+                omega: vec3(0.0, x, y),
+                q_e: quat(1.0, 0.0, 0.0, x),
+                att_err_deg: y,
+                position: quad.then(|| vec3(x, 0.0, -1.5)),
+                velocity: quad.then(|| vec3(0.0, 0.0, 0.0)),
+                position_sp: quad.then(|| vec3(1.0, y, -1.5)),
+                pos_err_m: quad.then_some(0.0),
+            });
+        }
+    }
 
     #[test]
     fn signals_beyond_single_precision_saturate_instead_of_becoming_infinite() {

@@ -20,10 +20,9 @@
 //! Written atomically like every log of this crate.
 
 use crate::log::{Setup, json_schema};
+use crate::writer::Writer;
 use crate::{LogError, LogFormat, LogOptions, LogStats};
 use hybrid_ulog::replay::{Replay, ReplaySample};
-use mcap::Writer;
-use mcap::records::MessageHeader;
 use schemars::JsonSchema;
 use serde::Serialize;
 use std::cmp::Reverse;
@@ -98,7 +97,7 @@ fn json<T: Serialize>(m: &T) -> Result<Vec<u8>, LogError> {
 /// Write the replay's log to `path`, atomically (a temporary file beside it, renamed once
 /// complete).
 pub fn write_replay_file(path: &Path, replay: &Replay) -> Result<LogStats, LogError> {
-    let (stats, ()) = crate::with_temp_file(path, |file| {
+    let (stats, ()) = crate::files::with_temp_file(path, |file| {
         let (file, stats) = write_replay(file, replay)?;
         Ok((file, stats, ()))
     })?;
@@ -160,15 +159,7 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
                 *seq = seq.wrapping_add(1);
                 messages += 1;
                 let ns = t.saturating_mul(1000);
-                w.write_to_known_channel(
-                    &MessageHeader {
-                        channel_id,
-                        sequence: *seq,
-                        log_time: ns,
-                        publish_time: ns,
-                    },
-                    &data,
-                )?;
+                w.message(channel_id, *seq, ns, &data)?;
             }
             Ok(())
         };
@@ -226,17 +217,8 @@ pub fn write_replay<W: Write + Seek>(out: W, replay: &Replay) -> Result<(W, LogS
     );
     metadata.insert("semantics".to_string(), replay.semantics.name().to_string());
     metadata.insert("delta".to_string(), replay.hybrid.delta.to_string());
-    w.write_metadata(&mcap::records::Metadata {
-        name: "replay".into(),
-        metadata,
-    })?;
+    w.write_metadata("replay", &metadata)?;
     let summary = serde_json::to_vec_pretty(replay)?;
-    w.attach(&mcap::Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "replay.json".into(),
-        media_type: "application/json".into(),
-        data: std::borrow::Cow::Owned(summary),
-    })?;
+    w.attach("replay.json", "application/json", &summary)?;
     setup.finish(messages)
 }

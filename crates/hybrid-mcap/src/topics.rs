@@ -1,33 +1,49 @@
 //! The messages of the timed topics: the static `/world` frame, then plant step by plant
-//! step every controller's jumps, signal topics and 3D scene topics.
+//! step every controller's logic and jumps, its rate-loop tick, its attitude sample, its
+//! true state and its 3D scene, each when it is made (or at the rate the options say).
+//!
+//! A row reaches the log in one of two forms, a row of a [`Record`] (recorded runs) or the
+//! engine's [`Row`] as it is made (runs logged as they run); [`RowView`] reads either, so
+//! both write the same bytes.
 
-use crate::log::{Channels, Log, Schemas, Setup};
+use crate::log::{Channels, Deferred, Log, Schemas, Setup};
 use crate::messages::{
-    Attitude, Axes, Command, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
-    PoseInFrame, Rates, Time, Vec3, Vehicle,
+    AttitudeSample, Axes, Control, Discrete, FoxgloveQuaternion, FrameTransform, Jump, Logic, Pose,
+    PoseInFrame, Quat, Time, Truth, Vec3,
 };
 use crate::{ATTITUDE_PLANT_SPACING_M, LogError, LogOptions};
-use quad_sim::sim::engine::has_vehicle_rows;
-use quad_sim::sim::record::Row;
+use quad_sim::control::timing::Timing;
+use quad_sim::hybrid_core::nalgebra::Vector3;
+use quad_sim::sim::record::{Row, VehicleRow, from_wxyz, wxyz};
 use quad_sim::{Record, RunResult, Scenario};
 use std::io::{Seek, Write};
 
-/// How often the per-row topics are written \[plant steps\].
+/// When the timed topics are written \[plant steps\].
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Decimation {
-    /// The signal topics (`attitude`, `rates`, `command`, `logic`, `vehicle`).
-    pub(crate) state_every: u64,
-    /// The 3D scene topics (`tf`, `pose`, `setpoint`): `ceil(plant_hz / scene_hz)`, at least 1.
+    /// `/L/control`: every rate-loop tick (the scenario's rate divider).
+    pub(crate) rate_every: u64,
+    /// `/L/attitude_sample`: every attitude-sensor sample (the attitude divider).
+    pub(crate) attitude_every: u64,
+    /// `/L/truth`: `ceil(plant_hz / truth_hz)`, at least 1.
+    pub(crate) truth_every: u64,
+    /// The 3D scene topics (`tf`, `setpoint`): `ceil(plant_hz / scene_hz)`, at least 1.
     pub(crate) scene_every: u64,
+    /// The run's last plant step (the end point of `/L/logic`).
+    pub(crate) last_step: u64,
 }
 
 impl Decimation {
-    /// Check `options` and turn their rates into step counts at `plant_hz` \[Hz\].
-    pub(crate) fn new(options: &LogOptions, plant_hz: u32) -> Result<Self, LogError> {
+    /// Check `options` and turn their rates into step counts on the schedule `timing`.
+    pub(crate) fn new(options: &LogOptions, timing: &Timing) -> Result<Self, LogError> {
         options.check()?;
+        let every = |hz: f64| (f64::from(timing.plant_hz) / hz).ceil().max(1.0) as u64;
         Ok(Self {
-            state_every: options.state_every,
-            scene_every: (f64::from(plant_hz) / options.scene_hz).ceil().max(1.0) as u64,
+            rate_every: u64::from(timing.rate_divider.max(1)),
+            attitude_every: u64::from(timing.attitude_divider.max(1)),
+            truth_every: every(options.truth_hz),
+            scene_every: every(options.scene_hz),
+            last_step: timing.steps.saturating_sub(1),
         })
     }
 }
@@ -38,10 +54,137 @@ fn nanos(k: u64, plant_hz: u32) -> u64 {
     u64::try_from(ns).unwrap_or(u64::MAX)
 }
 
-/// One plant step of one record.
-struct Step {
-    /// Row index in the record.
+/// One row's signals, from a [`Record`] or from the engine's [`Row`]: quaternions
+/// `[w, x, y, z]`, vectors `[x, y, z]`, SI units.
+trait RowView {
+    fn t(&self) -> f64;
+    fn q(&self) -> [f64; 4];
+    fn q_meas(&self) -> [f64; 4];
+    fn q_d(&self) -> [f64; 4];
+    fn q_e(&self) -> [f64; 4];
+    fn q_e_meas(&self) -> [f64; 4];
+    fn att_err(&self) -> f64;
+    fn omega(&self) -> [f64; 3];
+    fn omega_meas(&self) -> [f64; 3];
+    fn omega_d(&self) -> [f64; 3];
+    fn rate_sp(&self) -> [f64; 3];
+    fn command(&self) -> [f64; 3];
+    fn h(&self) -> i8;
+    /// Quadrotor: position, position setpoint, velocity, collective thrust, motor thrusts.
+    fn vehicle(&self) -> Option<VehicleRow>;
+}
+
+/// Row `k` of a record.
+struct RecordRow<'a> {
+    rec: &'a Record,
     k: usize,
+}
+
+impl RowView for RecordRow<'_> {
+    fn t(&self) -> f64 {
+        self.rec.t[self.k]
+    }
+    fn q(&self) -> [f64; 4] {
+        self.rec.q[self.k]
+    }
+    fn q_meas(&self) -> [f64; 4] {
+        self.rec.q_meas[self.k]
+    }
+    fn q_d(&self) -> [f64; 4] {
+        self.rec.q_d[self.k]
+    }
+    fn q_e(&self) -> [f64; 4] {
+        self.rec.q_e[self.k]
+    }
+    fn q_e_meas(&self) -> [f64; 4] {
+        self.rec.q_e_meas[self.k]
+    }
+    fn att_err(&self) -> f64 {
+        self.rec.att_err[self.k]
+    }
+    fn omega(&self) -> [f64; 3] {
+        self.rec.omega[self.k]
+    }
+    fn omega_meas(&self) -> [f64; 3] {
+        self.rec.omega_meas[self.k]
+    }
+    fn omega_d(&self) -> [f64; 3] {
+        self.rec.omega_d[self.k]
+    }
+    fn rate_sp(&self) -> [f64; 3] {
+        self.rec.rate_sp[self.k]
+    }
+    fn command(&self) -> [f64; 3] {
+        self.rec.command[self.k]
+    }
+    fn h(&self) -> i8 {
+        self.rec.h[self.k]
+    }
+    fn vehicle(&self) -> Option<VehicleRow> {
+        let (r, k) = (self.rec, self.k);
+        (k < r.position.len()).then(|| VehicleRow {
+            position: r.position[k].into(),
+            position_sp: r.position_sp[k].into(),
+            velocity: r.velocity[k].into(),
+            thrust_sp: r.thrust_sp[k],
+            motor_thrust: r.motor_thrust[k],
+        })
+    }
+}
+
+/// The engine's row (stored in a record, it reads the same: [`Record::push`]).
+impl RowView for Row {
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn q(&self) -> [f64; 4] {
+        wxyz(&self.q)
+    }
+    fn q_meas(&self) -> [f64; 4] {
+        wxyz(&self.q_meas)
+    }
+    fn q_d(&self) -> [f64; 4] {
+        wxyz(&self.q_d)
+    }
+    fn q_e(&self) -> [f64; 4] {
+        wxyz(&self.q_e)
+    }
+    fn q_e_meas(&self) -> [f64; 4] {
+        wxyz(&self.q_e_meas)
+    }
+    fn att_err(&self) -> f64 {
+        self.att_err
+    }
+    fn omega(&self) -> [f64; 3] {
+        self.omega.into()
+    }
+    fn omega_meas(&self) -> [f64; 3] {
+        self.omega_meas.into()
+    }
+    fn omega_d(&self) -> [f64; 3] {
+        self.omega_d.into()
+    }
+    fn rate_sp(&self) -> [f64; 3] {
+        self.rate_sp.into()
+    }
+    fn command(&self) -> [f64; 3] {
+        self.command.into()
+    }
+    fn h(&self) -> i8 {
+        self.h
+    }
+    fn vehicle(&self) -> Option<VehicleRow> {
+        self.vehicle
+    }
+}
+
+/// ZYX Euler angles \[deg\] of a stored quaternion (as [`Record::euler_at`] computes them).
+fn euler_deg(q: &[f64; 4]) -> Axes {
+    Axes::degrees(quad_sim::hybrid_core::quat::euler_zyx(&from_wxyz(q)).into())
+}
+
+/// One plant step of one controller.
+struct Step {
     /// Plant step.
     step: u64,
     /// Log and publish time \[ns\].
@@ -69,12 +212,11 @@ pub(crate) fn write_world_frame(log: &mut Log<'_>, channel: u16) -> Result<(), L
     )
 }
 
-/// One controller's topics as they are written: its channels, its frames and how far
-/// through its jumps the log is; for a run logged as it runs, the one row in hand.
+/// One controller's topics as they are written: its channels, its frames, the last point
+/// of its logic written, how far through its jumps the log is, and the setpoint whose
+/// Euler angles it last computed.
 pub(crate) struct Track {
     channels: Channels,
-    /// What `u` holds (`Command::kind`).
-    command_kind: &'static str,
     /// The child frame of `/L/tf`: `L/body`.
     body_frame: String,
     /// Where an attitude-only plant stands in the scene, NED \[m\]: controller `i` at
@@ -84,8 +226,11 @@ pub(crate) struct Track {
     jumps_written: usize,
     /// Jumps written so far in all (the `j` of `/L/logic`).
     jumps_total: u32,
-    /// The row being written, when rows arrive one by one.
-    scratch: Record,
+    /// The last point of `/L/logic` written: `(h, j)` and its log time \[ns\].
+    logic: Option<(Discrete, u64)>,
+    /// The last setpoint `q_d` of `/L/control` and its Euler angles (a setpoint is held
+    /// for many ticks: its angles are computed once).
+    euler_d: Option<([f64; 4], Axes)>,
 }
 
 impl Track {
@@ -96,28 +241,27 @@ impl Track {
         scenario: &Scenario,
         labels: &[&str],
     ) -> Result<Vec<Self>, LogError> {
-        let vehicle = has_vehicle_rows(scenario);
+        let u_kind = scenario.plant.input().name();
         labels
             .iter()
             .enumerate()
             .map(|(i, label)| {
                 let east = ATTITUDE_PLANT_SPACING_M * i as f64;
                 Ok(Self {
-                    channels: Channels::add(setup, schemas, label, vehicle)?,
-                    command_kind: scenario.plant.input().name(),
+                    channels: Channels::add(setup, schemas, label, u_kind)?,
                     body_frame: format!("{label}/body"),
                     parked_at: [0.0, east, 0.0],
                     jumps_written: 0,
                     jumps_total: 0,
-                    scratch: Record::default(),
+                    logic: None,
+                    euler_d: None,
                 })
             })
             .collect()
     }
 
     /// Every plant step of the recorded `runs` in time order: at step `k` each controller
-    /// in turn writes its jumps up to `t_k`, then its signal topics and its scene topics
-    /// when `every` says so.
+    /// in turn writes its row's messages ([`Track::write_row`]).
     pub(crate) fn write_recorded(
         tracks: &mut [Self],
         runs: &[RunResult],
@@ -129,9 +273,13 @@ impl Track {
         log.expect_rows((rows * tracks.len()) as u64);
         for k in 0..rows {
             for (track, run) in tracks.iter_mut().zip(runs) {
-                log.next_row();
-                if k < run.record.len() {
-                    track.write_row(log, &run.record, k, k as u64, every, plant_hz)?;
+                log.next_row()?;
+                let rec = &run.record;
+                if k < rec.len() {
+                    let pending = rec.jumps.get(track.jumps_written..).unwrap_or(&[]);
+                    let row = RecordRow { rec, k };
+                    let written = track.write_row(log, &row, pending, k as u64, every, plant_hz)?;
+                    track.jumps_written += written;
                 }
             }
         }
@@ -149,114 +297,181 @@ impl Track {
         every: Decimation,
         plant_hz: u32,
     ) -> Result<(), LogError> {
-        log.next_row();
-        let mut scratch = std::mem::take(&mut self.scratch);
-        scratch.push(row);
-        scratch.jumps.extend(jump);
-        let written = self.write_row(log, &scratch, 0, k, every, plant_hz);
-        scratch.clear_rows();
-        self.scratch = scratch;
-        self.jumps_written = 0;
-        written
+        log.next_row()?;
+        self.write_row(log, row, jump.as_slice(), k, every, plant_hz)
+            .map(|_| ())
     }
 
-    /// Row `index` of `rec`, plant step `step`.
+    /// The row of plant step `step`, the jumps not yet written `pending` (those up to the
+    /// row's time are written): the logic and the jumps, then whichever of `/L/control`,
+    /// `/L/attitude_sample`, `/L/truth` and the scene are due. Returns the jumps written.
     fn write_row(
         &mut self,
         log: &mut Log<'_>,
-        rec: &Record,
-        index: usize,
+        row: &impl RowView,
+        pending: &[(f64, u32)],
         step: u64,
         every: Decimation,
         plant_hz: u32,
-    ) -> Result<(), LogError> {
+    ) -> Result<usize, LogError> {
         let log_time = nanos(step, plant_hz);
         let step = Step {
-            k: index,
             step,
             log_time,
             timestamp: Time::from_nanos(log_time),
-            t: rec.t[index],
+            t: row.t(),
         };
-        self.write_jumps(log, rec, &step)?;
-        if step.step.is_multiple_of(every.state_every) {
-            self.write_signals(log, rec, &step)?;
+        let jumps = self.write_logic(log, row, pending, &step, every)?;
+        let due = |n: u64| step.step.is_multiple_of(n);
+        if due(every.rate_every) {
+            let control = self.control(row, &step);
+            log.deferred(self.channels.control, log_time, Deferred::Control(control))?;
         }
-        if step.step.is_multiple_of(every.scene_every) {
-            self.write_scene(log, rec, &step)?;
+        if due(every.attitude_every) {
+            let sample = AttitudeSample {
+                timestamp: step.timestamp,
+                t: step.t,
+                q_meas: row.q_meas().into(),
+            };
+            let sample = Deferred::AttitudeSample(sample);
+            log.deferred(self.channels.attitude_sample, log_time, sample)?;
         }
-        Ok(())
+        if due(every.truth_every) {
+            let truth = Deferred::Truth(truth(row, &step));
+            log.deferred(self.channels.truth, log_time, truth)?;
+        }
+        if due(every.scene_every) {
+            self.write_scene(log, row, &step)?;
+        }
+        Ok(jumps)
     }
 
-    /// `/L/jump`: every jump not yet written at hybrid time `t <= t_k`, with the state of
-    /// row `k` (attitude and rate do not jump).
-    fn write_jumps(
+    /// `/L/logic` and `/L/jump` at this row: the first point of the arc (at the first row),
+    /// then for every jump of `pending` at hybrid time `t <= t_k` the point before it, its
+    /// `/L/jump` message and the point after it, and the end point at the run's last plant
+    /// step. A change of `h` without a jump (an external law's) is drawn as a jump of the
+    /// arc without a `/L/jump` message. Returns the jumps written.
+    fn write_logic(
         &mut self,
         log: &mut Log<'_>,
-        rec: &Record,
+        row: &impl RowView,
+        pending: &[(f64, u32)],
+        step: &Step,
+        every: Decimation,
+    ) -> Result<usize, LogError> {
+        let h = row.h();
+        let due = pending.iter().take_while(|&&(tj, _)| tj <= step.t).count();
+        if self.logic.is_none() && due == 0 {
+            self.logic_point(log, step, h)?;
+        }
+        for &(_, j) in &pending[..due] {
+            self.logic_point(log, step, -h)?;
+            self.jumps_total += 1;
+            log.message(self.channels.jump, step.log_time, &jump(row, step, j))?;
+            self.logic_point(log, step, h)?;
+        }
+        if let Some((last, _)) = self.logic.filter(|(d, _)| d.h != h) {
+            self.logic_point(log, step, last.h)?;
+            self.logic_point(log, step, h)?;
+        }
+        if step.step == every.last_step {
+            self.logic_point(log, step, h)?;
+        }
+        Ok(due)
+    }
+
+    /// The point `(h, jumps so far)` of `/L/logic` at `step`, unless it is the last one
+    /// written.
+    fn logic_point(&mut self, log: &mut Log<'_>, step: &Step, h: i8) -> Result<(), LogError> {
+        let point = Discrete {
+            h,
+            j: self.jumps_total,
+        };
+        if self.logic == Some((point, step.log_time)) {
+            return Ok(());
+        }
+        self.logic = Some((point, step.log_time));
+        log.message(
+            self.channels.logic,
+            step.log_time,
+            &Logic {
+                timestamp: step.timestamp,
+                t: step.t,
+                h,
+                j: point.j,
+            },
+        )
+    }
+
+    /// `/L/control` at this row.
+    fn control(&mut self, row: &impl RowView, step: &Step) -> Control {
+        let q_d = row.q_d();
+        let euler_d_deg = match self.euler_d {
+            Some((q, e)) if q == q_d => e,
+            _ => {
+                let e = euler_deg(&q_d);
+                self.euler_d = Some((q_d, e));
+                e
+            }
+        };
+        let q_e_meas = row.q_e_meas();
+        let vehicle = row.vehicle();
+        Control {
+            timestamp: step.timestamp,
+            t: step.t,
+            omega_meas: row.omega_meas().into(),
+            q_d: q_d.into(),
+            euler_d_deg,
+            omega_d: row.omega_d().into(),
+            q_e_meas: q_e_meas.into(),
+            h_eta_meas: f64::from(row.h()) * q_e_meas[0],
+            rate_sp: row.rate_sp().into(),
+            u: Axes::from_array(row.command()),
+            thrust_sp: vehicle.map(|v| v.thrust_sp),
+            motor_thrust_n: vehicle.map(|v| v.motor_thrust),
+        }
+    }
+
+    /// The 3D scene topics of this row, in `ned`: `/L/tf` (`ned` -> `L/body`, the vehicle)
+    /// and `/L/setpoint` (`q_d` at the position setpoint).
+    fn write_scene(
+        &self,
+        log: &mut Log<'_>,
+        row: &impl RowView,
         step: &Step,
     ) -> Result<(), LogError> {
-        while let Some(&(tj, j)) = rec.jumps.get(self.jumps_written) {
-            if tj > step.t {
-                break;
-            }
-            self.jumps_written += 1;
-            self.jumps_total += 1;
-            log.message(self.channels.jump, step.log_time, &jump(rec, step, j))?;
-        }
-        Ok(())
-    }
-
-    /// The signal topics of row `k`: `/L/attitude`, `/L/rates`, `/L/command`, `/L/logic`
-    /// and, for quadrotors, `/L/vehicle`.
-    fn write_signals(&self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
-        let (ch, at) = (self.channels, step.log_time);
-        log.message(ch.attitude, at, &attitude(rec, step))?;
-        log.message(ch.rates, at, &rates(rec, step))?;
-        log.message(ch.command, at, &command(rec, step, self.command_kind))?;
-        log.message(ch.logic, at, &logic(rec, step, self.jumps_total))?;
-        if let (true, Some(vehicle_channel)) = (step.k < rec.position.len(), ch.vehicle) {
-            log.message(vehicle_channel, at, &vehicle(rec, step))?;
-        }
-        Ok(())
-    }
-
-    /// The 3D scene topics of row `k`, in `ned`: `/L/tf` (`ned` -> `L/body`), `/L/pose` (the
-    /// vehicle) and `/L/setpoint` (`q_d` at the position setpoint).
-    fn write_scene(&self, log: &mut Log<'_>, rec: &Record, step: &Step) -> Result<(), LogError> {
-        let (ch, k) = (self.channels, step.k);
-        let (position, position_sp) = if k < rec.position.len() {
-            (rec.position[k], rec.position_sp[k])
-        } else {
-            (self.parked_at, self.parked_at)
-        };
+        let (position, position_sp) = row.vehicle().map_or((self.parked_at, self.parked_at), |v| {
+            (v.position.into(), v.position_sp.into())
+        });
         log.message(
-            ch.tf,
+            self.channels.tf,
             step.log_time,
             &FrameTransform {
                 timestamp: step.timestamp,
                 parent_frame_id: "ned",
                 child_frame_id: &self.body_frame,
                 translation: position.into(),
-                rotation: rec.q[k].into(),
+                rotation: row.q().into(),
             },
         )?;
         log.message(
-            ch.pose,
+            self.channels.setpoint,
             step.log_time,
-            &pose_in_ned(step, position, rec.q[k]),
-        )?;
-        log.message(
-            ch.setpoint,
-            step.log_time,
-            &pose_in_ned(step, position_sp, rec.q_d[k]),
+            &PoseInFrame {
+                timestamp: step.timestamp,
+                frame_id: "ned",
+                pose: Pose {
+                    position: position_sp.into(),
+                    orientation: row.q_d().into(),
+                },
+            },
         )
     }
 }
 
-/// The jump to jump count `j` (after it), at row `step.k`; `h` after the jump is the row's.
-fn jump(rec: &Record, step: &Step, j: u32) -> Jump {
-    let (k, h) = (step.k, rec.h[step.k]);
+/// The jump to jump count `j` (after it), at this row; `h` after the jump is the row's.
+fn jump(row: &impl RowView, step: &Step, j: u32) -> Jump {
+    let h = row.h();
     Jump {
         timestamp: step.timestamp,
         t: step.t,
@@ -266,91 +481,36 @@ fn jump(rec: &Record, step: &Step, j: u32) -> Jump {
             j: j.saturating_sub(1),
         },
         after: Discrete { h, j },
-        eta_meas: rec.q_e_meas[k][0],
-        eta: rec.q_e[k][0],
-        q: rec.q[k].into(),
-        omega: rec.omega[k].into(),
+        eta_meas: row.q_e_meas()[0],
+        eta: row.q_e()[0],
+        q: row.q().into(),
+        omega: row.omega().into(),
     }
 }
 
-fn attitude(rec: &Record, step: &Step) -> Attitude {
-    let k = step.k;
-    Attitude {
+/// `/L/truth` at this row.
+fn truth(row: &impl RowView, step: &Step) -> Truth {
+    let q: Quat = row.q().into();
+    let vehicle = row.vehicle();
+    Truth {
         timestamp: step.timestamp,
         t: step.t,
-        q: rec.q[k].into(),
-        q_meas: rec.q_meas[k].into(),
-        q_d: rec.q_d[k].into(),
-        q_e: rec.q_e[k].into(),
-        q_e_meas: rec.q_e_meas[k].into(),
-        euler_deg: Axes::degrees(rec.euler_at(k)),
-        euler_d_deg: Axes::degrees(rec.euler_d_at(k)),
-        att_err_deg: rec.att_err[k].to_degrees(),
+        q,
+        euler_deg: euler_deg(&row.q()),
+        omega: row.omega().into(),
+        q_e: row.q_e().into(),
+        att_err_deg: row.att_err().to_degrees(),
+        position: vehicle.map(|v| vec3(v.position)),
+        velocity: vehicle.map(|v| vec3(v.velocity)),
+        position_sp: vehicle.map(|v| vec3(v.position_sp)),
+        pos_err_m: vehicle.map(|v| {
+            let (p, sp): ([f64; 3], [f64; 3]) = (v.position.into(), v.position_sp.into());
+            ((p[0] - sp[0]).powi(2) + (p[1] - sp[1]).powi(2) + (p[2] - sp[2]).powi(2)).sqrt()
+        }),
     }
 }
 
-fn rates(rec: &Record, step: &Step) -> Rates {
-    let k = step.k;
-    Rates {
-        timestamp: step.timestamp,
-        t: step.t,
-        omega: rec.omega[k].into(),
-        omega_meas: rec.omega_meas[k].into(),
-        omega_d: rec.omega_d[k].into(),
-        rate_sp: rec.rate_sp[k].into(),
-    }
-}
-
-fn command(rec: &Record, step: &Step, kind: &'static str) -> Command {
-    let k = step.k;
-    Command {
-        timestamp: step.timestamp,
-        t: step.t,
-        kind,
-        u: Axes::from_array(rec.command[k]),
-        thrust_sp: rec.thrust_sp.get(k).copied(),
-        motor_thrust_n: rec.motor_thrust.get(k).copied(),
-    }
-}
-
-/// The logic at row `step.k`, `j` jumps written so far.
-fn logic(rec: &Record, step: &Step, j: u32) -> Logic {
-    let (k, h) = (step.k, rec.h[step.k]);
-    let eta_meas = rec.q_e_meas[k][0];
-    Logic {
-        timestamp: step.timestamp,
-        t: step.t,
-        h,
-        j,
-        eta_meas,
-        eta: rec.q_e[k][0],
-        h_eta_meas: f64::from(h) * eta_meas,
-    }
-}
-
-fn vehicle(rec: &Record, step: &Step) -> Vehicle {
-    let k = step.k;
-    let p = rec.position[k];
-    let sp = rec.position_sp[k];
-    let err = ((p[0] - sp[0]).powi(2) + (p[1] - sp[1]).powi(2) + (p[2] - sp[2]).powi(2)).sqrt();
-    Vehicle {
-        timestamp: step.timestamp,
-        t: step.t,
-        position: p.into(),
-        position_sp: sp.into(),
-        velocity: rec.velocity[k].into(),
-        pos_err_m: err,
-    }
-}
-
-/// A pose in `ned`: `position` NED \[m\], `orientation` body -> NED `[w, x, y, z]`.
-fn pose_in_ned(step: &Step, position: [f64; 3], orientation: [f64; 4]) -> PoseInFrame<'static> {
-    PoseInFrame {
-        timestamp: step.timestamp,
-        frame_id: "ned",
-        pose: Pose {
-            position: position.into(),
-            orientation: orientation.into(),
-        },
-    }
+/// A vector as the messages hold it.
+fn vec3(v: Vector3<f64>) -> Vec3 {
+    <[f64; 3]>::from(v).into()
 }

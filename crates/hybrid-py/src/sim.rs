@@ -484,42 +484,44 @@ impl Runs {
     }
 
     /// Write the MCAP log `hybrid run` writes for these runs, atomically, to `path`;
-    /// returns the number of messages. `log_every`: log the signal topics every N plant
-    /// steps; `scene_hz`: highest rate of the 3D topics [Hz]; `log_format`: `protobuf` or
+    /// returns the number of messages. `truth_hz`: highest rate of the true state (topic
+    /// `L/truth`) [Hz], the plant rate or more for every plant step (the controller's ticks
+    /// and the sensor samples are logged at their own rates); `scene_hz`: highest rate of
+    /// the 3D topics [Hz]; `log_format`: `protobuf` or
     /// `json`; `compression`: `zstd`, `lz4` or `none`, at `compression_level` (0: the
     /// compressor's default); `chunk_size`: uncompressed chunk size [bytes]. The same
     /// options give the same bytes as `hybrid run`.
     #[pyo3(signature = (
-        path, *, log_every = 1, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
+        path, *, truth_hz = 100.0, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
         compression_level = 1, chunk_size = 1048576
     ))]
-    // chunk_size's default is hybrid_mcap::DEFAULT_CHUNK_SIZE, spelled out for the signature
-    // Python shows (checked below)
+    // truth_hz's and chunk_size's defaults are hybrid_mcap::DEFAULT_TRUTH_HZ and
+    // DEFAULT_CHUNK_SIZE, spelled out for the signature Python shows (checked below)
     #[allow(clippy::too_many_arguments)]
     fn write_mcap(
         &self,
         py: Python<'_>,
         path: std::path::PathBuf,
-        log_every: u64,
+        truth_hz: f64,
         scene_hz: f64,
         log_format: &str,
         compression: &str,
         compression_level: u32,
         chunk_size: u64,
     ) -> PyResult<u64> {
-        if log_every == 0 {
-            return Err(PyValueError::new_err("log_every: must be >= 1"));
-        }
-        if !(scene_hz.is_finite() && scene_hz > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "scene_hz: must be a positive number of Hz (got {scene_hz})"
-            )));
+        for (keyword, hz) in [("truth_hz", truth_hz), ("scene_hz", scene_hz)] {
+            if !(hz.is_finite() && hz > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "{keyword}: must be a positive number of Hz (got {hz})"
+                )));
+            }
         }
         const _: () = assert!(hybrid_mcap::DEFAULT_CHUNK_SIZE == 1048576);
+        const _: () = assert!(hybrid_mcap::DEFAULT_TRUTH_HZ == 100.0);
         let options = hybrid_mcap::LogFormat::from_name(log_format)
             .and_then(|format| {
                 Ok(hybrid_mcap::LogOptions {
-                    state_every: log_every,
+                    truth_hz,
                     scene_hz,
                     format,
                     compression: hybrid_mcap::compression_from_name(compression)?,
@@ -564,7 +566,7 @@ impl Runs {
 fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {
     let keyword = match &e {
         hybrid_mcap::LogError::BadOption { option, .. } => match option {
-            hybrid_mcap::LogOption::StateEvery => "log_every",
+            hybrid_mcap::LogOption::TruthHz => "truth_hz",
             hybrid_mcap::LogOption::SceneHz => "scene_hz",
             hybrid_mcap::LogOption::Format => "log_format",
             hybrid_mcap::LogOption::Compression => "compression",

@@ -229,7 +229,7 @@ def test_write_mcap_writes_the_cli_log(tmp_path):
     runs = ha.run("yaw180_noise")
     path = tmp_path / "sub" / "y.mcap"
     n = runs.write_mcap(path)
-    assert path.is_file() and n > 20000
+    assert path.is_file() and n > 8000
     with open(path, "rb") as f:
         reader = mcap_reader.make_reader(f, validate_crcs=True)
         attachments = {a.name: a.data for a in reader.iter_attachments()}
@@ -249,8 +249,8 @@ def test_write_mcap_writes_the_cli_log(tmp_path):
     with open(path, "rb") as f:
         channels = mcap_reader.make_reader(f).get_summary().channels.values()
         assert {c.message_encoding for c in channels} == {"json"}
-    with pytest.raises(ValueError, match="log_every"):
-        runs.write_mcap(tmp_path / "z.mcap", log_every=0)
+    with pytest.raises(ValueError, match="truth_hz: must be a positive number of Hz"):
+        runs.write_mcap(tmp_path / "z.mcap", truth_hz=0)
     with pytest.raises(ValueError, match="compression: compression `gzip` is not one of"):
         runs.write_mcap(tmp_path / "z.mcap", compression="gzip")
     with pytest.raises(ValueError, match="log_format: log format `xml`"):

@@ -193,7 +193,7 @@ class Runs:
         self,
         path: Union[str, os.PathLike[str]],
         *,
-        log_every: int = 1,
+        truth_hz: float = 100.0,
         scene_hz: float = 50.0,
         log_format: Literal["protobuf", "json"] = "protobuf",
         compression: Literal["zstd", "lz4", "none"] = "zstd",
