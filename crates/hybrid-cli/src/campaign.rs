@@ -287,6 +287,7 @@ fn replay(args: &CampaignArgs, campaign: &Campaign, source: &str, id: u64) -> Re
         log_options: hybrid_mcap::LogOptions::default(),
         json: args.json,
         quiet: args.quiet,
+        way_out: "run with --no-log, or --log on another disk",
     };
     let loaded = Loaded {
         scenario,

@@ -418,6 +418,7 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         log_options,
         json: args.json,
         quiet: args.selection.quiet,
+        way_out: "run with --no-log, a lower --truth-hz, or a shorter duration_s",
     };
     run_and_report(loaded, &indices, &output)
 }
@@ -466,6 +467,9 @@ pub(crate) struct RunOutput {
     pub(crate) json: bool,
     /// No progress bar.
     pub(crate) quiet: bool,
+    /// What to do when the log would not fit on its disk (the options that make it
+    /// smaller, in the command's words).
+    pub(crate) way_out: &'static str,
 }
 
 /// Run controllers `indices` of `loaded`, logging them as they run when `output` has a
@@ -511,7 +515,13 @@ pub(crate) fn run_and_report(
                 Err(hybrid_mcap::LogError::Sim(e)) => {
                     return Err(Failure::Input(format!("{}: {e}", scenario.file.name)));
                 }
-                Err(e @ hybrid_mcap::LogError::Io { .. }) => {
+                // too large for its disk: refused before the run, a usage error
+                Err(e @ hybrid_mcap::LogError::NoRoom { .. }) => {
+                    return Err(Failure::Input(format!("{e}; {}", output.way_out)));
+                }
+                Err(
+                    e @ (hybrid_mcap::LogError::Io { .. } | hybrid_mcap::LogError::NoSpace { .. }),
+                ) => {
                     return Err(Failure::Run(e.to_string()));
                 }
                 Err(e) => return Err(Failure::Run(format!("writing {}: {e}", path.display()))),

@@ -132,7 +132,9 @@ pub fn command(args: &ReplayArgs) -> Result<(), Failure> {
     });
     if let Some(path) = &mcap {
         hybrid_mcap::replay::write_replay_file(path, &result).map_err(|e| match e {
-            hybrid_mcap::LogError::Io { .. } => Failure::Run(e.to_string()),
+            hybrid_mcap::LogError::Io { .. } | hybrid_mcap::LogError::NoSpace { .. } => {
+                Failure::Run(e.to_string())
+            }
             e => Failure::Run(format!("writing {}: {e}", path.display())),
         })?;
     }

@@ -544,3 +544,142 @@ fn an_external_entry_is_checked_but_not_run_by_the_cli() {
         o.stderr
     );
 }
+
+/// `scenarios/antx_circle.toml` lasting `seconds`, written in `dir`; its path.
+fn circle_lasting(dir: &Path, seconds: u64) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("scenarios/antx_circle.toml")).unwrap();
+    let path = dir.join(format!("circle{seconds}.toml"));
+    let text = text.replace("duration_s = ", &format!("duration_s = {seconds} # was "));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_log_larger_than_its_disk_is_refused_before_the_run_starts() {
+    // 10^6 s: about 240 GB of log, more than any test machine has free
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = circle_lasting(dir.path(), 1_000_000);
+    let out = dir.path().join("logs/huge.mcap");
+    let started = Instant::now();
+    let o = run(hybrid().arg("run").arg(&scenario).arg("-o").arg(&out));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        started.elapsed() < Duration::from_secs(20),
+        "refused before the run"
+    );
+    let line = o.stderr.trim();
+    assert_eq!(line.lines().count(), 1, "{line}");
+    for words in [
+        "huge.mcap: the log needs about ",
+        " GB and its file system has ",
+        " free; run with --no-log, a lower --truth-hz, or a shorter duration_s",
+    ] {
+        assert!(line.contains(words), "{words:?} in {line}");
+    }
+    assert!(!out.parent().unwrap().exists(), "nothing created");
+}
+
+#[test]
+fn a_long_run_without_a_log_runs_and_ctrl_c_stops_it_with_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = circle_lasting(dir.path(), 1_000_000);
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hybrid"))
+        .arg("run")
+        .arg(&scenario)
+        .arg("--no-log")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(child.try_wait().unwrap().is_none(), "still running");
+    let pid = child.id().to_string();
+    assert!(
+        std::process::Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
+}
+
+/// A tmpfs of `size` mounted on a fresh directory, unmounted when dropped; `None` where
+/// this process may not mount (not root, or in a container that forbids it).
+struct SmallDisk {
+    dir: tempfile::TempDir,
+}
+
+impl SmallDisk {
+    fn mount(size: &str) -> Option<Self> {
+        let dir = tempfile::tempdir().unwrap();
+        let mounted = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        mounted.then_some(Self { dir })
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg(self.dir.path())
+            .status();
+    }
+}
+
+#[test]
+fn a_disk_that_fills_up_during_the_run_is_an_output_error_and_leaves_nothing() {
+    let Some(disk) = SmallDisk::mount("24m") else {
+        eprintln!("skipped: cannot mount a tmpfs here (needs root)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    // 60 s: about 15 MB of log, which fits when the run starts
+    let scenario = circle_lasting(dir.path(), 60);
+    let out = disk.path().join("circle.mcap");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hybrid"))
+        .arg("run")
+        .arg(&scenario)
+        .arg("-o")
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while !entries(disk.path()).iter().any(|n| n.ends_with(".part")) {
+        assert!(child.try_wait().unwrap().is_none(), "ended before writing");
+        assert!(started.elapsed() < Duration::from_secs(300));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    // then something else fills the disk
+    let mut filler = std::fs::File::create(disk.path().join("filler")).unwrap();
+    let block = vec![0u8; 1 << 20];
+    while std::io::Write::write_all(&mut filler, &block).is_ok() {}
+    drop(filler);
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "writing {}: no space left on device",
+            out.display()
+        )),
+        "{stderr}"
+    );
+    assert_eq!(
+        entries(disk.path()),
+        ["filler"],
+        "the partial log is removed"
+    );
+}

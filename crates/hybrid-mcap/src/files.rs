@@ -1,29 +1,99 @@
 //! Atomic log files: a hidden temporary file beside the output, written, synced and renamed
-//! over it once complete (removed on any error), and the cleaning of leftovers.
+//! over it once complete (removed on any error), the free-space check before a write, and
+//! the cleaning of leftovers.
 
 use crate::{LogError, LogStats};
+use mcap::McapError;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// `write` a log through a temporary file beside `path`, renamed over it once complete
 /// and synced; on any error the temporary file is removed and `path` left untouched.
+///
+/// `needed`: the log's estimated size (bytes). When the output's file system reports less
+/// free space than that, nothing is created: [`LogError::NoRoom`]. A disk that fills up
+/// during the write anyway is [`LogError::NoSpace`].
 pub(crate) fn with_temp_file<R>(
     path: &Path,
+    needed: u64,
     write: impl FnOnce(BufWriter<LogFile>) -> Result<(BufWriter<LogFile>, LogStats, R), LogError>,
 ) -> Result<(LogStats, R), LogError> {
     let io = |source| LogError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let temp = part_file_beside(path).map_err(io)?;
-    let file = LogFile::new(temp.as_file().try_clone().map_err(io)?);
-    let (file, stats, r) = write(BufWriter::with_capacity(1 << 20, file))?;
-    let file = file.into_inner().map_err(|e| io(e.into_error()))?.file;
-    file.sync_all().map_err(io)?;
-    let bytes = file.metadata().map_err(io)?.len();
-    temp.persist(path).map_err(|e| io(e.error))?;
-    Ok((LogStats { bytes, ..stats }, r))
+    let dir = dir_of(path);
+    if let Some(free) = free_bytes(&dir).filter(|&free| needed > free) {
+        return Err(LogError::NoRoom {
+            path: path.to_path_buf(),
+            needed,
+            free,
+        });
+    }
+    let written = (|| {
+        let temp = part_file_beside(path).map_err(io)?;
+        let file = LogFile::new(temp.as_file().try_clone().map_err(io)?);
+        let (file, stats, r) = write(BufWriter::with_capacity(1 << 20, file))?;
+        let file = file.into_inner().map_err(|e| io(e.into_error()))?.file;
+        file.sync_all().map_err(io)?;
+        let bytes = file.metadata().map_err(io)?.len();
+        temp.persist(path).map_err(|e| io(e.error))?;
+        Ok((LogStats { bytes, ..stats }, r))
+    })();
+    // the temporary file is gone (dropped) by now, whatever happened
+    written.map_err(|e| {
+        if is_storage_full(&e) {
+            LogError::NoSpace {
+                path: path.to_path_buf(),
+            }
+        } else {
+            e
+        }
+    })
+}
+
+/// Whether `e` is a write that failed because the file system is full (or the user's
+/// quota is used up), however the writer wrapped it.
+fn is_storage_full(e: &LogError) -> bool {
+    let io = match e {
+        LogError::Io { source, .. } | LogError::Mcap(McapError::Io(source)) => source,
+        _ => return false,
+    };
+    matches!(
+        io.kind(),
+        std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded
+    )
+}
+
+/// The directory `path` is written in (`.` for a bare file name).
+fn dir_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Free bytes for an unprivileged user on the file system of `dir`, or of its nearest
+/// existing ancestor (the write creates the missing ones); `None` where unknown (not
+/// Linux, or the file system does not say).
+pub(crate) fn free_bytes(dir: &Path) -> Option<u64> {
+    #[cfg(target_os = "linux")]
+    {
+        let existing = dir.ancestors().find(|d| d.is_dir())?;
+        let existing = if existing.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            existing
+        };
+        let fs = rustix::fs::statvfs(existing).ok()?;
+        Some(fs.f_bavail.saturating_mul(fs.f_frsize))
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = dir;
+        None
+    }
 }
 
 /// Bytes of a log file handed to the kernel's writeback at a time.
@@ -104,10 +174,7 @@ pub const STALE_PART_AGE: std::time::Duration = std::time::Duration::from_secs(3
 /// taken for an output (no `*.mcap`, `*.png` or `*.csv` matches it); leftovers of a killed
 /// write to the same `path` (`.NAME.*.part`) older than [`STALE_PART_AGE`] are removed first.
 pub fn part_file_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir = dir_of(path);
     std::fs::create_dir_all(&dir)?;
     let name = path
         .file_name()

@@ -316,6 +316,29 @@ pub enum LogError {
     /// Not a complete log written by this crate.
     #[error("{0}")]
     NotALog(String),
+    /// The log would not fit: its estimated size ([`estimated_log_bytes`]) is more than
+    /// the free space of the output's file system. Nothing was written.
+    #[error(
+        "{}: the log needs about {} and its file system has {} free",
+        path.display(),
+        megabytes(*needed),
+        megabytes(*free)
+    )]
+    NoRoom {
+        /// The output path.
+        path: PathBuf,
+        /// The log's estimated size (bytes).
+        needed: u64,
+        /// Free space on the output's file system (bytes).
+        free: u64,
+    },
+    /// The disk filled up during the write; the partial file was removed and the output
+    /// path left untouched.
+    #[error("writing {}: no space left on device (the partial log was removed)", path.display())]
+    NoSpace {
+        /// The output path.
+        path: PathBuf,
+    },
     /// The caller asked to stop.
     #[error("cancelled")]
     Cancelled,
@@ -326,6 +349,51 @@ pub enum LogError {
     /// The simulation could not start.
     #[error("{0}")]
     Sim(#[from] quad_sim::sim::engine::SimError),
+}
+
+/// `bytes` in MB (10^6 bytes) or, from 10 GB on, in GB, one decimal.
+fn megabytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= 1e10 {
+        format!("{:.1} GB", b / 1e9)
+    } else {
+        format!("{:.1} MB", b / 1e6)
+    }
+}
+
+/// Compressed bytes per message of `/L/truth` and of every other topic, in `format` with
+/// `compression` at its level 1 (level 0 and higher levels write smaller files), the
+/// record header and the message index included. Measured on `antx_circle`'s log (full
+/// quadrotor, 2026-12-22) from two logs that differ only in `--truth-hz` (100 and 1000 Hz);
+/// an attitude-only plant's messages are smaller (no vehicle fields), so its estimate is
+/// high.
+fn bytes_per_message(format: LogFormat, compression: Option<Compression>) -> (f64, f64) {
+    match (format, compression) {
+        (LogFormat::Protobuf, Some(Compression::Zstd)) => (71.0, 51.5),
+        (LogFormat::Protobuf, Some(Compression::Lz4)) => (86.0, 60.0),
+        (LogFormat::Protobuf, None) => (196.0, 166.0),
+        (LogFormat::Json, Some(Compression::Zstd)) => (130.0, 84.0),
+        (LogFormat::Json, Some(Compression::Lz4)) => (247.0, 141.0),
+        (LogFormat::Json, None) => (775.0, 665.0),
+    }
+}
+
+/// The estimated size (bytes) of the log of `controllers` controllers of `scenario`
+/// written with `options`: the messages the layout writes at its rates (the logic's few
+/// points left out) times [`bytes_per_message`], plus 64 KiB for the schemas, metadata,
+/// attachments and summary. How well a log compresses depends on its signals (a smooth
+/// hover compresses better than a noisy flight): on the bundled scenarios, 2 s of each, the
+/// estimate was 0.6 to 2.4 times the file (a test holds it within 0.5 to 2.5).
+pub fn estimated_log_bytes(
+    scenario: &Scenario,
+    controllers: usize,
+    options: &LogOptions,
+) -> Result<u64, LogError> {
+    let every = Decimation::new(options, &scenario.timing)?;
+    let (truth, other) = every.messages_per_controller(scenario.timing.steps);
+    let (truth_bytes, other_bytes) = bytes_per_message(options.format, options.compression);
+    let per_controller = truth as f64 * truth_bytes + other as f64 * other_bytes;
+    Ok((per_controller * controllers as f64) as u64 + (64 << 10))
 }
 
 impl From<std::io::Error> for LogError {
@@ -347,7 +415,8 @@ pub fn write_file(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<LogStats, LogError> {
-    let (stats, ()) = with_temp_file(path, |file| {
+    let needed = estimated_log_bytes(scenario, runs.len(), options)?;
+    let (stats, ()) = with_temp_file(path, needed, |file| {
         let (file, stats) = write(file, scenario, source, runs, options, progress)?;
         Ok((file, stats, ()))
     })?;
@@ -366,7 +435,8 @@ pub fn run_and_write_file(
     options: &LogOptions,
     progress: &mut dyn FnMut(u64, u64) -> ControlFlow<()>,
 ) -> Result<(Vec<RunResult>, LogStats), LogError> {
-    let (stats, runs) = with_temp_file(path, |file| {
+    let needed = estimated_log_bytes(scenario, indices.len(), options)?;
+    let (stats, runs) = with_temp_file(path, needed, |file| {
         run_and_write(file, scenario, source, indices, options, progress)
     })?;
     Ok((runs, stats))
@@ -921,5 +991,84 @@ mod tests {
         .unwrap();
         assert_eq!(std::fs::metadata(&path).unwrap().len(), stats.bytes);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    /// The estimate that refuses a log too large for its disk stays within 0.5 to 2.5
+    /// times the file actually written (0.6 to 2.4 when measured), on every bundled scenario
+    /// shortened to 2 s, in both formats and the three compressions.
+    #[test]
+    fn the_size_estimate_is_close_to_the_file_written() {
+        let names = quad_sim::experiment::bundled::SCENARIOS.iter().map(|s| s.0);
+        for name in names {
+            let (bundled, _) = quad_sim::experiment::bundled::scenario(name)
+                .unwrap()
+                .unwrap();
+            let mut file = bundled.file.clone();
+            file.duration_s = file.duration_s.min(2.0);
+            let scenario = Scenario::from_file_model(file).unwrap();
+            let indices: Vec<usize> = (0..scenario.controllers.len()).collect();
+            for format in [LogFormat::Protobuf, LogFormat::Json] {
+                for compression in [Some(Compression::Zstd), Some(Compression::Lz4), None] {
+                    let options = LogOptions {
+                        format,
+                        compression,
+                        ..LogOptions::default()
+                    };
+                    let (_, stats, _) = run_and_write(
+                        Cursor::new(Vec::new()),
+                        &scenario,
+                        "<test>",
+                        &indices,
+                        &options,
+                        &mut |_, _| ControlFlow::Continue(()),
+                    )
+                    .unwrap();
+                    let estimate = estimated_log_bytes(&scenario, indices.len(), &options).unwrap();
+                    let ratio = estimate as f64 / stats.bytes as f64;
+                    assert!(
+                        (0.5..2.5).contains(&ratio),
+                        "{name} {format:?} {compression:?}: estimate {estimate} B, file {} B",
+                        stats.bytes
+                    );
+                }
+            }
+        }
+    }
+
+    /// A log larger than its disk's free space is refused before anything is written.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_log_larger_than_the_free_space_is_refused_before_it_starts() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub/flip.mcap");
+        let scenario = Scenario::from_toml(SCENARIO).unwrap();
+        let free = files::free_bytes(dir.path()).unwrap();
+        // a duration whose log needs more than the free space
+        let mut file = scenario.file.clone();
+        // the scenario lasts 0.5 s
+        let per_second = estimated_log_bytes(&scenario, 2, &LogOptions::default()).unwrap() * 2;
+        file.duration_s = 2.0 * free as f64 / per_second as f64 + 1.0;
+        let long = Scenario::from_file_model(file).unwrap();
+        let e = run_and_write_file(
+            &path,
+            &long,
+            "<test>",
+            &[0, 1],
+            &LogOptions::default(),
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+        .unwrap_err();
+        let LogError::NoRoom {
+            needed, free: f, ..
+        } = &e
+        else {
+            panic!("{e}");
+        };
+        assert!(needed > f, "{e}");
+        assert!(
+            e.to_string().contains("flip.mcap: the log needs about"),
+            "{e}"
+        );
+        assert!(!path.parent().unwrap().exists(), "nothing created");
     }
 }

@@ -97,7 +97,7 @@ fn json<T: Serialize>(m: &T) -> Result<Vec<u8>, LogError> {
 /// Write the replay's log to `path`, atomically (a temporary file beside it, renamed once
 /// complete).
 pub fn write_replay_file(path: &Path, replay: &Replay) -> Result<LogStats, LogError> {
-    let (stats, ()) = crate::files::with_temp_file(path, |file| {
+    let (stats, ()) = crate::files::with_temp_file(path, 0, |file| {
         let (file, stats) = write_replay(file, replay)?;
         Ok((file, stats, ()))
     })?;

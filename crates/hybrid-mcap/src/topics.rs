@@ -48,6 +48,19 @@ impl Decimation {
     }
 }
 
+impl Decimation {
+    /// The messages of one controller's run of `steps` plant steps: `/L/truth`'s, and the
+    /// other timed topics' (`/L/control`, `/L/attitude_sample`, and `/L/tf` and
+    /// `/L/setpoint` of the scene); the few points of `/L/logic` and `/L/jump` left out.
+    pub(crate) fn messages_per_controller(&self, steps: u64) -> (u64, u64) {
+        let ticks = |every: u64| steps.div_ceil(every);
+        (
+            ticks(self.truth_every),
+            ticks(self.rate_every) + ticks(self.attitude_every) + 2 * ticks(self.scene_every),
+        )
+    }
+}
+
 /// Plant step `k` in integer nanoseconds.
 fn nanos(k: u64, plant_hz: u32) -> u64 {
     let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));

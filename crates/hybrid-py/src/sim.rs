@@ -548,6 +548,22 @@ impl Runs {
                 "writing {}: {source}",
                 path.display()
             ))),
+            // OSError(errno.ENOSPC, message, filename), as Python's own writes raise it
+            Err(
+                e @ (hybrid_mcap::LogError::NoRoom { .. } | hybrid_mcap::LogError::NoSpace { .. }),
+            ) => {
+                let way_out = match e {
+                    hybrid_mcap::LogError::NoRoom { .. } => {
+                        "; write it elsewhere, with a lower truth_hz, or run a shorter duration_s"
+                    }
+                    _ => "",
+                };
+                Err(PyOSError::new_err((
+                    ENOSPC,
+                    format!("{e}{way_out}"),
+                    path.display().to_string(),
+                )))
+            }
             Err(e) => Err(PyRuntimeError::new_err(e.to_string())),
         }
     }
@@ -561,6 +577,9 @@ impl Runs {
         )
     }
 }
+
+/// `errno.ENOSPC` (Linux, macOS and Windows' CRT agree on 28).
+const ENOSPC: i32 = 28;
 
 /// A bad log option as a `ValueError` naming the keyword of `write_mcap`.
 fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {

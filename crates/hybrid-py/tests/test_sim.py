@@ -260,3 +260,28 @@ def test_write_mcap_writes_the_cli_log(tmp_path):
     with pytest.raises(ValueError, match="chunk_size: chunk size 0 bytes"):
         runs.write_mcap(tmp_path / "z.mcap", chunk_size=0)
     assert not (tmp_path / "z.mcap").exists()
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 1 MiB tmpfs (needs root: skipped elsewhere), unmounted afterwards."""
+    mount = tmp_path / "disk"
+    mount.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)],
+                          capture_output=True)
+    if done.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    yield mount
+    subprocess.run(["umount", str(mount)], check=False)
+
+
+def test_write_mcap_refuses_a_log_larger_than_its_disk(small_disk):
+    import errno
+    runs = ha.run("antx_circle")  # about 4.7 MB of log
+    path = small_disk / "c.mcap"
+    with pytest.raises(OSError, match=r"c\.mcap: the log needs about .* MB and its file "
+                       r"system has 1\.0 MB free; write it elsewhere") as e:
+        runs.write_mcap(path)
+    assert e.value.errno == errno.ENOSPC
+    assert e.value.filename == str(path)
+    assert list(small_disk.iterdir()) == []
