@@ -314,13 +314,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("logs", nargs="+", type=Path)
     parser.add_argument("--hybrid", help="the hybrid binary, to rerun each stored scenario")
-    parser.add_argument("--layout", help="a Foxglove layout whose paths must resolve in the logs")
+    parser.add_argument("--layout", action="append", default=[],
+                        help="a Foxglove layout whose paths must resolve in the logs (repeatable)")
     args = parser.parse_args()
     problems = []
-    if args.layout:
-        p = check_layout(args.layout, args.logs)
+    for layout in args.layout:
+        p = check_layout(layout, args.logs)
         problems += p
-        print(f"{args.layout}: {'ok' if not p else f'{len(p)} problem(s)'}")
+        print(f"{layout}: {'ok' if not p else f'{len(p)} problem(s)'}")
     for log in args.logs:
         p = check_log(log, args.hybrid)
         problems += p

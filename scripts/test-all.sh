@@ -34,7 +34,8 @@ fi
 target/debug/hybrid run yaw180_noise --quiet --log-format json \
   -o target/tmp/json-logs/yaw180_noise.mcap > /dev/null
 "$python" scripts/check_mcap.py --hybrid target/debug/hybrid \
-  --layout foxglove/hybrid-attitude-layout.json "${logs[@]}" target/tmp/json-logs/yaw180_noise.mcap
+  --layout foxglove/hybrid-attitude-layout.json --layout foxglove/quadrotor-layout.json \
+  "${logs[@]}" target/tmp/json-logs/yaw180_noise.mcap
 
 step "Python package: build the wheel, install it in a fresh venv, pytest, the examples"
 fresh=target/py-fresh

@@ -19,10 +19,8 @@
 //! double; `LogFormat::Json` writes JSON channels (JSON Schema derived from [`messages`])
 //! with the same topics and fields, in full double precision.
 //!
-//! The file is written by this crate's own small MCAP writer (`writer.rs`: chunks built in
-//! memory and compressed in one call, which the `mcap` crate's streaming writer took 2.7
-//! times as long to do); the `mcap` crate reads the logs back (and tests every index the
-//! writer writes). The caller's thread makes the messages and a second thread encodes the
+//! The file is written and read by the `mcap` crate (`writer.rs` names the few calls the
+//! log makes; the design notes say why not a writer of our own). The caller's thread makes the messages and a second thread encodes the
 //! high-rate ones and frames, chunks, compresses and writes them all, a bounded queue
 //! between the two; [`run_and_write_file`] logs runs as they run, keeping no record, so
 //! memory stays bounded whatever the duration.
