@@ -378,8 +378,8 @@ fn bytes_per_message(format: LogFormat, compression: Option<Compression>) -> (f6
 
 /// The estimated size (bytes) of the log of `controllers` controllers of `scenario`
 /// written with `options`: the messages the layout writes at its rates (the logic's few
-/// points left out) times [`bytes_per_message`], plus 64 KiB for the schemas, metadata,
-/// attachments and summary. How well a log compresses depends on its signals (a smooth
+/// points left out) times the bytes per message measured for its format and compression,
+/// plus 64 KiB for the schemas, metadata, attachments and summary. How well a log compresses depends on its signals (a smooth
 /// hover compresses better than a noisy flight): on the bundled scenarios, 2 s of each, the
 /// estimate was 0.6 to 2.4 times the file (a test holds it within 0.5 to 2.5).
 pub fn estimated_log_bytes(
