@@ -490,7 +490,10 @@ impl Runs {
     /// the 3D topics [Hz]; `log_format`: `protobuf` or
     /// `json`; `compression`: `zstd`, `lz4` or `none`, at `compression_level` (0: the
     /// compressor's default); `chunk_size`: uncompressed chunk size [bytes]. The same
-    /// options give the same bytes as `hybrid run`.
+    /// options give the same bytes as `hybrid run`. Raises `OSError` with errno `ENOSPC`
+    /// when the log's estimated size is more than the free space of its file system
+    /// (nothing is written) or when the disk fills up during the write (the partial file
+    /// is removed).
     #[pyo3(signature = (
         path, *, truth_hz = 100.0, scene_hz = 50.0, log_format = "protobuf", compression = "zstd",
         compression_level = 1, chunk_size = 1048576

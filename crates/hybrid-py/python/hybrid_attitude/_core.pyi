@@ -201,7 +201,9 @@ class Runs:
         chunk_size: int = 1048576,
     ) -> int:
         """Write the MCAP log `hybrid run` writes (same options, same bytes), atomically;
-        returns the message count."""
+        returns the message count. OSError with errno ENOSPC when the log's estimated size
+        is more than the free space (nothing written) or the disk fills up (the partial file
+        removed)."""
 
 class _ExternalController(Protocol):
     """A Python controller: ``level`` (``"moments"``, ``"rates"``, ``"attitude"`` or
