@@ -215,8 +215,14 @@ impl ReplayResult {
     fn write_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         py.detach(|| hybrid_mcap::replay::write_replay_file(&path, &self.inner))
             .map(|_| ())
-            .map_err(|e| {
-                pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", path.display()))
+            .map_err(|e| match e {
+                // these name the path already
+                hybrid_mcap::LogError::Io { .. } | hybrid_mcap::LogError::NoSpace { .. } => {
+                    pyo3::exceptions::PyOSError::new_err(e.to_string())
+                }
+                e => {
+                    pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", path.display()))
+                }
             })
     }
 
