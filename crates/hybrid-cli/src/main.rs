@@ -120,6 +120,10 @@ struct LogArgs {
     /// Highest rate of the 3D topics (tf, setpoint), in Hz.
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     scene_hz: f64,
+    /// Removed in issue 27 (every topic now has its own rate): refused with a pointer to
+    /// --truth-hz.
+    #[arg(long, value_name = "N", hide = true)]
+    log_every: Option<String>,
     /// Message encoding: protobuf (descriptor sets in the file) or json (JSON Schema).
     #[arg(long, value_enum, value_name = "FORMAT", default_value = "protobuf")]
     log_format: LogFormatArg,
@@ -151,6 +155,13 @@ enum CompressionArg {
 impl LogArgs {
     /// The writer's options; a bad combination is a usage error naming the flag.
     fn options(&self) -> Result<hybrid_mcap::LogOptions, Failure> {
+        if self.log_every.is_some() {
+            return Err(Failure::Input(
+                "--log-every: no longer exists: each topic is logged at its own rate; \
+                 --truth-hz HZ sets the true state's (default 100 Hz)"
+                    .into(),
+            ));
+        }
         check_rate("--truth-hz", self.truth_hz)?;
         check_rate("--scene-hz", self.scene_hz)?;
         let options = hybrid_mcap::LogOptions {

@@ -147,6 +147,13 @@ fn every_error_kind_names_its_file_field_and_direction() {
         &[],
     );
     says(
+        &["run", "short.toml", "--log-every", "10"],
+        d,
+        2,
+        &["--log-every: no longer exists", "--truth-hz HZ"],
+        &[],
+    );
+    says(
         &["run", "short.toml", "--truth-hz=-1"],
         d,
         2,
