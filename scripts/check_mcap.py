@@ -48,6 +48,8 @@ TIMED_TOPICS = {
     "tf": ("foxglove.FrameTransform", "scene_every_steps"),
     "setpoint": ("foxglove.PoseInFrame", "scene_every_steps"),
 }
+# The timed topics also written at a run's last row (its last step, or where it diverged).
+END_TOPICS = ("truth", "tf", "setpoint")
 # fields a schema has only on quadrotor runs
 QUAD_FIELDS = {
     "hybrid_attitude.Control": {"thrust_sp", "motor_thrust_n"},
@@ -149,6 +151,10 @@ def check_log(path, hybrid=None):
     if run.get("controllers", "").split(",") != labels:
         fail(f"run metadata controllers {run.get('controllers')} != {labels}")
     plant_hz = report["plant_hz"]
+    if "state_every_steps" in run:
+        fail("a log of the layout before issue 27 (every topic at every plant step): "
+             "rerun it with `hybrid run LOG.mcap` to get the current layout")
+        return problems
     every = {key: int(run.get(key, 0)) for _, key in TIMED_TOPICS.values()}
     rates = scenario.get("rates", {})
     for key, loop, default in (("rate_every_steps", "rate_loop_hz", 1000),
@@ -169,6 +175,8 @@ def check_log(path, hybrid=None):
         rows = round(r["end_s"] * plant_hz) + 1
         topics = {leaf: schema for leaf, (schema, _) in TIMED_TOPICS.items()}
         want = {leaf: math.ceil(rows / every[key]) for leaf, (_, key) in TIMED_TOPICS.items()}
+        for leaf in END_TOPICS:  # also at the run's last row
+            want[leaf] += int((rows - 1) % every[TIMED_TOPICS[leaf][1]] != 0)
         want["jump"] = m["jumps"]
         topics["jump"] = "hybrid_attitude.Jump"
         topics["logic"] = "hybrid_attitude.Logic"
@@ -195,8 +203,7 @@ def check_log(path, hybrid=None):
             if j["before"]["h"] != -j["after"]["h"] or abs(j["after"]["h"]) != 1:
                 fail(f"/{label}/jump #{n}: h does not flip: {j['before']} -> {j['after']}")
         arc = [data for _, data in messages.get(f"/{label}/logic", [])]
-        check_arc(f"/{label}/logic", arc, m["jump_times_s"],
-                  r["end_s"] if r["status"] == "completed" else None, fail)
+        check_arc(f"/{label}/logic", arc, m["jump_times_s"], r["end_s"], fail)
     if set(messages) - expected_topics:
         fail(f"unexpected topics {sorted(set(messages) - expected_topics)}")
     channels = {c.topic for c in summary.channels.values()}
@@ -223,7 +230,7 @@ def check_log(path, hybrid=None):
 def check_arc(topic, arc, jump_times, end_s, fail):
     """The points of /L/logic are the hybrid arc of h: from (t, j) = (0, 0), flows (h and j
     held, t rising) and jumps (the same t, h flipped, j + 1) at the metrics' jump times, to
-    the end of a completed run."""
+    the run's last row."""
     if not arc:
         fail(f"{topic}: no messages")
         return

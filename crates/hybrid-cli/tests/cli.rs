@@ -556,9 +556,10 @@ fn circle_lasting(dir: &Path, seconds: u64) -> PathBuf {
 
 #[test]
 fn a_log_larger_than_its_disk_is_refused_before_the_run_starts() {
-    // 10^6 s: about 240 GB of log, more than any test machine has free
+    // 9 10^6 s (9 10^9 plant steps, below the scenario's limit of 10^10): about 2 TB of
+    // log, more than a test machine has free
     let dir = tempfile::tempdir().unwrap();
-    let scenario = circle_lasting(dir.path(), 1_000_000);
+    let scenario = circle_lasting(dir.path(), 9_000_000);
     let out = dir.path().join("logs/huge.mcap");
     let started = Instant::now();
     let o = run(hybrid().arg("run").arg(&scenario).arg("-o").arg(&out));
@@ -640,6 +641,11 @@ impl Drop for SmallDisk {
 #[test]
 fn a_disk_that_fills_up_during_the_run_is_an_output_error_and_leaves_nothing() {
     let Some(disk) = SmallDisk::mount("24m") else {
+        // CI runs as root and sets this: there the test must run
+        assert!(
+            std::env::var_os("HYBRID_REQUIRE_MOUNT").is_none(),
+            "HYBRID_REQUIRE_MOUNT is set but a tmpfs cannot be mounted"
+        );
         eprintln!("skipped: cannot mount a tmpfs here (needs root)");
         return;
     };

@@ -33,11 +33,11 @@
 //! |---|---|---|
 //! | `/L/control` | `hybrid_attitude.Control`: the controller's inputs and outputs: gyro sample `omega_meas`, setpoint `q_d` (with `euler_d_deg`) and `omega_d`, its error `q_e_meas` and `h_eta_meas`, `rate_sp`, command `u` (channel metadata `u_kind`: `moments`, `torque` or `rate`); quadrotor: `thrust_sp`, `motor_thrust_n` | every rate-loop tick |
 //! | `/L/attitude_sample` | `hybrid_attitude.AttitudeSample`: the attitude sensor's sample `q_meas` | every attitude-sensor sample |
-//! | `/L/logic` | `hybrid_attitude.Logic`: `h`, `j`: the hybrid arc of the logic variable | at the start, on both sides of every jump (the same `t`), at the end |
+//! | `/L/logic` | `hybrid_attitude.Logic`: `h`, `j`: the hybrid arc of the logic variable | at the start, on both sides of every jump (the same `t`), at the run's last row (its last step, or the step at which it diverged) |
 //! | `/L/jump` | `hybrid_attitude.Jump`: hybrid time `(t, j)`, `(h, j)` before and after, `eta` and the flow state at the jump | one message per jump |
-//! | `/L/truth` | `hybrid_attitude.Truth`: true `q`, `euler_deg`, `omega`, error `q_e` from the setpoint in force, `att_err_deg`; quadrotor: `position`, `velocity`, `position_sp`, `pos_err_m` (NED \[m\], \[m/s\]) | the truth rate, [`LogOptions::truth_hz`] (100 Hz by default) |
-//! | `/L/tf` | `foxglove.FrameTransform`: `ned` -> `L/body`, the vehicle | the scene rate, [`LogOptions::scene_hz`] (50 Hz) |
-//! | `/L/setpoint` | `foxglove.PoseInFrame`: the setpoint (`q_d` at the position setpoint) in `ned` | the scene rate |
+//! | `/L/truth` | `hybrid_attitude.Truth`: true `q`, `euler_deg`, `omega`, error `q_e` from the setpoint in force, `att_err_deg`; quadrotor: `position`, `velocity`, `position_sp`, `pos_err_m` (NED \[m\], \[m/s\]) | the truth rate, [`LogOptions::truth_hz`] (100 Hz by default), and the run's last row |
+//! | `/L/tf` | `foxglove.FrameTransform`: `ned` -> `L/body`, the vehicle | the scene rate, [`LogOptions::scene_hz`] (50 Hz), and the run's last row |
+//! | `/L/setpoint` | `foxglove.PoseInFrame`: the setpoint (`q_d` at the position setpoint) in `ned` | as `/L/tf` |
 //!
 //! and `/world` (`foxglove.FrameTransform` `world` -> `ned`, once at t = 0): `world` is
 //! z-up (x = East, y = North, z = Up), so Foxglove's 3D panel, which assumes z up, shows NED
@@ -60,7 +60,8 @@
 //! period of each timed topic in plant steps: `rate_every_steps`, `attitude_every_steps`,
 //! `truth_every_steps`, `scene_every_steps`) and `metrics/L` per controller (every metric
 //! of [`quad_sim::Metrics`], JSON values as strings). Attachments: `scenario.toml` (the
-//! scenario as run, seed included: `hybrid run scenario.toml` reproduces the log) and
+//! scenario as run, seed included: `hybrid run scenario.toml` reproduces the runs and their
+//! metrics, and with the same log options the log) and
 //! `metrics.json` (the [`quad_sim::Report`], the same document `hybrid run --json` prints).
 //!
 //! Files are chunked (1 MiB by default), zstd-compressed at level 1 by default (lz4 or none
@@ -505,9 +506,7 @@ pub fn run_and_write<W: Write + Seek + Send>(
                     scenario,
                     indices,
                     RunOptions { record: false },
-                    &mut |r| match tracks[r.controller]
-                        .write_live(log, r.k, r.row, r.jump, every, plant_hz)
-                    {
+                    &mut |r| match tracks[r.controller].write_live(log, &r, every, plant_hz) {
                         Ok(()) => ControlFlow::Continue(()),
                         Err(e) => {
                             failure = Some(e);
@@ -671,9 +670,10 @@ mod tests {
         // hybrid starts with h = -1 at eta = cos 45 deg: it jumps at the first tick
         assert_eq!(runs[1].metrics.jumps, 1);
         // THEN per controller: control every row, the attitude sample every 4th, the truth
-        // every 10th, 2 scene topics every 20th; the logic's arc: baseline start and end,
-        // hybrid (0, -1, 0), (0, 1, 1) and the end; one jump; and /world
-        let per_controller = rows + rows / 4 + rows / 10 + 2 * rows / 20;
+        // every 10th and at the last row, 2 scene topics every 20th and at the last row; the
+        // logic's arc: baseline start and end, hybrid (0, -1, 0), (0, 1, 1) and the end; one
+        // jump; and /world
+        let per_controller = rows + rows / 4 + (rows / 10 + 1) + 2 * (rows / 20 + 1);
         assert_eq!(stats.messages, 2 * per_controller + 2 + 3 + 1 + 1);
         assert_eq!(stats.channels, 2 * 7 + 1);
         let mut last = 0;
@@ -696,8 +696,12 @@ mod tests {
         let every = |ms: u64, n: u64| (0..n).map(|i| i * ms * 1_000_000).collect::<Vec<_>>();
         assert_eq!(times("/hybrid/control"), every(1, 500));
         assert_eq!(times("/hybrid/attitude_sample"), every(4, 125));
-        assert_eq!(times("/hybrid/truth"), every(10, 50));
-        assert_eq!(times("/hybrid/tf"), every(20, 25));
+        let and_the_last = |mut t: Vec<u64>| {
+            t.push(499 * 1_000_000);
+            t
+        };
+        assert_eq!(times("/hybrid/truth"), and_the_last(every(10, 50)));
+        assert_eq!(times("/hybrid/tf"), and_the_last(every(20, 25)));
         let control = decoded::<pb::Control>(&bytes, "/hybrid/control");
         let (_, c) = &control[3];
         assert_eq!(c.t, 0.003);
@@ -760,7 +764,8 @@ mod tests {
                 truth_hz,
                 ..LogOptions::default()
             });
-            assert_eq!(stats.messages, default_stats.messages + 2 * (500 - 50));
+            // 500 instead of 50 and the last row's
+            assert_eq!(stats.messages, default_stats.messages + 2 * (500 - 51));
             let n = |b: &[u8], topic: &str| {
                 mcap::MessageStream::new(b)
                     .unwrap()
@@ -991,6 +996,70 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
+    /// A run whose state diverges (a torque step of 1.7e308 N m at 0.2055 s) ends its
+    /// log at the step it diverged: the logic's arc closes there and the truth and the
+    /// scene have that row (the last finite state), logged as it runs or from the record.
+    #[test]
+    fn a_diverged_run_ends_its_log_at_its_last_finite_row() {
+        let text = SCENARIO.replacen(
+            "[[controllers]]",
+            "[[disturbances.torque_body_n_m]]\nkind = \"step\"\nstart_s = 0.2055\n\
+             value = [1.7e308, 0, 0]\n[[controllers]]",
+            1,
+        );
+        let scenario = Scenario::from_toml(&text).unwrap();
+        let runs = quad_sim::run_all(&scenario).unwrap();
+        let end = runs[0].end_s();
+        assert!(
+            matches!(runs[0].status, quad_sim::ExitStatus::NonFinite { .. }) && end < 0.21,
+            "{:?} at {end}",
+            runs[0].status
+        );
+        let options = LogOptions::default();
+        let (recorded, _) = write(
+            Cursor::new(Vec::new()),
+            &scenario,
+            "<test>",
+            &runs,
+            &options,
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+        .unwrap();
+        let (live, _, _) = run_and_write(
+            Cursor::new(Vec::new()),
+            &scenario,
+            "<test>",
+            &[0, 1],
+            &options,
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+        .unwrap();
+        let bytes = recorded.into_inner();
+        assert!(live.into_inner() == bytes, "live and recorded bytes differ");
+        use proto::hybrid_attitude as pb;
+        let end_ns = (end * 1e9).round() as u64;
+        for label in ["baseline", "hybrid"] {
+            let logic = decoded::<pb::Logic>(&bytes, &format!("/{label}/logic"));
+            assert_eq!(
+                logic.last().unwrap().1.t,
+                end,
+                "{label}: the arc ends at the divergence"
+            );
+            for topic in ["truth", "tf", "setpoint"] {
+                let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+                    .unwrap()
+                    .map(Result::unwrap)
+                    .filter(|m| m.channel.topic == format!("/{label}/{topic}"))
+                    .map(|m| m.log_time)
+                    .collect();
+                assert_eq!(times.last(), Some(&end_ns), "{label}/{topic}");
+            }
+            let truth = decoded::<pb::Truth>(&bytes, &format!("/{label}/truth"));
+            let q = truth.last().unwrap().1.q.unwrap();
+            assert!([q.w, q.x, q.y, q.z].iter().all(|x| x.is_finite()));
+        }
+    }
+
     /// The estimate that refuses a log too large for its disk stays within 0.5 to 2.5
     /// times the file actually written (0.6 to 2.4 when measured), on every bundled scenario
     /// shortened to 2 s, in both formats and the three compressions.
@@ -1039,30 +1108,16 @@ mod tests {
     fn a_log_larger_than_the_free_space_is_refused_before_it_starts() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("sub/flip.mcap");
-        let scenario = Scenario::from_toml(SCENARIO).unwrap();
-        let free = files::free_bytes(dir.path()).unwrap();
-        // a duration whose log needs more than the free space
-        let mut file = scenario.file.clone();
-        // the scenario lasts 0.5 s
-        let per_second = estimated_log_bytes(&scenario, 2, &LogOptions::default()).unwrap() * 2;
-        file.duration_s = 2.0 * free as f64 / per_second as f64 + 1.0;
-        let long = Scenario::from_file_model(file).unwrap();
-        let e = run_and_write_file(
-            &path,
-            &long,
-            "<test>",
-            &[0, 1],
-            &LogOptions::default(),
-            &mut |_, _| ControlFlow::Continue(()),
-        )
+        assert!(files::free_bytes(dir.path()).is_some());
+        let e = with_temp_file(&path, u64::MAX, |_| -> Result<_, LogError> {
+            panic!("nothing is written")
+        })
+        .map(|(_, ())| ())
         .unwrap_err();
-        let LogError::NoRoom {
-            needed, free: f, ..
-        } = &e
-        else {
+        let LogError::NoRoom { needed, free, .. } = &e else {
             panic!("{e}");
         };
-        assert!(needed > f, "{e}");
+        assert!(needed > free, "{e}");
         assert!(
             e.to_string().contains("flip.mcap: the log needs about"),
             "{e}"

@@ -383,6 +383,7 @@ impl FastEncode for Truth {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
     use prost::Message;
 
     fn quat(w: f64, x: f64, y: f64, z: f64) -> Quat {
@@ -468,6 +469,66 @@ mod tests {
                 velocity: quad.then(|| vec3(0.0, 0.0, 0.0)),
                 position_sp: quad.then(|| vec3(1.0, y, -1.5)),
                 pos_err_m: quad.then_some(0.0),
+            });
+        }
+    }
+
+    /// A signal: any double (NaN, infinities and both zeros included).
+    fn signal() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            any::<f64>(),
+            -10.0..10.0_f64,
+        ]
+    }
+
+    /// Any time: 0, within the first second (sec 0, nsec not), or any later.
+    fn time() -> impl Strategy<Value = Time> {
+        prop_oneof![Just(0_u64), 1..1_000_000_000_u64, any::<u64>()].prop_map(Time::from_nanos)
+    }
+
+    proptest! {
+        /// Every field drawn, each optional one present or not independently of the others.
+        #[test]
+        fn the_direct_encoding_is_prosts_for_any_message(
+            timestamp in time(),
+            x in proptest::collection::vec(signal(), 64),
+            present in proptest::collection::vec(any::<bool>(), 6),
+        ) {
+            let q = |i: usize| quat(x[i], x[i + 1], x[i + 2], x[i + 3]);
+            let v = |i: usize| vec3(x[i], x[i + 1], x[i + 2]);
+            let a = |i: usize| Axes::from_array([x[i], x[i + 1], x[i + 2]]);
+            same_bytes(&Control {
+                timestamp,
+                t: x[0],
+                omega_meas: v(1),
+                q_d: q(4),
+                euler_d_deg: a(8),
+                omega_d: v(11),
+                q_e_meas: q(14),
+                h_eta_meas: x[18],
+                rate_sp: v(19),
+                u: a(22),
+                thrust_sp: present[0].then_some(x[25]),
+                motor_thrust_n: present[1].then_some([x[26], x[27], x[28], x[29]]),
+            });
+            same_bytes(&AttitudeSample { timestamp, t: x[30], q_meas: q(31) });
+            same_bytes(&Truth {
+                timestamp,
+                t: x[35],
+                q: q(36),
+                euler_deg: a(40),
+                omega: v(43),
+                q_e: q(46),
+                att_err_deg: x[50],
+                position: present[2].then(|| v(51)),
+                velocity: present[3].then(|| v(54)),
+                position_sp: present[4].then(|| v(57)),
+                pos_err_m: present[5].then_some(x[60]),
             });
         }
     }

@@ -14,6 +14,7 @@ use crate::messages::{
 use crate::{ATTITUDE_PLANT_SPACING_M, LogError, LogOptions};
 use quad_sim::control::timing::Timing;
 use quad_sim::hybrid_core::nalgebra::Vector3;
+use quad_sim::sim::engine::StepRow;
 use quad_sim::sim::record::{Row, VehicleRow, from_wxyz, wxyz};
 use quad_sim::{Record, RunResult, Scenario};
 use std::io::{Seek, Write};
@@ -29,8 +30,6 @@ pub(crate) struct Decimation {
     pub(crate) truth_every: u64,
     /// The 3D scene topics (`tf`, `setpoint`): `ceil(plant_hz / scene_hz)`, at least 1.
     pub(crate) scene_every: u64,
-    /// The run's last plant step (the end point of `/L/logic`).
-    pub(crate) last_step: u64,
 }
 
 impl Decimation {
@@ -43,7 +42,6 @@ impl Decimation {
             attitude_every: u64::from(timing.attitude_divider.max(1)),
             truth_every: every(options.truth_hz),
             scene_every: every(options.scene_hz),
-            last_step: timing.steps.saturating_sub(1),
         })
     }
 }
@@ -54,9 +52,12 @@ impl Decimation {
     /// `/L/setpoint` of the scene); the few points of `/L/logic` and `/L/jump` left out.
     pub(crate) fn messages_per_controller(&self, steps: u64) -> (u64, u64) {
         let ticks = |every: u64| steps.div_ceil(every);
+        // the truth and the scene are also written at the last row
+        let with_end =
+            |every: u64| ticks(every) + u64::from(!(steps.max(1) - 1).is_multiple_of(every));
         (
-            ticks(self.truth_every),
-            ticks(self.rate_every) + ticks(self.attitude_every) + 2 * ticks(self.scene_every),
+            with_end(self.truth_every),
+            ticks(self.rate_every) + ticks(self.attitude_every) + 2 * with_end(self.scene_every),
         )
     }
 }
@@ -291,7 +292,9 @@ impl Track {
                 if k < rec.len() {
                     let pending = rec.jumps.get(track.jumps_written..).unwrap_or(&[]);
                     let row = RecordRow { rec, k };
-                    let written = track.write_row(log, &row, pending, k as u64, every, plant_hz)?;
+                    let last = k + 1 == rec.len();
+                    let written =
+                        track.write_row(log, &row, pending, k as u64, last, every, plant_hz)?;
                     track.jumps_written += written;
                 }
             }
@@ -299,31 +302,34 @@ impl Track {
         Ok(())
     }
 
-    /// The row of plant step `k` as a run makes it (with the jump of that step, if any):
-    /// the same messages [`Track::write_recorded`] writes for that row of a record.
+    /// The row `r` as a run makes it (with the jump of that step, if any, and whether it is
+    /// the run's last): the same messages [`Track::write_recorded`] writes for that row of
+    /// a record.
     pub(crate) fn write_live(
         &mut self,
         log: &mut Log<'_>,
-        k: u64,
-        row: &Row,
-        jump: Option<(f64, u32)>,
+        r: &StepRow<'_>,
         every: Decimation,
         plant_hz: u32,
     ) -> Result<(), LogError> {
         log.next_row()?;
-        self.write_row(log, row, jump.as_slice(), k, every, plant_hz)
+        self.write_row(log, r.row, r.jump.as_slice(), r.k, r.last, every, plant_hz)
             .map(|_| ())
     }
 
     /// The row of plant step `step`, the jumps not yet written `pending` (those up to the
     /// row's time are written): the logic and the jumps, then whichever of `/L/control`,
-    /// `/L/attitude_sample`, `/L/truth` and the scene are due. Returns the jumps written.
+    /// `/L/attitude_sample`, `/L/truth` and the scene are due. The run's `last` row (its
+    /// last step, or the one at which it diverged) also ends the logic's arc and has the
+    /// truth and the scene whatever their rates. Returns the jumps written.
+    #[allow(clippy::too_many_arguments)]
     fn write_row(
         &mut self,
         log: &mut Log<'_>,
         row: &impl RowView,
         pending: &[(f64, u32)],
         step: u64,
+        last: bool,
         every: Decimation,
         plant_hz: u32,
     ) -> Result<usize, LogError> {
@@ -334,7 +340,7 @@ impl Track {
             timestamp: Time::from_nanos(log_time),
             t: row.t(),
         };
-        let jumps = self.write_logic(log, row, pending, &step, every)?;
+        let jumps = self.write_logic(log, row, pending, &step, last)?;
         let due = |n: u64| step.step.is_multiple_of(n);
         if due(every.rate_every) {
             let control = self.control(row, &step);
@@ -349,11 +355,11 @@ impl Track {
             let sample = Deferred::AttitudeSample(sample);
             log.deferred(self.channels.attitude_sample, log_time, sample)?;
         }
-        if due(every.truth_every) {
+        if due(every.truth_every) || last {
             let truth = Deferred::Truth(truth(row, &step));
             log.deferred(self.channels.truth, log_time, truth)?;
         }
-        if due(every.scene_every) {
+        if due(every.scene_every) || last {
             self.write_scene(log, row, &step)?;
         }
         Ok(jumps)
@@ -361,8 +367,8 @@ impl Track {
 
     /// `/L/logic` and `/L/jump` at this row: the first point of the arc (at the first row),
     /// then for every jump of `pending` at hybrid time `t <= t_k` the point before it, its
-    /// `/L/jump` message and the point after it, and the end point at the run's last plant
-    /// step. A change of `h` without a jump (an external law's) is drawn as a jump of the
+    /// `/L/jump` message and the point after it, and the end point at the run's `last` row
+    /// (its last plant step, or the step at which it diverged). A change of `h` without a jump (an external law's) is drawn as a jump of the
     /// arc without a `/L/jump` message. Returns the jumps written.
     fn write_logic(
         &mut self,
@@ -370,7 +376,7 @@ impl Track {
         row: &impl RowView,
         pending: &[(f64, u32)],
         step: &Step,
-        every: Decimation,
+        last: bool,
     ) -> Result<usize, LogError> {
         let h = row.h();
         let due = pending.iter().take_while(|&&(tj, _)| tj <= step.t).count();
@@ -387,7 +393,7 @@ impl Track {
             self.logic_point(log, step, last.h)?;
             self.logic_point(log, step, h)?;
         }
-        if step.step == every.last_step {
+        if last {
             self.logic_point(log, step, h)?;
         }
         Ok(due)

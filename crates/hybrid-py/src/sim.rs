@@ -582,7 +582,7 @@ impl Runs {
 }
 
 /// `errno.ENOSPC` (Linux, macOS and Windows' CRT agree on 28).
-const ENOSPC: i32 = 28;
+pub(crate) const ENOSPC: i32 = 28;
 
 /// A bad log option as a `ValueError` naming the keyword of `write_mcap`.
 fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {

@@ -217,9 +217,14 @@ impl ReplayResult {
             .map(|_| ())
             .map_err(|e| match e {
                 // these name the path already
-                hybrid_mcap::LogError::Io { .. } | hybrid_mcap::LogError::NoSpace { .. } => {
+                hybrid_mcap::LogError::Io { .. } => {
                     pyo3::exceptions::PyOSError::new_err(e.to_string())
                 }
+                hybrid_mcap::LogError::NoSpace { .. } => pyo3::exceptions::PyOSError::new_err((
+                    crate::sim::ENOSPC,
+                    e.to_string(),
+                    path.display().to_string(),
+                )),
                 e => {
                     pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", path.display()))
                 }

@@ -270,6 +270,8 @@ def small_disk(tmp_path):
     done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)],
                           capture_output=True)
     if done.returncode != 0:
+        # CI runs as root and sets HYBRID_REQUIRE_MOUNT: there the test must run
+        assert "HYBRID_REQUIRE_MOUNT" not in os.environ, done.stderr
         pytest.skip("cannot mount a tmpfs here (needs root)")
     yield mount
     subprocess.run(["umount", str(mount)], check=False)

@@ -284,6 +284,9 @@ pub struct StepRow<'a> {
     pub row: &'a Row,
     /// The jump of this step, if the logic jumped: `(t, j)`, `j` the jump count after it.
     pub jump: Option<(f64, u32)>,
+    /// Whether this is the run's last row: its last plant step, or the step at which its
+    /// state diverged (the row holds the last finite state).
+    pub last: bool,
 }
 
 /// Run controllers `indices` of `scenario` side by side, plant step by plant step, and hand
@@ -329,6 +332,7 @@ pub fn run_lockstep(
                 k,
                 row: &run.row,
                 jump: run.jump_now,
+                last: stepped.is_err() || k + 1 == timing.steps,
             };
             if let Err(e) = stepped {
                 *end = Some(e);
