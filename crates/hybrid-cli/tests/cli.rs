@@ -333,29 +333,21 @@ fn check_validates_campaigns_too_and_says_one_line_per_error() {
     );
 }
 
-/// Start a run that takes a while to write its log, wait until its temporary file exists,
-/// send `signal`, and return the exit status and the directory's contents.
-fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(repo().join("scenarios/antx_circle.toml")).unwrap();
-    let scenario = dir.path().join("long.toml");
-    let long = text.replace("duration_s = ", "duration_s = 90 # was ");
-    std::fs::write(&scenario, long).unwrap();
-    let out = dir.path().join("long.mcap");
+/// `hybrid run SCENARIO -o OUT` (stderr piped), handed back once its temporary log file
+/// exists beside `out`.
+fn start_logging(scenario: &Path, out: &Path) -> std::process::Child {
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hybrid"))
         .arg("run")
-        .arg(&scenario)
+        .arg(scenario)
         .arg("-o")
-        .arg(&out)
+        .arg(out)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let dir = out.parent().unwrap();
     let started = Instant::now();
-    loop {
-        if entries(dir.path()).iter().any(|n| n.ends_with(".part")) {
-            break;
-        }
+    while !entries(dir).iter().any(|n| n.ends_with(".part")) {
         assert!(
             child.try_wait().unwrap().is_none(),
             "the run ended before its log was being written; make it longer"
@@ -363,6 +355,16 @@ fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
         assert!(started.elapsed() < Duration::from_secs(300));
         std::thread::sleep(Duration::from_millis(2));
     }
+    child
+}
+
+/// Start a run that takes a while to write its log, wait until its temporary file exists,
+/// send `signal`, and return the exit status and the directory's contents.
+fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = circle_lasting(dir.path(), 90);
+    let out = dir.path().join("long.mcap");
+    let mut child = start_logging(&scenario, &out);
     let pid = child.id().to_string();
     let status = std::process::Command::new("kill")
         .args([signal, &pid])
@@ -373,7 +375,7 @@ fn interrupt_while_writing(signal: &str) -> (Option<i32>, Vec<String>) {
     assert!(!out.exists(), "no file at the output path after {signal}");
     let left = entries(dir.path())
         .into_iter()
-        .filter(|n| n != "long.toml")
+        .filter(|n| n != "circle90.toml")
         .collect();
     (code, left)
 }
@@ -578,6 +580,19 @@ fn a_log_larger_than_its_disk_is_refused_before_the_run_starts() {
         assert!(line.contains(words), "{words:?} in {line}");
     }
     assert!(!out.parent().unwrap().exists(), "nothing created");
+    // the default output, runs/NAME.mcap relative to a directory without runs/ yet
+    let o = run(hybrid()
+        .current_dir(dir.path())
+        .arg("run")
+        .arg(scenario.file_name().unwrap()));
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains("runs/antx_circle.mcap: the log needs about "),
+        "{}",
+        o.stderr
+    );
+    assert!(!dir.path().join("runs").exists(), "nothing created");
 }
 
 #[test]
@@ -653,21 +668,7 @@ fn a_disk_that_fills_up_during_the_run_is_an_output_error_and_leaves_nothing() {
     // 60 s: about 15 MB of log, which fits when the run starts
     let scenario = circle_lasting(dir.path(), 60);
     let out = disk.path().join("circle.mcap");
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hybrid"))
-        .arg("run")
-        .arg(&scenario)
-        .arg("-o")
-        .arg(&out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    while !entries(disk.path()).iter().any(|n| n.ends_with(".part")) {
-        assert!(child.try_wait().unwrap().is_none(), "ended before writing");
-        assert!(started.elapsed() < Duration::from_secs(300));
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let child = start_logging(&scenario, &out);
     // then something else fills the disk
     let mut filler = std::fs::File::create(disk.path().join("filler")).unwrap();
     let block = vec![0u8; 1 << 20];

@@ -80,13 +80,17 @@ fn dir_of(path: &Path) -> PathBuf {
 pub(crate) fn free_bytes(dir: &Path) -> Option<u64> {
     #[cfg(target_os = "linux")]
     {
-        let existing = dir.ancestors().find(|d| d.is_dir())?;
-        let existing = if existing.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            existing
+        // a relative path's last ancestor is "" (the working directory), which is not
+        // `is_dir` itself
+        let here = |d: &Path| {
+            if d.as_os_str().is_empty() {
+                PathBuf::from(".")
+            } else {
+                d.to_path_buf()
+            }
         };
-        let fs = rustix::fs::statvfs(existing).ok()?;
+        let existing = dir.ancestors().map(here).find(|d| d.is_dir())?;
+        let fs = rustix::fs::statvfs(&existing).ok()?;
         Some(fs.f_bavail.saturating_mul(fs.f_frsize))
     }
     #[cfg(not(target_os = "linux"))]

@@ -647,6 +647,20 @@ mod tests {
         (out.into_inner(), stats, runs)
     }
 
+    /// The log of controllers 0 and 1 of `scenario` written as they run.
+    fn live_log(scenario: &Scenario, options: &LogOptions) -> (Vec<u8>, LogStats, Vec<RunResult>) {
+        let (out, stats, runs) = run_and_write(
+            Cursor::new(Vec::new()),
+            scenario,
+            "<test>",
+            &[0, 1],
+            options,
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+        .unwrap();
+        (out.into_inner(), stats, runs)
+    }
+
     fn log() -> (Vec<u8>, LogStats, Vec<RunResult>) {
         log_with(&LogOptions::default())
     }
@@ -839,19 +853,8 @@ mod tests {
             };
             let (recorded, stats, runs) = log_with(&options);
             let scenario = Scenario::from_toml(SCENARIO).unwrap();
-            let (live, live_stats, live_runs) = run_and_write(
-                Cursor::new(Vec::new()),
-                &scenario,
-                "<test>",
-                &[0, 1],
-                &options,
-                &mut |_, _| ControlFlow::Continue(()),
-            )
-            .unwrap();
-            assert!(
-                live.into_inner() == recorded,
-                "{format:?}: the bytes differ"
-            );
+            let (live, live_stats, live_runs) = live_log(&scenario, &options);
+            assert!(live == recorded, "{format:?}: the bytes differ");
             assert_eq!(live_stats, stats);
             for (live, recorded) in live_runs.iter().zip(&runs) {
                 assert!(live.record.is_empty());
@@ -1025,17 +1028,9 @@ mod tests {
             &mut |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
-        let (live, _, _) = run_and_write(
-            Cursor::new(Vec::new()),
-            &scenario,
-            "<test>",
-            &[0, 1],
-            &options,
-            &mut |_, _| ControlFlow::Continue(()),
-        )
-        .unwrap();
+        let (live, _, _) = live_log(&scenario, &options);
         let bytes = recorded.into_inner();
-        assert!(live.into_inner() == bytes, "live and recorded bytes differ");
+        assert!(live == bytes, "live and recorded bytes differ");
         use proto::hybrid_attitude as pb;
         let end_ns = (end * 1e9).round() as u64;
         for label in ["baseline", "hybrid"] {
@@ -1123,5 +1118,9 @@ mod tests {
             "{e}"
         );
         assert!(!path.parent().unwrap().exists(), "nothing created");
+        // a relative path whose directories do not exist yet (runs/NAME.mcap in a fresh
+        // checkout): the working directory's file system
+        assert!(files::free_bytes(Path::new("runs-not-made-yet/a/b")).is_some());
+        assert!(files::free_bytes(Path::new("")).is_some());
     }
 }
