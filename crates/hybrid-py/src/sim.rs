@@ -561,11 +561,7 @@ impl Runs {
                     }
                     _ => "",
                 };
-                Err(PyOSError::new_err((
-                    ENOSPC,
-                    format!("{e}{way_out}"),
-                    path.display().to_string(),
-                )))
+                Err(no_space(format!("{e}{way_out}"), &path))
             }
             Err(e) => Err(PyRuntimeError::new_err(e.to_string())),
         }
@@ -582,7 +578,13 @@ impl Runs {
 }
 
 /// `errno.ENOSPC` (Linux, macOS and Windows' CRT agree on 28).
-pub(crate) const ENOSPC: i32 = 28;
+const ENOSPC: i32 = 28;
+
+/// A full disk (or a log that would not fit) writing `path`, as Python's own writes raise
+/// it: `OSError(errno.ENOSPC, message, filename)`.
+pub(crate) fn no_space(message: String, path: &std::path::Path) -> PyErr {
+    PyOSError::new_err((ENOSPC, message, path.display().to_string()))
+}
 
 /// A bad log option as a `ValueError` naming the keyword of `write_mcap`.
 fn log_option_error(e: hybrid_mcap::LogError) -> PyErr {

@@ -220,11 +220,7 @@ impl ReplayResult {
                 hybrid_mcap::LogError::Io { .. } => {
                     pyo3::exceptions::PyOSError::new_err(e.to_string())
                 }
-                hybrid_mcap::LogError::NoSpace { .. } => pyo3::exceptions::PyOSError::new_err((
-                    crate::sim::ENOSPC,
-                    e.to_string(),
-                    path.display().to_string(),
-                )),
+                hybrid_mcap::LogError::NoSpace { .. } => crate::sim::no_space(e.to_string(), &path),
                 e => {
                     pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", path.display()))
                 }
