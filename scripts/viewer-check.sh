@@ -48,7 +48,8 @@
 # Lichtblick is built when DIR has no web build (DIR/web/.webpack/index.html); this is NOT in
 # CI. Measured on 2026-12-22 (2 cores, 24 GiB, other agents compiling at the same time):
 # checkout of v1.28.1 108 MB (plus .git 81 MB); `yarn install` 297 s; `yarn web:build:prod`
-# 313 s (about 10 min in all); DIR afterwards 1.8 GB
+# 313 s (about 10 min in all); on an idle machine (another session, the same day) 74 s and 92 s;
+# DIR afterwards 1.7 to 1.8 GB
 # (node_modules 1.2 GB, .yarn/cache 248 MB, web/.webpack 170 MB with source maps).
 # When DIR does not exist it is cloned (git clone --depth 1 --branch $LICHTBLICK_REF
 # $LICHTBLICK_REPO: v1.28.1 from GitHub); the build changes DIR's package.json and yarn.lock
