@@ -162,8 +162,6 @@ impl LogArgs {
                     .into(),
             ));
         }
-        check_rate("--truth-hz", self.truth_hz)?;
-        check_rate("--scene-hz", self.scene_hz)?;
         let options = hybrid_mcap::LogOptions {
             truth_hz: self.truth_hz,
             scene_hz: self.scene_hz,
@@ -432,17 +430,6 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         way_out: "run with --no-log, a lower --truth-hz, or a shorter duration_s",
     };
     run_and_report(loaded, &indices, &output)
-}
-
-/// A rate option (`--truth-hz`, `--scene-hz`) must be a positive number of Hz.
-pub(crate) fn check_rate(flag: &str, hz: f64) -> Result<(), Failure> {
-    if hz.is_finite() && hz > 0.0 {
-        Ok(())
-    } else {
-        Err(Failure::Input(format!(
-            "{flag}: must be a positive number of Hz (got {hz})"
-        )))
-    }
 }
 
 /// A log path given with `flag` must not be a directory.

@@ -155,7 +155,8 @@ pub const MAX_CHUNK_SIZE: u64 = 256 * 1024 * 1024;
 
 impl LogOptions {
     /// Refuse options no log can be written with, in this order: a truth rate, then a scene
-    /// rate, that is not a positive number, a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
+    /// rate, that is not a positive number (the reason does not name the option: callers
+    /// prefix their own name for it, a flag or a keyword), a chunk size of 0 or over [`MAX_CHUNK_SIZE`], a
     /// compression level out of the compressor's range (zstd 0 to 22, lz4 0 to 12). The
     /// error says which option ([`LogError::BadOption`]).
     pub fn check(&self) -> Result<(), LogError> {
@@ -163,13 +164,13 @@ impl LogOptions {
         if !(self.truth_hz.is_finite() && self.truth_hz > 0.0) {
             return bad(
                 LogOption::TruthHz,
-                format!("truth_hz must be > 0 (got {})", self.truth_hz),
+                format!("must be a positive number of Hz (got {})", self.truth_hz),
             );
         }
         if !(self.scene_hz.is_finite() && self.scene_hz > 0.0) {
             return bad(
                 LogOption::SceneHz,
-                format!("scene_hz must be > 0 (got {})", self.scene_hz),
+                format!("must be a positive number of Hz (got {})", self.scene_hz),
             );
         }
         if self.chunk_size == 0 || self.chunk_size > MAX_CHUNK_SIZE {
@@ -635,25 +636,44 @@ mod tests {
     fn log_with(options: &LogOptions) -> (Vec<u8>, LogStats, Vec<RunResult>) {
         let scenario = Scenario::from_toml(SCENARIO).unwrap();
         let runs = quad_sim::run_all(&scenario).unwrap();
+        let (out, stats) = recorded_log(&scenario, &runs, options);
+        (out, stats, runs)
+    }
+
+    /// The log of the recorded `runs` of `scenario`.
+    fn recorded_log(
+        scenario: &Scenario,
+        runs: &[RunResult],
+        options: &LogOptions,
+    ) -> (Vec<u8>, LogStats) {
         let (out, stats) = write(
             Cursor::new(Vec::new()),
-            &scenario,
+            scenario,
             "<test>",
-            &runs,
+            runs,
             options,
             &mut |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
-        (out.into_inner(), stats, runs)
+        (out.into_inner(), stats)
     }
 
     /// The log of controllers 0 and 1 of `scenario` written as they run.
     fn live_log(scenario: &Scenario, options: &LogOptions) -> (Vec<u8>, LogStats, Vec<RunResult>) {
+        live_log_of(scenario, &[0, 1], options)
+    }
+
+    /// The log of controllers `indices` of `scenario` written as they run.
+    fn live_log_of(
+        scenario: &Scenario,
+        indices: &[usize],
+        options: &LogOptions,
+    ) -> (Vec<u8>, LogStats, Vec<RunResult>) {
         let (out, stats, runs) = run_and_write(
             Cursor::new(Vec::new()),
             scenario,
             "<test>",
-            &[0, 1],
+            indices,
             options,
             &mut |_, _| ControlFlow::Continue(()),
         )
@@ -822,16 +842,7 @@ mod tests {
             .replace("duration_s = 20.0", "duration_s = 0.05"),
         )
         .unwrap();
-        let (out, _, runs) = run_and_write(
-            Cursor::new(Vec::new()),
-            &scenario,
-            "<test>",
-            &[0],
-            &LogOptions::default(),
-            &mut |_, _| ControlFlow::Continue(()),
-        )
-        .unwrap();
-        let bytes = out.into_inner();
+        let (bytes, _, runs) = live_log_of(&scenario, &[0], &LogOptions::default());
         let label = &runs[0].label;
         use proto::hybrid_attitude as pb;
         let truth = decoded::<pb::Truth>(&bytes, &format!("/{label}/truth"));
@@ -1019,17 +1030,8 @@ mod tests {
             runs[0].status
         );
         let options = LogOptions::default();
-        let (recorded, _) = write(
-            Cursor::new(Vec::new()),
-            &scenario,
-            "<test>",
-            &runs,
-            &options,
-            &mut |_, _| ControlFlow::Continue(()),
-        )
-        .unwrap();
+        let (bytes, _) = recorded_log(&scenario, &runs, &options);
         let (live, _, _) = live_log(&scenario, &options);
-        let bytes = recorded.into_inner();
         assert!(live == bytes, "live and recorded bytes differ");
         use proto::hybrid_attitude as pb;
         let end_ns = (end * 1e9).round() as u64;
@@ -1076,15 +1078,7 @@ mod tests {
                         compression,
                         ..LogOptions::default()
                     };
-                    let (_, stats, _) = run_and_write(
-                        Cursor::new(Vec::new()),
-                        &scenario,
-                        "<test>",
-                        &indices,
-                        &options,
-                        &mut |_, _| ControlFlow::Continue(()),
-                    )
-                    .unwrap();
+                    let (_, stats, _) = live_log_of(&scenario, &indices, &options);
                     let estimate = estimated_log_bytes(&scenario, indices.len(), &options).unwrap();
                     let ratio = estimate as f64 / stats.bytes as f64;
                     assert!(

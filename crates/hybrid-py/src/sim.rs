@@ -512,13 +512,6 @@ impl Runs {
         compression_level: u32,
         chunk_size: u64,
     ) -> PyResult<u64> {
-        for (keyword, hz) in [("truth_hz", truth_hz), ("scene_hz", scene_hz)] {
-            if !(hz.is_finite() && hz > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "{keyword}: must be a positive number of Hz (got {hz})"
-                )));
-            }
-        }
         const _: () = assert!(hybrid_mcap::DEFAULT_CHUNK_SIZE == 1048576);
         const _: () = assert!(hybrid_mcap::DEFAULT_TRUTH_HZ == 100.0);
         let options = hybrid_mcap::LogFormat::from_name(log_format)
