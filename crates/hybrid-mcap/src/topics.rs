@@ -2,8 +2,8 @@
 //! step every controller's logic and jumps, its rate-loop tick, its attitude sample, its
 //! true state and its 3D scene, each when it is made (or at the rate the options say).
 //!
-//! A row reaches the log in one of two forms, a row of a [`Record`] (recorded runs) or the
-//! engine's [`Row`] as it is made (runs logged as they run); [`RowView`] reads either, so
+//! A row reaches the log as the engine's [`Row`]: as it is made (runs logged as they run),
+//! or read back from a record ([`quad_sim::Record::row`], bit for bit the row it stored), so
 //! both write the same bytes.
 
 use crate::log::{Channels, Deferred, Log, Schemas, Setup};
@@ -15,8 +15,8 @@ use crate::{ATTITUDE_PLANT_SPACING_M, LogError, LogOptions};
 use quad_sim::control::timing::Timing;
 use quad_sim::hybrid_core::nalgebra::Vector3;
 use quad_sim::sim::engine::StepRow;
-use quad_sim::sim::record::{Row, VehicleRow, from_wxyz, wxyz};
-use quad_sim::{Record, RunResult, Scenario};
+use quad_sim::sim::record::{Row, from_wxyz, wxyz};
+use quad_sim::{RunResult, Scenario};
 use std::io::{Seek, Write};
 
 /// When the timed topics are written \[plant steps\].
@@ -44,9 +44,7 @@ impl Decimation {
             scene_every: every(options.scene_hz),
         })
     }
-}
 
-impl Decimation {
     /// The messages of one controller's run of `steps` plant steps: `/L/truth`'s, and the
     /// other timed topics' (`/L/control`, `/L/attitude_sample`, and `/L/tf` and
     /// `/L/setpoint` of the scene); the few points of `/L/logic` and `/L/jump` left out.
@@ -66,130 +64,6 @@ impl Decimation {
 fn nanos(k: u64, plant_hz: u32) -> u64 {
     let ns = u128::from(k) * 1_000_000_000 / u128::from(plant_hz.max(1));
     u64::try_from(ns).unwrap_or(u64::MAX)
-}
-
-/// One row's signals, from a [`Record`] or from the engine's [`Row`]: quaternions
-/// `[w, x, y, z]`, vectors `[x, y, z]`, SI units.
-trait RowView {
-    fn t(&self) -> f64;
-    fn q(&self) -> [f64; 4];
-    fn q_meas(&self) -> [f64; 4];
-    fn q_d(&self) -> [f64; 4];
-    fn q_e(&self) -> [f64; 4];
-    fn q_e_meas(&self) -> [f64; 4];
-    fn att_err(&self) -> f64;
-    fn omega(&self) -> [f64; 3];
-    fn omega_meas(&self) -> [f64; 3];
-    fn omega_d(&self) -> [f64; 3];
-    fn rate_sp(&self) -> [f64; 3];
-    fn command(&self) -> [f64; 3];
-    fn h(&self) -> i8;
-    /// Quadrotor: position, position setpoint, velocity, collective thrust, motor thrusts.
-    fn vehicle(&self) -> Option<VehicleRow>;
-}
-
-/// Row `k` of a record.
-struct RecordRow<'a> {
-    rec: &'a Record,
-    k: usize,
-}
-
-impl RowView for RecordRow<'_> {
-    fn t(&self) -> f64 {
-        self.rec.t[self.k]
-    }
-    fn q(&self) -> [f64; 4] {
-        self.rec.q[self.k]
-    }
-    fn q_meas(&self) -> [f64; 4] {
-        self.rec.q_meas[self.k]
-    }
-    fn q_d(&self) -> [f64; 4] {
-        self.rec.q_d[self.k]
-    }
-    fn q_e(&self) -> [f64; 4] {
-        self.rec.q_e[self.k]
-    }
-    fn q_e_meas(&self) -> [f64; 4] {
-        self.rec.q_e_meas[self.k]
-    }
-    fn att_err(&self) -> f64 {
-        self.rec.att_err[self.k]
-    }
-    fn omega(&self) -> [f64; 3] {
-        self.rec.omega[self.k]
-    }
-    fn omega_meas(&self) -> [f64; 3] {
-        self.rec.omega_meas[self.k]
-    }
-    fn omega_d(&self) -> [f64; 3] {
-        self.rec.omega_d[self.k]
-    }
-    fn rate_sp(&self) -> [f64; 3] {
-        self.rec.rate_sp[self.k]
-    }
-    fn command(&self) -> [f64; 3] {
-        self.rec.command[self.k]
-    }
-    fn h(&self) -> i8 {
-        self.rec.h[self.k]
-    }
-    fn vehicle(&self) -> Option<VehicleRow> {
-        let (r, k) = (self.rec, self.k);
-        (k < r.position.len()).then(|| VehicleRow {
-            position: r.position[k].into(),
-            position_sp: r.position_sp[k].into(),
-            velocity: r.velocity[k].into(),
-            thrust_sp: r.thrust_sp[k],
-            motor_thrust: r.motor_thrust[k],
-        })
-    }
-}
-
-/// The engine's row (stored in a record, it reads the same: [`Record::push`]).
-impl RowView for Row {
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn q(&self) -> [f64; 4] {
-        wxyz(&self.q)
-    }
-    fn q_meas(&self) -> [f64; 4] {
-        wxyz(&self.q_meas)
-    }
-    fn q_d(&self) -> [f64; 4] {
-        wxyz(&self.q_d)
-    }
-    fn q_e(&self) -> [f64; 4] {
-        wxyz(&self.q_e)
-    }
-    fn q_e_meas(&self) -> [f64; 4] {
-        wxyz(&self.q_e_meas)
-    }
-    fn att_err(&self) -> f64 {
-        self.att_err
-    }
-    fn omega(&self) -> [f64; 3] {
-        self.omega.into()
-    }
-    fn omega_meas(&self) -> [f64; 3] {
-        self.omega_meas.into()
-    }
-    fn omega_d(&self) -> [f64; 3] {
-        self.omega_d.into()
-    }
-    fn rate_sp(&self) -> [f64; 3] {
-        self.rate_sp.into()
-    }
-    fn command(&self) -> [f64; 3] {
-        self.command.into()
-    }
-    fn h(&self) -> i8 {
-        self.h
-    }
-    fn vehicle(&self) -> Option<VehicleRow> {
-        self.vehicle
-    }
 }
 
 /// ZYX Euler angles \[deg\] of a stored quaternion (as [`Record::euler_at`] computes them).
@@ -289,9 +163,8 @@ impl Track {
             for (track, run) in tracks.iter_mut().zip(runs) {
                 log.next_row()?;
                 let rec = &run.record;
-                if k < rec.len() {
+                if let Some(row) = rec.row(k) {
                     let pending = rec.jumps.get(track.jumps_written..).unwrap_or(&[]);
-                    let row = RecordRow { rec, k };
                     let last = k + 1 == rec.len();
                     let written =
                         track.write_row(log, &row, pending, k as u64, last, every, plant_hz)?;
@@ -326,7 +199,7 @@ impl Track {
     fn write_row(
         &mut self,
         log: &mut Log<'_>,
-        row: &impl RowView,
+        row: &Row,
         pending: &[(f64, u32)],
         step: u64,
         last: bool,
@@ -338,7 +211,7 @@ impl Track {
             step,
             log_time,
             timestamp: Time::from_nanos(log_time),
-            t: row.t(),
+            t: row.t,
         };
         let jumps = self.write_logic(log, row, pending, &step, last)?;
         let due = |n: u64| step.step.is_multiple_of(n);
@@ -350,7 +223,7 @@ impl Track {
             let sample = AttitudeSample {
                 timestamp: step.timestamp,
                 t: step.t,
-                q_meas: row.q_meas().into(),
+                q_meas: wxyz(&row.q_meas).into(),
             };
             let sample = Deferred::AttitudeSample(sample);
             log.deferred(self.channels.attitude_sample, log_time, sample)?;
@@ -373,12 +246,12 @@ impl Track {
     fn write_logic(
         &mut self,
         log: &mut Log<'_>,
-        row: &impl RowView,
+        row: &Row,
         pending: &[(f64, u32)],
         step: &Step,
         last: bool,
     ) -> Result<usize, LogError> {
-        let h = row.h();
+        let h = row.h;
         let due = pending.iter().take_while(|&&(tj, _)| tj <= step.t).count();
         if self.logic.is_none() && due == 0 {
             self.logic_point(log, step, h)?;
@@ -423,8 +296,8 @@ impl Track {
     }
 
     /// `/L/control` at this row.
-    fn control(&mut self, row: &impl RowView, step: &Step) -> Control {
-        let q_d = row.q_d();
+    fn control(&mut self, row: &Row, step: &Step) -> Control {
+        let q_d = wxyz(&row.q_d);
         let euler_d_deg = match self.euler_d {
             Some((q, e)) if q == q_d => e,
             _ => {
@@ -433,19 +306,19 @@ impl Track {
                 e
             }
         };
-        let q_e_meas = row.q_e_meas();
-        let vehicle = row.vehicle();
+        let q_e_meas = wxyz(&row.q_e_meas);
+        let vehicle = row.vehicle;
         Control {
             timestamp: step.timestamp,
             t: step.t,
-            omega_meas: row.omega_meas().into(),
+            omega_meas: vec3(row.omega_meas),
             q_d: q_d.into(),
             euler_d_deg,
-            omega_d: row.omega_d().into(),
+            omega_d: vec3(row.omega_d),
             q_e_meas: q_e_meas.into(),
-            h_eta_meas: f64::from(row.h()) * q_e_meas[0],
-            rate_sp: row.rate_sp().into(),
-            u: Axes::from_array(row.command()),
+            h_eta_meas: f64::from(row.h) * q_e_meas[0],
+            rate_sp: vec3(row.rate_sp),
+            u: Axes::from_array(row.command.into()),
             thrust_sp: vehicle.map(|v| v.thrust_sp),
             motor_thrust_n: vehicle.map(|v| v.motor_thrust),
         }
@@ -453,13 +326,8 @@ impl Track {
 
     /// The 3D scene topics of this row, in `ned`: `/L/tf` (`ned` -> `L/body`, the vehicle)
     /// and `/L/setpoint` (`q_d` at the position setpoint).
-    fn write_scene(
-        &self,
-        log: &mut Log<'_>,
-        row: &impl RowView,
-        step: &Step,
-    ) -> Result<(), LogError> {
-        let (position, position_sp) = row.vehicle().map_or((self.parked_at, self.parked_at), |v| {
+    fn write_scene(&self, log: &mut Log<'_>, row: &Row, step: &Step) -> Result<(), LogError> {
+        let (position, position_sp) = row.vehicle.map_or((self.parked_at, self.parked_at), |v| {
             (v.position.into(), v.position_sp.into())
         });
         log.message(
@@ -470,7 +338,7 @@ impl Track {
                 parent_frame_id: "ned",
                 child_frame_id: &self.body_frame,
                 translation: position.into(),
-                rotation: row.q().into(),
+                rotation: wxyz(&row.q).into(),
             },
         )?;
         log.message(
@@ -481,7 +349,7 @@ impl Track {
                 frame_id: "ned",
                 pose: Pose {
                     position: position_sp.into(),
-                    orientation: row.q_d().into(),
+                    orientation: wxyz(&row.q_d).into(),
                 },
             },
         )
@@ -489,8 +357,8 @@ impl Track {
 }
 
 /// The jump to jump count `j` (after it), at this row; `h` after the jump is the row's.
-fn jump(row: &impl RowView, step: &Step, j: u32) -> Jump {
-    let h = row.h();
+fn jump(row: &Row, step: &Step, j: u32) -> Jump {
+    let h = row.h;
     Jump {
         timestamp: step.timestamp,
         t: step.t,
@@ -500,25 +368,25 @@ fn jump(row: &impl RowView, step: &Step, j: u32) -> Jump {
             j: j.saturating_sub(1),
         },
         after: Discrete { h, j },
-        eta_meas: row.q_e_meas()[0],
-        eta: row.q_e()[0],
-        q: row.q().into(),
-        omega: row.omega().into(),
+        eta_meas: row.q_e_meas.w,
+        eta: row.q_e.w,
+        q: wxyz(&row.q).into(),
+        omega: vec3(row.omega),
     }
 }
 
 /// `/L/truth` at this row.
-fn truth(row: &impl RowView, step: &Step) -> Truth {
-    let q: Quat = row.q().into();
-    let vehicle = row.vehicle();
+fn truth(row: &Row, step: &Step) -> Truth {
+    let q: Quat = wxyz(&row.q).into();
+    let vehicle = row.vehicle;
     Truth {
         timestamp: step.timestamp,
         t: step.t,
         q,
-        euler_deg: euler_deg(&row.q()),
-        omega: row.omega().into(),
-        q_e: row.q_e().into(),
-        att_err_deg: row.att_err().to_degrees(),
+        euler_deg: euler_deg(&wxyz(&row.q)),
+        omega: vec3(row.omega),
+        q_e: wxyz(&row.q_e).into(),
+        att_err_deg: row.att_err.to_degrees(),
         position: vehicle.map(|v| vec3(v.position)),
         velocity: vehicle.map(|v| vec3(v.velocity)),
         position_sp: vehicle.map(|v| vec3(v.position_sp)),

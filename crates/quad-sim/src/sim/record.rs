@@ -227,6 +227,34 @@ impl Record {
         );
     }
 
+    /// Row `k` as the engine made it (the inverse of [`Record::push`]: the same values,
+    /// bit for bit), or `None` past the end.
+    pub fn row(&self, k: usize) -> Option<Row> {
+        let vehicle = (k < self.position.len()).then(|| VehicleRow {
+            position: self.position[k].into(),
+            position_sp: self.position_sp[k].into(),
+            velocity: self.velocity[k].into(),
+            thrust_sp: self.thrust_sp[k],
+            motor_thrust: self.motor_thrust[k],
+        });
+        (k < self.len()).then(|| Row {
+            t: self.t[k],
+            q: from_wxyz(&self.q[k]),
+            q_meas: from_wxyz(&self.q_meas[k]),
+            q_d: from_wxyz(&self.q_d[k]),
+            q_e: from_wxyz(&self.q_e[k]),
+            att_err: self.att_err[k],
+            q_e_meas: from_wxyz(&self.q_e_meas[k]),
+            omega: self.omega[k].into(),
+            omega_meas: self.omega_meas[k].into(),
+            omega_d: self.omega_d[k].into(),
+            rate_sp: self.rate_sp[k].into(),
+            command: self.command[k].into(),
+            h: self.h[k],
+            vehicle,
+        })
+    }
+
     /// Append a row.
     pub fn push(&mut self, row: &Row) {
         self.t.push(row.t);
@@ -256,6 +284,53 @@ impl Record {
             self.velocity.push(v.velocity.into());
             self.thrust_sp.push(v.thrust_sp);
             self.motor_thrust.push(v.motor_thrust);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `row(k)` gives back, bit for bit, the row `push` stored: every field distinct, so a
+    /// swapped column fails; the quadrotor's part only where it was pushed.
+    #[test]
+    fn a_stored_row_reads_back_as_it_was_pushed() {
+        let unit = |a: f64| UnitQuaternion::from_euler_angles(a, -0.5 * a, 0.3 * a);
+        let v = |a: f64| Vector3::new(a, 2.0 * a, -3.0 * a);
+        let row = |a: f64, vehicle| Row {
+            t: a,
+            q: unit(0.1 + a),
+            q_meas: unit(0.2 + a),
+            q_d: unit(0.3 + a),
+            q_e: unit(0.4 + a),
+            att_err: 0.5 + a,
+            q_e_meas: unit(0.6 + a),
+            omega: v(0.7 + a),
+            omega_meas: v(0.8 + a),
+            omega_d: v(0.9 + a),
+            rate_sp: v(1.1 + a),
+            command: v(1.2 + a),
+            h: -1,
+            vehicle,
+        };
+        let vehicle = VehicleRow {
+            position: v(1.3),
+            position_sp: v(1.4),
+            velocity: v(1.5),
+            thrust_sp: 0.43,
+            motor_thrust: [1.6, 1.7, 1.8, 1.9],
+        };
+        for rows in [
+            [row(0.0, None), row(1e-3, None)],
+            [row(0.0, Some(vehicle)), row(1e-3, Some(vehicle))],
+        ] {
+            let mut record = Record::with_capacity(2);
+            rows.iter().for_each(|r| record.push(r));
+            for (k, r) in rows.iter().enumerate() {
+                assert_eq!(record.row(k).as_ref(), Some(r), "row {k}");
+            }
+            assert_eq!(record.row(2), None);
         }
     }
 }
